@@ -1,0 +1,90 @@
+//! The E.M. log measurement of eq. (13): `(z, H, R)`.
+//!
+//! The log reads `V_log = (1 + s)·u + b + η_x`, with `u` the forward speed through the water;
+//! the lateral speed through the water is taken as zero with its own white noise `η_y`. The
+//! filter corrects the reading with its estimates, `u_c = (V_log − b̂)/(1 + ŝ)`, predicts the
+//! ground velocity `C_b^n [u_c, 0, 0]ᵀ + ĉ`, and measures
+//!
+//! `z = V_INS^{N,E} − (C_b^n [u_c, 0, 0]ᵀ)^{N,E} − ĉ`.
+//!
+//! Linearised in the error states (see [`crate::state`] for signs):
+//! `H = [I₂ | −∂(C e₁)/∂Q·u | 0 | 0 | −C_{:,1}·u/(1+ŝ) | −C_{:,1}/(1+ŝ) | I₂]` (rows N, E),
+//! i.e. the paper's columns; its current column is `+I` because the current state here is the
+//! water's velocity over ground (the paper's −1 is the opposite sign convention).
+//! `R = C₂ₓ₂ diag(σ²/(1+ŝ)², σ²) C₂ₓ₂ᵀ`, the log noise along body x and y rotated to N, E.
+//!
+//! The speed `u` in H is the INS's predicted speed through the water,
+//! `u = (C_n^b (V_INS − ĉ))_x`, not the raw reading: the reading's noise would otherwise
+//! correlate with the innovation and create a false observability of scale factor and bias
+//! (see PAPER.md, "A pitfall in eq. (13)").
+
+use crate::attitude::{dcm, dcm_times_vector_jacobian, Quat};
+use crate::state::{CN, LB, M, N, Q0, SF, VN};
+use nalgebra::{SMatrix, Vector2, Vector3};
+
+/// A 2×15 measurement matrix.
+pub type MatH = SMatrix<f64, M, N>;
+
+/// A log measurement ready for the Kalman update.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LogMeasurement {
+    /// Innovation z [m/s], north and east.
+    pub z: Vector2<f64>,
+    /// Measurement matrix.
+    pub h: MatH,
+    /// Measurement-noise covariance [m²/s²].
+    pub r: SMatrix<f64, 2, 2>,
+}
+
+/// The estimates of the log errors and the current that the measurement uses.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LogEstimates {
+    /// Estimated scale factor ŝ [-].
+    pub scale_factor: f64,
+    /// Estimated bias b̂ [m/s].
+    pub bias: f64,
+    /// Estimated current ĉ (water over ground) north, east [m/s].
+    pub current: Vector2<f64>,
+}
+
+/// Forms `(z, H, R)` from the INS velocity `v_n` [m/s], attitude `q_bn`, the log reading
+/// `log_speed` [m/s], the estimates, and the log noise `sigma_log` [m/s per axis].
+pub fn log_measurement(
+    v_n: &Vector3<f64>,
+    q_bn: &Quat,
+    log_speed: f64,
+    est: &LogEstimates,
+    sigma_log: f64,
+) -> LogMeasurement {
+    let c = dcm(q_bn);
+    let one_s = 1.0 + est.scale_factor;
+    let u_c = (log_speed - est.bias) / one_s;
+    let c1 = c.column(0);
+    let z = Vector2::new(
+        v_n[0] - c1[0] * u_c - est.current[0],
+        v_n[1] - c1[1] * u_c - est.current[1],
+    );
+    let v_water = Vector3::new(v_n[0] - est.current[0], v_n[1] - est.current[1], v_n[2]);
+    let u_pred = (c.transpose() * v_water)[0];
+
+    let mut h = MatH::zeros();
+    h[(0, VN)] = 1.0;
+    h[(1, VN + 1)] = 1.0;
+    let att = dcm_times_vector_jacobian(q_bn, &Vector3::new(u_pred, 0.0, 0.0));
+    for i in 0..2 {
+        for k in 0..4 {
+            h[(i, Q0 + k)] = -att[(i, k)];
+        }
+        h[(i, SF)] = -c1[i] * u_pred / one_s;
+        h[(i, LB)] = -c1[i] / one_s;
+        h[(i, CN + i)] = 1.0;
+    }
+    let c2 = c.fixed_view::<2, 2>(0, 0);
+    let d = SMatrix::<f64, 2, 2>::new((sigma_log / one_s).powi(2), 0.0, 0.0, sigma_log.powi(2));
+    let r = c2 * d * c2.transpose();
+    LogMeasurement {
+        z,
+        h,
+        r: 0.5 * (r + r.transpose()),
+    }
+}

@@ -1,0 +1,433 @@
+//! Analysis: the paper's covariance analysis, estimation percentages, and the Monte Carlo of
+//! the full nonlinear filter on simulated sensors with consistency statistics.
+
+use crate::attitude::{euler_from_quat, euler_jacobian};
+use crate::config::{Config, ConfigError};
+use crate::earth::wrap_pi;
+use crate::filter::{Filter, SigmaSolution};
+use crate::rng::Rng;
+use crate::sim::{SensorErrors, SensorSim, TrajectorySpec, Truth};
+use crate::state::{BGX, Q0};
+use nalgebra::{Matrix3, Vector3};
+
+/// The quantities the reports use, with the paper's names.
+pub const SUMMARY_KEYS: [&str; 12] = [
+    "gyro_bias_x",
+    "gyro_bias_y",
+    "gyro_bias_z",
+    "accel_bias_x",
+    "accel_bias_y",
+    "current_north",
+    "current_east",
+    "log_scale_factor",
+    "log_bias",
+    "roll",
+    "pitch",
+    "heading",
+];
+
+/// Reads a [`SUMMARY_KEYS`] quantity from a set of sigmas.
+pub fn sigma_by_key(s: &SigmaSolution, key: &str) -> Option<f64> {
+    Some(match key {
+        "v_north" => s.v_north,
+        "v_east" => s.v_east,
+        "roll" => s.roll,
+        "pitch" => s.pitch,
+        "heading" => s.heading,
+        "accel_bias_x" => s.accel_bias_x,
+        "accel_bias_y" => s.accel_bias_y,
+        "gyro_bias_x" => s.gyro_bias_x,
+        "gyro_bias_y" => s.gyro_bias_y,
+        "gyro_bias_z" => s.gyro_bias_z,
+        "log_scale_factor" => s.log_scale_factor,
+        "log_bias" => s.log_bias,
+        "current_north" => s.current_north,
+        "current_east" => s.current_east,
+        _ => return None,
+    })
+}
+
+/// The paper's figures, `(key, time [s], percent)`; its text gives "accelerometer bias",
+/// "gyro x, y", "sea current" without an axis, so both axes carry the same figure.
+pub const PAPER_PERCENT: [(&str, u32, f64); 8] = [
+    ("gyro_bias_x", 500, 90.0),
+    ("gyro_bias_y", 500, 90.0),
+    ("current_north", 500, 50.0),
+    ("current_east", 500, 50.0),
+    ("accel_bias_x", 500, 33.0),
+    ("accel_bias_y", 500, 33.0),
+    ("gyro_bias_z", 500, 10.0),
+    ("gyro_bias_z", 1200, 50.0),
+];
+
+/// Estimation percentage `100·(1 − σ(t)/σ(0))`.
+pub fn estimation_percent(sigma0: f64, sigma_t: f64) -> f64 {
+    100.0 * (1.0 - sigma_t / sigma0)
+}
+
+/// One row of a sigma time series.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SigmaRecord {
+    /// Time [s].
+    pub t: f64,
+    /// The filter's sigmas at `t`.
+    pub sigma: SigmaSolution,
+}
+
+/// The paper's scenario for a configuration: its truth and the filter configuration whose
+/// initial velocity is the truth's (speed 4.572 m/s along `init.heading`).
+pub fn paper_truth(cfg: &Config, duration: f64) -> (Truth, Config) {
+    let spec = TrajectorySpec::paper(cfg, duration);
+    let mut filter_cfg = *cfg;
+    filter_cfg.init_v_north = spec.speed * spec.heading0.cos();
+    filter_cfg.init_v_east = spec.speed * spec.heading0.sin();
+    (Truth::new(spec), filter_cfg)
+}
+
+/// The paper's method: the filter's covariance along the exact truth (ideal sensors, the
+/// filter started on the truth), recorded every `record_every` seconds from 0 to `duration`.
+pub fn covariance_analysis(
+    cfg: &Config,
+    duration: f64,
+    record_every: f64,
+) -> Result<Vec<SigmaRecord>, ConfigError> {
+    let (truth, filter_cfg) = paper_truth(cfg, duration);
+    let mut filter = Filter::new(&filter_cfg)?;
+    let rate = 1.0 / cfg.imu_max_step;
+    let samples = SensorSim::new(&truth, SensorErrors::default(), rate, 0);
+    let every = (record_every * rate).round().max(1.0) as u64;
+    let total = (duration * rate).round() as u64;
+    let mut out = vec![SigmaRecord {
+        t: 0.0,
+        sigma: filter.solution().sigma,
+    }];
+    for (k, s) in samples.take(total as usize).enumerate() {
+        filter
+            .step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
+            .expect("simulated samples are finite");
+        if (k as u64 + 1) % every == 0 {
+            out.push(SigmaRecord {
+                t: (k as u64 + 1) as f64 / rate,
+                sigma: filter.solution().sigma,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// The record closest to time `t`.
+pub fn record_at(records: &[SigmaRecord], t: f64) -> &SigmaRecord {
+    records
+        .iter()
+        .min_by(|a, b| (a.t - t).abs().total_cmp(&(b.t - t).abs()))
+        .expect("non-empty records")
+}
+
+// ---------------------------------------------------------------------------------------
+// Monte Carlo.
+
+/// The error components a Monte Carlo run records, in order.
+pub const MC_COMPONENTS: [&str; 14] = [
+    "v_north",
+    "v_east",
+    "roll",
+    "pitch",
+    "heading",
+    "accel_bias_x",
+    "accel_bias_y",
+    "gyro_bias_x",
+    "gyro_bias_y",
+    "gyro_bias_z",
+    "log_scale_factor",
+    "log_bias",
+    "current_north",
+    "current_east",
+];
+
+/// State groups for consistency statistics: name and indices into [`MC_COMPONENTS`].
+pub const MC_GROUPS: [(&str, &[usize]); 6] = [
+    ("velocity", &[0, 1]),
+    ("attitude", &[2, 3, 4]),
+    ("accel_bias", &[5, 6]),
+    ("gyro_bias", &[7, 8, 9]),
+    ("log", &[10, 11]),
+    ("current", &[12, 13]),
+];
+
+/// Monte Carlo settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct McSettings {
+    /// Number of runs.
+    pub runs: usize,
+    /// Seed of run 0 (run i uses a seed derived from `seed` and i).
+    pub seed: u64,
+    /// Simulated duration [s].
+    pub duration: f64,
+    /// Record interval [s].
+    pub record_every: f64,
+    /// Worker threads.
+    pub threads: usize,
+}
+
+/// One recorded instant of one run: errors (estimate − truth) and the filter's sigmas, in
+/// [`MC_COMPONENTS`] order, and the NEES of the attitude and gyro-bias groups.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct McRecord {
+    /// Time [s].
+    pub t: f64,
+    /// Errors.
+    pub error: [f64; 14],
+    /// Sigmas.
+    pub sigma: [f64; 14],
+    /// NEES of (roll, pitch, heading) with the full 3×3 covariance.
+    pub nees_attitude: f64,
+    /// NEES of the gyro bias with the full 3×3 covariance.
+    pub nees_gyro_bias: f64,
+}
+
+/// The seed of run `i` of a campaign seeded with `seed`.
+pub fn run_seed(seed: u64, i: usize) -> u64 {
+    seed.wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        .wrapping_add(i as u64 * 0xD1B5_4A32_D192_ED03 + 1)
+}
+
+/// A Monte Carlo draw of the paper's scenario: the truth (with Markov current and sideslip),
+/// the injected sensor errors, and the filter configuration whose initial solution carries a
+/// misalignment and velocity error drawn from the initial sigmas.
+#[derive(Clone, Debug)]
+pub struct McScenario {
+    /// The truth.
+    pub truth: Truth,
+    /// Injected sensor errors.
+    pub errors: SensorErrors,
+    /// Filter configuration (the INS's initial solution = truth + drawn errors).
+    pub filter_cfg: Config,
+    /// Seed for the sensor noise.
+    pub noise_seed: u64,
+}
+
+/// Draws one Monte Carlo scenario from `cfg` with `seed`.
+pub fn draw_scenario(cfg: &Config, seed: u64, duration: f64) -> McScenario {
+    let mut rng = Rng::new(seed);
+    let spec = TrajectorySpec::paper(cfg, duration).with_disturbances(
+        &mut rng,
+        cfg.sigma0_current,
+        cfg.current_correlation_distance,
+        30.0,
+        cfg.noise_log,
+        cfg.kf_period,
+    );
+    let truth = Truth::new(spec);
+    let errors = SensorErrors::draw(cfg, &mut rng);
+    let t0 = truth.state(0.0);
+    let mut filter_cfg = *cfg;
+    filter_cfg.init_latitude = t0.lat;
+    filter_cfg.init_longitude = t0.lon;
+    filter_cfg.init_v_north = t0.v_n[0] + cfg.sigma0_velocity * rng.normal();
+    filter_cfg.init_v_east = t0.v_n[1] + cfg.sigma0_velocity * rng.normal();
+    filter_cfg.init_roll = t0.euler[0] + cfg.sigma0_roll * rng.normal();
+    filter_cfg.init_pitch = t0.euler[1] + cfg.sigma0_pitch * rng.normal();
+    filter_cfg.init_heading = wrap_pi(t0.euler[2] + cfg.sigma0_heading * rng.normal());
+    McScenario {
+        truth,
+        errors,
+        filter_cfg,
+        noise_seed: rng.next_u64(),
+    }
+}
+
+/// Runs one Monte Carlo scenario, recording every `record_every` seconds.
+pub fn run_scenario(
+    sc: &McScenario,
+    duration: f64,
+    record_every: f64,
+) -> Result<Vec<McRecord>, ConfigError> {
+    let cfg = &sc.filter_cfg;
+    let mut filter = Filter::new(cfg)?;
+    let rate = 1.0 / cfg.imu_max_step;
+    let every = (record_every * rate).round().max(1.0) as u64;
+    let total = (duration * rate).round() as u64;
+    let sim = SensorSim::new(&sc.truth, sc.errors, rate, sc.noise_seed);
+    let mut out = Vec::with_capacity((total / every) as usize + 1);
+    out.push(mc_record(&filter, sc, 0.0));
+    for (k, s) in sim.take(total as usize).enumerate() {
+        filter
+            .step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
+            .expect("simulated samples are finite");
+        let n = k as u64 + 1;
+        if n % every == 0 {
+            out.push(mc_record(&filter, sc, n as f64 / rate));
+        }
+    }
+    Ok(out)
+}
+
+fn mc_record(filter: &Filter, sc: &McScenario, t: f64) -> McRecord {
+    let truth = sc.truth.state(t);
+    let sol = filter.solution();
+    let e = &sc.errors;
+    let q = filter.nav().q_bn;
+    let att = euler_from_quat(&q);
+    let att_err = Vector3::new(
+        wrap_pi(att[0] - truth.euler[0]),
+        wrap_pi(att[1] - truth.euler[1]),
+        wrap_pi(att[2] - truth.euler[2]),
+    );
+    let error = [
+        sol.nav.v_north - truth.v_n[0],
+        sol.nav.v_east - truth.v_n[1],
+        att_err[0],
+        att_err[1],
+        att_err[2],
+        sol.est.accel_bias_x - e.accel_bias[0],
+        sol.est.accel_bias_y - e.accel_bias[1],
+        sol.est.gyro_bias_x - e.gyro_bias[0],
+        sol.est.gyro_bias_y - e.gyro_bias[1],
+        sol.est.gyro_bias_z - e.gyro_bias[2],
+        sol.est.log_scale_factor - e.log_scale_factor,
+        sol.est.log_bias - e.log_bias,
+        sol.est.current_north - truth.current[0],
+        sol.est.current_east - truth.current[1],
+    ];
+    let s = sol.sigma;
+    let sigma = [
+        s.v_north,
+        s.v_east,
+        s.roll,
+        s.pitch,
+        s.heading,
+        s.accel_bias_x,
+        s.accel_bias_y,
+        s.gyro_bias_x,
+        s.gyro_bias_y,
+        s.gyro_bias_z,
+        s.log_scale_factor,
+        s.log_bias,
+        s.current_north,
+        s.current_east,
+    ];
+    let p = filter.covariance();
+    let j = euler_jacobian(&q);
+    let p_att: Matrix3<f64> = j * p.fixed_view::<4, 4>(Q0, Q0) * j.transpose();
+    let p_g: Matrix3<f64> = p.fixed_view::<3, 3>(BGX, BGX).into_owned();
+    let e_g = Vector3::new(error[7], error[8], error[9]);
+    let nees = |m: &Matrix3<f64>, v: &Vector3<f64>| {
+        m.try_inverse()
+            .map_or(f64::NAN, |inv| (v.transpose() * inv * v)[(0, 0)])
+    };
+    McRecord {
+        t,
+        error,
+        sigma,
+        nees_attitude: nees(&p_att, &att_err),
+        nees_gyro_bias: nees(&p_g, &e_g),
+    }
+}
+
+/// Runs a Monte Carlo campaign; returns the records of each run.
+pub fn monte_carlo(cfg: &Config, settings: &McSettings) -> Result<Vec<Vec<McRecord>>, ConfigError> {
+    cfg.validate()?;
+    let threads = settings.threads.max(1).min(settings.runs.max(1));
+    let mut results: Vec<Option<Result<Vec<McRecord>, ConfigError>>> = vec![None; settings.runs];
+    std::thread::scope(|scope| {
+        let chunks: Vec<_> = results
+            .chunks_mut(settings.runs.div_ceil(threads).max(1))
+            .enumerate()
+            .collect();
+        let chunk_len = settings.runs.div_ceil(threads).max(1);
+        for (c, chunk) in chunks {
+            scope.spawn(move || {
+                for (j, slot) in chunk.iter_mut().enumerate() {
+                    let i = c * chunk_len + j;
+                    let sc = draw_scenario(cfg, run_seed(settings.seed, i), settings.duration);
+                    *slot = Some(run_scenario(&sc, settings.duration, settings.record_every));
+                }
+            });
+        }
+    });
+    results
+        .into_iter()
+        .map(|r| r.expect("every run executed"))
+        .collect()
+}
+
+/// Consistency of a campaign from `t_from` on.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Consistency {
+    /// Number of runs.
+    pub runs: usize,
+    /// Time the statistics start [s].
+    pub t_from: f64,
+    /// rms(error/σ) per group ([`MC_GROUPS`] order), over runs, times and components.
+    pub rms_normalized: Vec<(String, f64)>,
+    /// rms(error/σ) per component ([`MC_COMPONENTS`] order).
+    pub rms_normalized_component: Vec<(String, f64)>,
+    /// At each checked time: (t, mean attitude NEES, mean gyro-bias NEES).
+    pub nees: Vec<(f64, f64, f64)>,
+    /// Two-sided 95 % band of the mean NEES of a 3-dof group over `runs` runs.
+    pub nees_band_3dof: (f64, f64),
+}
+
+/// Quantile of χ²(k) at the standard-normal quantile `z` (Wilson–Hilferty).
+pub fn chi2_quantile(k: f64, z: f64) -> f64 {
+    let a = 2.0 / (9.0 * k);
+    k * (1.0 - a + z * a.sqrt()).powi(3)
+}
+
+/// Consistency statistics of a campaign from `t_from` [s] on; the NEES is checked at
+/// `nees_times`.
+pub fn consistency(runs: &[Vec<McRecord>], t_from: f64, nees_times: &[f64]) -> Consistency {
+    let mut comp = vec![(0.0, 0usize); 14];
+    for run in runs {
+        for r in run.iter().filter(|r| r.t >= t_from - 1e-9) {
+            for (k, c) in comp.iter_mut().enumerate() {
+                if r.sigma[k] > 0.0 {
+                    c.0 += (r.error[k] / r.sigma[k]).powi(2);
+                    c.1 += 1;
+                }
+            }
+        }
+    }
+    let rms = |idx: &[usize]| {
+        let (s, n) = idx.iter().fold((0.0, 0usize), |acc, &k| {
+            (acc.0 + comp[k].0, acc.1 + comp[k].1)
+        });
+        (s / n.max(1) as f64).sqrt()
+    };
+    let n = runs.len();
+    let nees = nees_times
+        .iter()
+        .map(|&t| {
+            let mut a = 0.0;
+            let mut g = 0.0;
+            for run in runs {
+                let r = run
+                    .iter()
+                    .min_by(|x, y| (x.t - t).abs().total_cmp(&(y.t - t).abs()))
+                    .expect("records");
+                a += r.nees_attitude;
+                g += r.nees_gyro_bias;
+            }
+            (t, a / n as f64, g / n as f64)
+        })
+        .collect();
+    let k = 3.0 * n as f64;
+    Consistency {
+        runs: n,
+        t_from,
+        rms_normalized: MC_GROUPS
+            .iter()
+            .map(|(g, idx)| (g.to_string(), rms(idx)))
+            .collect(),
+        rms_normalized_component: MC_COMPONENTS
+            .iter()
+            .enumerate()
+            .map(|(k, c)| (c.to_string(), rms(&[k])))
+            .collect(),
+        nees,
+        nees_band_3dof: (
+            chi2_quantile(k, -1.959_964) / n as f64,
+            chi2_quantile(k, 1.959_964) / n as f64,
+        ),
+    }
+}

@@ -1,0 +1,740 @@
+//! The navigation filter: strapdown INS + 15-state indirect-feedback Kalman filter, fed IMU
+//! samples and log readings, asked for its [`Solution`].
+//!
+//! # Schedule
+//!
+//! Time runs from 0 at construction. The covariance is propagated on a grid of
+//! `kf.period / n` with `n = ⌈kf.period / 1 s⌉` (so the grid step is at most 1 s); the log
+//! update runs at every `kf.period`, i.e. on every n-th grid point, when the log reading given
+//! with the step that reaches it is valid. [`Filter::step`] splits its `dt` into mechanization
+//! sub-steps of at most `imu.max_step` and ends a sub-step exactly on every grid point, so the
+//! same held inputs give the same filter whatever the caller's step size.
+//!
+//! # Feedback
+//!
+//! After each update the estimated errors are fed back — `V ← V − δV`, `Q ← (Q − δq)/|Q − δq|`,
+//! sensor, log and current estimates `+=` their residuals — and the error state is reset to
+//! zero. The covariance is kept (the reset removes the estimate, not the uncertainty), with its
+//! quaternion rows and columns projected onto the tangent space of the new `Q`.
+
+use crate::aiding::{log_measurement, LogEstimates};
+use crate::attitude::{euler_from_quat, euler_jacobian, quat_from_euler, quat_from_euler_jacobian};
+use crate::config::{Config, ConfigError, QuaternionBlock, PARAMETERS};
+use crate::error_model::{self, Mat15, Nominal};
+use crate::kalman;
+use crate::state::{BAX, BAY, BGX, BGY, BGZ, CE, CN, LB, N, Q0, SF, VE, VN};
+use crate::strapdown::{self, NavState};
+use nalgebra::{Matrix4, Vector2, Vector3, Vector4};
+use std::fmt;
+
+/// The filter's running estimates of the sensor errors and the current (measured = true +
+/// error; for the log, measured = (1 + scale factor)·true + bias).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SensorEstimates {
+    /// Accelerometer bias, body x and y [m/s²].
+    pub accel_bias: Vector2<f64>,
+    /// Gyro bias, body x, y, z [rad/s].
+    pub gyro_bias: Vector3<f64>,
+    /// Log scale-factor error [-].
+    pub log_scale_factor: f64,
+    /// Log bias [m/s].
+    pub log_bias: f64,
+    /// Sea current, the water's velocity over ground, north and east [m/s].
+    pub current: Vector2<f64>,
+}
+
+/// Navigation outputs.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct NavSolution {
+    /// Latitude [rad].
+    pub latitude: f64,
+    /// Longitude [rad].
+    pub longitude: f64,
+    /// Height [m].
+    pub height: f64,
+    /// North velocity [m/s].
+    pub v_north: f64,
+    /// East velocity [m/s].
+    pub v_east: f64,
+    /// Down velocity [m/s].
+    pub v_down: f64,
+    /// Roll [rad].
+    pub roll: f64,
+    /// Pitch [rad].
+    pub pitch: f64,
+    /// Heading [rad], in (−π, π].
+    pub heading: f64,
+    /// Body-to-NED quaternion `[q0, q1, q2, q3]`.
+    pub q: [f64; 4],
+}
+
+/// Estimated sensor errors and current (see [`SensorEstimates`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EstimateSolution {
+    /// Accelerometer bias x [m/s²].
+    pub accel_bias_x: f64,
+    /// Accelerometer bias y [m/s²].
+    pub accel_bias_y: f64,
+    /// Gyro bias x [rad/s].
+    pub gyro_bias_x: f64,
+    /// Gyro bias y [rad/s].
+    pub gyro_bias_y: f64,
+    /// Gyro bias z [rad/s].
+    pub gyro_bias_z: f64,
+    /// Log scale-factor error [-].
+    pub log_scale_factor: f64,
+    /// Log bias [m/s].
+    pub log_bias: f64,
+    /// Current north [m/s].
+    pub current_north: f64,
+    /// Current east [m/s].
+    pub current_east: f64,
+}
+
+/// The filter's 1σ of each error (same units as the estimates; attitude in rad).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SigmaSolution {
+    /// North velocity error [m/s].
+    pub v_north: f64,
+    /// East velocity error [m/s].
+    pub v_east: f64,
+    /// Roll error [rad].
+    pub roll: f64,
+    /// Pitch error [rad].
+    pub pitch: f64,
+    /// Heading error [rad].
+    pub heading: f64,
+    /// Accelerometer bias x [m/s²].
+    pub accel_bias_x: f64,
+    /// Accelerometer bias y [m/s²].
+    pub accel_bias_y: f64,
+    /// Gyro bias x [rad/s].
+    pub gyro_bias_x: f64,
+    /// Gyro bias y [rad/s].
+    pub gyro_bias_y: f64,
+    /// Gyro bias z [rad/s].
+    pub gyro_bias_z: f64,
+    /// Log scale factor [-].
+    pub log_scale_factor: f64,
+    /// Log bias [m/s].
+    pub log_bias: f64,
+    /// Current north [m/s].
+    pub current_north: f64,
+    /// Current east [m/s].
+    pub current_east: f64,
+}
+
+/// Kalman-filter counters and the last innovation.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct KfSolution {
+    /// Number of log updates applied.
+    pub updates: u64,
+    /// Last innovation, north [m/s].
+    pub innovation_north: f64,
+    /// Last innovation, east [m/s].
+    pub innovation_east: f64,
+    /// Last normalised innovation squared [-].
+    pub nis: f64,
+}
+
+/// Everything the filter reports.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Solution {
+    /// Time since the filter started [s].
+    pub time: f64,
+    /// Navigation solution.
+    pub nav: NavSolution,
+    /// Sensor-error and current estimates.
+    pub est: EstimateSolution,
+    /// 1σ of the errors.
+    pub sigma: SigmaSolution,
+    /// Kalman-filter status.
+    pub kf: KfSolution,
+}
+
+/// A sample the filter refuses; the filter is left exactly as it was.
+#[derive(Clone, Debug, PartialEq)]
+pub enum InputError {
+    /// The step is not a finite positive number of seconds.
+    BadStep(f64),
+    /// A named input is NaN or infinite.
+    NotFinite {
+        /// The input's name (`imu.gyro_x`, ..., `log.speed`).
+        name: &'static str,
+        /// Its value.
+        value: f64,
+    },
+}
+
+impl fmt::Display for InputError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            InputError::BadStep(dt) => write!(f, "step size {dt} s is not finite and positive"),
+            InputError::NotFinite { name, value } => {
+                write!(f, "input {name} = {value} is not finite")
+            }
+        }
+    }
+}
+
+impl std::error::Error for InputError {}
+
+/// The input names, in the order of [`Filter::step`]'s arguments.
+pub const INPUT_NAMES: [&str; 7] = [
+    "imu.gyro_x",
+    "imu.gyro_y",
+    "imu.gyro_z",
+    "imu.accel_x",
+    "imu.accel_y",
+    "imu.accel_z",
+    "log.speed",
+];
+
+/// The E.M.-log-aided strapdown INS with its 15-state Kalman filter.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Filter {
+    cfg: Config,
+    nav: NavState,
+    est: SensorEstimates,
+    p: Mat15,
+    /// Completed grid points since start.
+    grid_index: u64,
+    /// Grid points per Kalman update.
+    grid_per_update: u64,
+    /// Grid step [s].
+    grid_dt: f64,
+    /// Time since the last grid point [s].
+    acc_dt: f64,
+    /// ∫ compensated f^b dt since the last grid point [m/s].
+    acc_f: Vector3<f64>,
+    /// ∫ compensated ω_ib^b dt since the last grid point [rad].
+    acc_w: Vector3<f64>,
+    /// Latest speed through water used for τ = d/v [m/s].
+    water_speed: f64,
+    kf: KfSolution,
+}
+
+impl Filter {
+    /// Builds a filter from a configuration, after validating it.
+    pub fn new(cfg: &Config) -> Result<Self, ConfigError> {
+        cfg.validate()?;
+        let euler = Vector3::new(cfg.init_roll, cfg.init_pitch, cfg.init_heading);
+        let q_bn = quat_from_euler(&euler);
+        let nav = NavState {
+            lat: cfg.init_latitude,
+            lon: cfg.init_longitude,
+            h: cfg.init_height,
+            v_n: Vector3::new(cfg.init_v_north, cfg.init_v_east, 0.0),
+            q_bn,
+        };
+        let mut p = Mat15::zeros();
+        for k in [VN, VE] {
+            p[(k, k)] = cfg.sigma0_velocity.powi(2);
+        }
+        let jq = quat_from_euler_jacobian(&euler);
+        let att = nalgebra::Matrix3::from_diagonal(&Vector3::new(
+            cfg.sigma0_roll.powi(2),
+            cfg.sigma0_pitch.powi(2),
+            cfg.sigma0_heading.powi(2),
+        ));
+        p.fixed_view_mut::<4, 4>(Q0, Q0)
+            .copy_from(&(jq * att * jq.transpose()));
+        for k in [BAX, BAY] {
+            p[(k, k)] = cfg.sigma0_accel_bias.powi(2);
+        }
+        for k in [BGX, BGY, BGZ] {
+            p[(k, k)] = cfg.sigma0_gyro_bias.powi(2);
+        }
+        p[(SF, SF)] = cfg.sigma0_log_scale_factor.powi(2);
+        p[(LB, LB)] = cfg.sigma0_log_bias.powi(2);
+        for k in [CN, CE] {
+            p[(k, k)] = cfg.sigma0_current.powi(2);
+        }
+        kalman::symmetrize(&mut p);
+        let grid_per_update = (cfg.kf_period - 1e-9).ceil().max(1.0) as u64;
+        Ok(Filter {
+            cfg: *cfg,
+            nav,
+            est: SensorEstimates {
+                accel_bias: Vector2::zeros(),
+                gyro_bias: Vector3::zeros(),
+                log_scale_factor: 0.0,
+                log_bias: 0.0,
+                current: Vector2::zeros(),
+            },
+            p,
+            grid_index: 0,
+            grid_per_update,
+            grid_dt: cfg.kf_period / grid_per_update as f64,
+            acc_dt: 0.0,
+            acc_f: Vector3::zeros(),
+            acc_w: Vector3::zeros(),
+            water_speed: cfg.init_v_north.hypot(cfg.init_v_east),
+            kf: KfSolution::default(),
+        })
+    }
+
+    /// The configuration the filter was built with.
+    pub fn config(&self) -> &Config {
+        &self.cfg
+    }
+
+    /// Time since start [s].
+    pub fn time(&self) -> f64 {
+        self.grid_index as f64 * self.grid_dt + self.acc_dt
+    }
+
+    /// The INS navigation state.
+    pub fn nav(&self) -> &NavState {
+        &self.nav
+    }
+
+    /// The sensor-error and current estimates.
+    pub fn estimates(&self) -> &SensorEstimates {
+        &self.est
+    }
+
+    /// The 15×15 error covariance (state order of [`crate::state`]).
+    pub fn covariance(&self) -> &Mat15 {
+        &self.p
+    }
+
+    /// Advances the filter by `dt` [s] with the body rate `gyro` = ω_ib^b [rad/s] and specific
+    /// force `accel` = f^b [m/s²] held over the step, and the log reading `log_speed` [m/s]
+    /// (forward speed through water), used by a Kalman update that falls in the step when
+    /// `log_valid`. A non-finite or non-positive `dt` or a non-finite sample is rejected and
+    /// the filter is left unchanged.
+    pub fn step(
+        &mut self,
+        dt: f64,
+        gyro: &[f64; 3],
+        accel: &[f64; 3],
+        log_speed: f64,
+        log_valid: bool,
+    ) -> Result<(), InputError> {
+        check_inputs(dt, gyro, accel, log_speed)?;
+        let gyro = Vector3::from_row_slice(gyro);
+        let accel = Vector3::from_row_slice(accel);
+        let max_step = self.cfg.imu_max_step;
+        let tol = 1e-9 * self.grid_dt.min(max_step);
+        let mut remaining = dt;
+        while remaining > tol {
+            let to_grid = self.grid_dt - self.acc_dt;
+            let mut h = remaining.min(max_step);
+            let reach = h >= to_grid - tol;
+            if reach {
+                h = to_grid;
+            } else if remaining - h <= tol {
+                h = remaining;
+            }
+            let w = gyro - self.est.gyro_bias;
+            let f = accel - Vector3::new(self.est.accel_bias[0], self.est.accel_bias[1], 0.0);
+            strapdown::step(&mut self.nav, h, &w, &f);
+            self.acc_dt += h;
+            self.acc_f += f * h;
+            self.acc_w += w * h;
+            remaining -= h;
+            if log_valid {
+                self.water_speed =
+                    ((log_speed - self.est.log_bias) / (1.0 + self.est.log_scale_factor)).abs();
+            }
+            if reach {
+                self.grid_point(log_speed, log_valid);
+            }
+        }
+        Ok(())
+    }
+
+    /// Covariance propagation over the grid interval just completed, then the log update if
+    /// one is due.
+    fn grid_point(&mut self, log_speed: f64, log_valid: bool) {
+        let dt = self.acc_dt;
+        let tau = self.cfg.current_tau(self.water_speed);
+        let nom = Nominal {
+            v_n: self.nav.v_n,
+            q_bn: self.nav.q_bn,
+            f_b: self.acc_f / dt,
+            omega_ib_b: self.acc_w / dt,
+            lat: self.nav.lat,
+            h: self.nav.h,
+            tau,
+        };
+        let f = error_model::system_matrix(&nom, self.cfg.quaternion_block);
+        let q = error_model::process_noise_density(
+            &nom,
+            self.cfg.noise_accel,
+            self.cfg.noise_gyro,
+            self.cfg.sigma0_current,
+        );
+        let (phi, qd) = error_model::discretize(&f, &q, dt, tau, self.cfg.sigma0_current);
+        kalman::propagate(&mut self.p, &phi, &qd);
+        project_norm_direction(&mut self.p, &self.nav.q_bn);
+        self.est.current *= (-dt / tau).exp();
+
+        self.grid_index += 1;
+        self.acc_dt = 0.0;
+        self.acc_f = Vector3::zeros();
+        self.acc_w = Vector3::zeros();
+        if log_valid && self.grid_index % self.grid_per_update == 0 {
+            self.log_update(log_speed);
+        }
+    }
+
+    fn log_update(&mut self, log_speed: f64) {
+        let est = LogEstimates {
+            scale_factor: self.est.log_scale_factor,
+            bias: self.est.log_bias,
+            current: self.est.current,
+        };
+        let m = log_measurement(
+            &self.nav.v_n,
+            &self.nav.q_bn,
+            log_speed,
+            &est,
+            self.cfg.noise_log,
+        );
+        let Some(u) = kalman::update(&self.p, &m.z, &m.h, &m.r) else {
+            return;
+        };
+        let dx = u.dx;
+        self.nav.v_n[0] -= dx[VN];
+        self.nav.v_n[1] -= dx[VE];
+        let q = self.nav.q_bn - Vector4::new(dx[Q0], dx[Q0 + 1], dx[Q0 + 2], dx[Q0 + 3]);
+        self.nav.q_bn = q / q.norm();
+        self.est.accel_bias += Vector2::new(dx[BAX], dx[BAY]);
+        self.est.gyro_bias += Vector3::new(dx[BGX], dx[BGY], dx[BGZ]);
+        self.est.log_scale_factor += dx[SF];
+        self.est.log_bias += dx[LB];
+        self.est.current += Vector2::new(dx[CN], dx[CE]);
+        self.p = u.p;
+        project_norm_direction(&mut self.p, &self.nav.q_bn);
+        self.kf.updates += 1;
+        self.kf.innovation_north = m.z[0];
+        self.kf.innovation_east = m.z[1];
+        self.kf.nis = u.nis;
+    }
+
+    /// The current solution: navigation state, estimates, sigmas and Kalman counters.
+    pub fn solution(&self) -> Solution {
+        let q = self.nav.q_bn;
+        let e = euler_from_quat(&q);
+        let sd = |k: usize| self.p[(k, k)].max(0.0).sqrt();
+        let j = euler_jacobian(&q);
+        let patt = j * self.p.fixed_view::<4, 4>(Q0, Q0) * j.transpose();
+        let sa = |k: usize| patt[(k, k)].max(0.0).sqrt();
+        Solution {
+            time: self.time(),
+            nav: NavSolution {
+                latitude: self.nav.lat,
+                longitude: self.nav.lon,
+                height: self.nav.h,
+                v_north: self.nav.v_n[0],
+                v_east: self.nav.v_n[1],
+                v_down: self.nav.v_n[2],
+                roll: e[0],
+                pitch: e[1],
+                heading: e[2],
+                q: [q[0], q[1], q[2], q[3]],
+            },
+            est: EstimateSolution {
+                accel_bias_x: self.est.accel_bias[0],
+                accel_bias_y: self.est.accel_bias[1],
+                gyro_bias_x: self.est.gyro_bias[0],
+                gyro_bias_y: self.est.gyro_bias[1],
+                gyro_bias_z: self.est.gyro_bias[2],
+                log_scale_factor: self.est.log_scale_factor,
+                log_bias: self.est.log_bias,
+                current_north: self.est.current[0],
+                current_east: self.est.current[1],
+            },
+            sigma: SigmaSolution {
+                v_north: sd(VN),
+                v_east: sd(VE),
+                roll: sa(0),
+                pitch: sa(1),
+                heading: sa(2),
+                accel_bias_x: sd(BAX),
+                accel_bias_y: sd(BAY),
+                gyro_bias_x: sd(BGX),
+                gyro_bias_y: sd(BGY),
+                gyro_bias_z: sd(BGZ),
+                log_scale_factor: sd(SF),
+                log_bias: sd(LB),
+                current_north: sd(CN),
+                current_east: sd(CE),
+            },
+            kf: self.kf,
+        }
+    }
+}
+
+fn check_inputs(
+    dt: f64,
+    gyro: &[f64; 3],
+    accel: &[f64; 3],
+    log_speed: f64,
+) -> Result<(), InputError> {
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(InputError::BadStep(dt));
+    }
+    let values = [
+        gyro[0], gyro[1], gyro[2], accel[0], accel[1], accel[2], log_speed,
+    ];
+    for (name, value) in INPUT_NAMES.iter().zip(values) {
+        if !value.is_finite() {
+            return Err(InputError::NotFinite { name, value });
+        }
+    }
+    Ok(())
+}
+
+/// Projects the quaternion rows and columns of `p` onto the tangent space `I − Q Qᵀ` of the
+/// unit quaternion `q`, removing any variance along the norm direction.
+fn project_norm_direction(p: &mut Mat15, q: &Vector4<f64>) {
+    let t = Matrix4::identity() - q * q.transpose();
+    let rows = t * p.fixed_rows::<4>(Q0);
+    p.fixed_rows_mut::<4>(Q0).copy_from(&rows);
+    let cols = p.fixed_columns::<4>(Q0) * t;
+    p.fixed_columns_mut::<4>(Q0).copy_from(&cols);
+    kalman::symmetrize(p);
+}
+
+// ---------------------------------------------------------------------------------------
+// State serialisation.
+
+const MAGIC: &[u8; 4] = b"EMLI";
+const FORMAT_VERSION: u32 = 1;
+
+/// A byte string that is not a filter state.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum DecodeError {
+    /// Wrong length for this format version.
+    Length {
+        /// Bytes expected.
+        expected: usize,
+        /// Bytes given.
+        got: usize,
+    },
+    /// Does not start with the magic `EMLI`.
+    Magic,
+    /// A format version this build cannot read.
+    Version(u32),
+    /// A field holds an impossible value.
+    Invalid(&'static str),
+}
+
+impl fmt::Display for DecodeError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            DecodeError::Length { expected, got } => {
+                write!(f, "filter state has {got} bytes, expected {expected}")
+            }
+            DecodeError::Magic => write!(f, "not a filter state (bad magic)"),
+            DecodeError::Version(v) => {
+                write!(f, "filter state format version {v} is not supported")
+            }
+            DecodeError::Invalid(what) => write!(f, "filter state is corrupt: {what}"),
+        }
+    }
+}
+
+impl std::error::Error for DecodeError {}
+
+struct Writer(Vec<u8>);
+impl Writer {
+    fn f(&mut self, v: f64) {
+        self.0.extend_from_slice(&v.to_le_bytes());
+    }
+    fn u(&mut self, v: u64) {
+        self.0.extend_from_slice(&v.to_le_bytes());
+    }
+}
+
+struct Reader<'a>(&'a [u8]);
+impl Reader<'_> {
+    fn u(&mut self) -> u64 {
+        let (a, b) = self.0.split_at(8);
+        self.0 = b;
+        u64::from_le_bytes(a.try_into().expect("8 bytes"))
+    }
+    fn f(&mut self) -> f64 {
+        f64::from_bits(self.u())
+    }
+}
+
+/// Number of 8-byte words after the 8-byte header.
+const WORDS: usize =
+    1 + PARAMETERS.len() + 3 + 3 + 4 + 2 + 3 + 2 + 2 + N * N + 1 + 1 + 3 + 3 + 1 + 1 + 3;
+
+impl Filter {
+    /// Serialises the whole filter (configuration and state) into a self-describing byte
+    /// string: magic `EMLI`, a format version, then little-endian words.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut w = Writer(Vec::with_capacity(8 + 8 * WORDS));
+        w.0.extend_from_slice(MAGIC);
+        w.0.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+        w.u(match self.cfg.quaternion_block {
+            QuaternionBlock::Derived => 0,
+            QuaternionBlock::AsPrinted => 1,
+        });
+        for p in PARAMETERS {
+            w.f((p.get)(&self.cfg));
+        }
+        w.f(self.nav.lat);
+        w.f(self.nav.lon);
+        w.f(self.nav.h);
+        for k in 0..3 {
+            w.f(self.nav.v_n[k]);
+        }
+        for k in 0..4 {
+            w.f(self.nav.q_bn[k]);
+        }
+        for k in 0..2 {
+            w.f(self.est.accel_bias[k]);
+        }
+        for k in 0..3 {
+            w.f(self.est.gyro_bias[k]);
+        }
+        w.f(self.est.log_scale_factor);
+        w.f(self.est.log_bias);
+        for k in 0..2 {
+            w.f(self.est.current[k]);
+        }
+        for v in self.p.iter() {
+            w.f(*v);
+        }
+        w.u(self.grid_index);
+        w.f(self.acc_dt);
+        for k in 0..3 {
+            w.f(self.acc_f[k]);
+        }
+        for k in 0..3 {
+            w.f(self.acc_w[k]);
+        }
+        w.f(self.water_speed);
+        w.u(self.kf.updates);
+        w.f(self.kf.innovation_north);
+        w.f(self.kf.innovation_east);
+        w.f(self.kf.nis);
+        debug_assert_eq!(w.0.len(), 8 + 8 * WORDS);
+        w.0
+    }
+
+    /// Rebuilds a filter from [`Filter::to_bytes`]; a truncated, corrupted or foreign byte
+    /// string is rejected.
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, DecodeError> {
+        let expected = 8 + 8 * WORDS;
+        if bytes.len() < 8 || &bytes[..4] != MAGIC {
+            return Err(DecodeError::Magic);
+        }
+        let version = u32::from_le_bytes(bytes[4..8].try_into().expect("4 bytes"));
+        if version != FORMAT_VERSION {
+            return Err(DecodeError::Version(version));
+        }
+        if bytes.len() != expected {
+            return Err(DecodeError::Length {
+                expected,
+                got: bytes.len(),
+            });
+        }
+        let mut r = Reader(&bytes[8..]);
+        let block = match r.u() {
+            0 => QuaternionBlock::Derived,
+            1 => QuaternionBlock::AsPrinted,
+            _ => return Err(DecodeError::Invalid("error-model variant")),
+        };
+        let mut cfg = Config {
+            quaternion_block: block,
+            ..Config::default()
+        };
+        for p in PARAMETERS {
+            (p.set)(&mut cfg, r.f());
+        }
+        let mut filter = Filter::new(&cfg).map_err(|_| DecodeError::Invalid("configuration"))?;
+        filter.nav.lat = r.f();
+        filter.nav.lon = r.f();
+        filter.nav.h = r.f();
+        for k in 0..3 {
+            filter.nav.v_n[k] = r.f();
+        }
+        for k in 0..4 {
+            filter.nav.q_bn[k] = r.f();
+        }
+        for k in 0..2 {
+            filter.est.accel_bias[k] = r.f();
+        }
+        for k in 0..3 {
+            filter.est.gyro_bias[k] = r.f();
+        }
+        filter.est.log_scale_factor = r.f();
+        filter.est.log_bias = r.f();
+        for k in 0..2 {
+            filter.est.current[k] = r.f();
+        }
+        for v in filter.p.iter_mut() {
+            *v = r.f();
+        }
+        filter.grid_index = r.u();
+        filter.acc_dt = r.f();
+        for k in 0..3 {
+            filter.acc_f[k] = r.f();
+        }
+        for k in 0..3 {
+            filter.acc_w[k] = r.f();
+        }
+        filter.water_speed = r.f();
+        filter.kf.updates = r.u();
+        filter.kf.innovation_north = r.f();
+        filter.kf.innovation_east = r.f();
+        filter.kf.nis = r.f();
+        filter.check_consistent()?;
+        Ok(filter)
+    }
+
+    fn check_consistent(&self) -> Result<(), DecodeError> {
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        if !finite(&[self.nav.lat, self.nav.lon, self.nav.h])
+            || self.nav.lat.abs() >= std::f64::consts::FRAC_PI_2
+        {
+            return Err(DecodeError::Invalid("position"));
+        }
+        if !finite(self.nav.v_n.as_slice()) {
+            return Err(DecodeError::Invalid("velocity"));
+        }
+        if !finite(self.nav.q_bn.as_slice()) || (self.nav.q_bn.norm() - 1.0).abs() > 1e-6 {
+            return Err(DecodeError::Invalid("attitude quaternion"));
+        }
+        let e = &self.est;
+        if !finite(e.accel_bias.as_slice())
+            || !finite(e.gyro_bias.as_slice())
+            || !finite(&[e.log_scale_factor, e.log_bias])
+            || e.log_scale_factor <= -1.0
+            || !finite(e.current.as_slice())
+        {
+            return Err(DecodeError::Invalid("estimates"));
+        }
+        if !finite(self.p.as_slice()) || (self.p - self.p.transpose()).amax() != 0.0 {
+            return Err(DecodeError::Invalid("covariance"));
+        }
+        if (0..N).any(|k| self.p[(k, k)] < 0.0) {
+            return Err(DecodeError::Invalid("covariance diagonal"));
+        }
+        if !(self.acc_dt.is_finite()
+            && self.acc_dt >= 0.0
+            && self.acc_dt <= self.grid_dt * (1.0 + 1e-9))
+            || !finite(self.acc_f.as_slice())
+            || !finite(self.acc_w.as_slice())
+            || !(self.water_speed.is_finite() && self.water_speed >= 0.0)
+        {
+            return Err(DecodeError::Invalid("schedule"));
+        }
+        if !finite(&[
+            self.kf.innovation_north,
+            self.kf.innovation_east,
+            self.kf.nis,
+        ]) {
+            return Err(DecodeError::Invalid("Kalman counters"));
+        }
+        Ok(())
+    }
+}

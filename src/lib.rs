@@ -1,0 +1,29 @@
+//! # emlog-ins
+//!
+//! A strapdown INS aided by an electromagnetic speed log, with the 15-state indirect-feedback
+//! Kalman filter of Yu & Jeon (ADD) for in-motion alignment of an underwater vehicle.
+//!
+//! Data path: IMU sample and log reading → [`filter::Filter::step`] → strapdown
+//! mechanization ([`strapdown`]) → covariance propagation on a ≤ 1 s grid ([`error_model`],
+//! [`kalman`]) → every `kf.period` the log measurement ([`aiding`]) → Joseph update →
+//! feedback and reset → [`filter::Solution`].
+//!
+//! Units are SI everywhere (m, m/s, rad, rad/s, m/s²). Frames: body `b` (x forward,
+//! y starboard, z down) and local-level NED `n`.
+
+pub mod aiding;
+pub mod analysis;
+pub mod attitude;
+pub mod config;
+pub mod earth;
+pub mod error_model;
+pub mod filter;
+pub mod kalman;
+pub mod rng;
+pub mod sim;
+pub mod state;
+pub mod strapdown;
+pub mod units;
+
+pub use config::{Config, ConfigError};
+pub use filter::{Filter, InputError, Solution};
