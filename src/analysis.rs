@@ -206,15 +206,34 @@ pub struct McScenario {
     pub noise_seed: u64,
 }
 
+/// What a Monte Carlo truth contains beyond the drawn sensor errors.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScenarioOptions {
+    /// 1σ of a physical white sideslip (lateral speed through water) at the update times
+    /// [m/s]; 0 for none.
+    pub sideslip_sigma: f64,
+}
+
+impl Default for ScenarioOptions {
+    fn default() -> Self {
+        ScenarioOptions { sideslip_sigma: 0.0 }
+    }
+}
+
 /// Draws one Monte Carlo scenario from `cfg` with `seed`.
 pub fn draw_scenario(cfg: &Config, seed: u64, duration: f64) -> McScenario {
+    draw_scenario_with(cfg, seed, duration, &ScenarioOptions::default())
+}
+
+/// Draws one Monte Carlo scenario from `cfg` with `seed` and explicit options.
+pub fn draw_scenario_with(cfg: &Config, seed: u64, duration: f64, options: &ScenarioOptions) -> McScenario {
     let mut rng = Rng::new(seed);
     let spec = TrajectorySpec::paper(cfg, duration).with_disturbances(
         &mut rng,
         cfg.sigma0_current,
         cfg.current_correlation_distance,
         30.0,
-        cfg.noise_log,
+        options.sideslip_sigma,
         cfg.kf_period,
     );
     let truth = Truth::new(spec);

@@ -71,6 +71,15 @@ pub struct Config {
     pub kf_period: f64,
     /// Largest mechanization sub-step [s].
     pub imu_max_step: f64,
+    /// Innovation gate: an update whose NIS exceeds it is rejected [-] (χ², 2 dof).
+    pub kf_gate: f64,
+    /// Consecutive rejections after which the next update is applied with its R inflated so
+    /// that its NIS equals the gate (the recovery rule) [-].
+    pub kf_max_rejections: f64,
+    /// Largest plausible |ω_ib^b| component; a larger sample is rejected [rad/s].
+    pub imu_max_gyro: f64,
+    /// Largest plausible |f^b| component; a larger sample is rejected [m/s²].
+    pub imu_max_accel: f64,
     /// Which eq. (12) quaternion block to use (analysis option; not an FMU parameter).
     pub quaternion_block: QuaternionBlock,
 }
@@ -102,6 +111,10 @@ impl Default for Config {
             current_min_speed: 0.5,
             kf_period: 3.0,
             imu_max_step: 0.02,
+            kf_gate: CHI2_2DOF_999,
+            kf_max_rejections: 10.0,
+            imu_max_gyro: 10.0,
+            imu_max_accel: 160.0,
             quaternion_block: QuaternionBlock::Derived,
         }
     }
@@ -200,6 +213,9 @@ macro_rules! param {
 }
 
 const PI: f64 = std::f64::consts::PI;
+
+/// The 99.9 % point of χ²(2): −2 ln(0.001).
+pub const CHI2_2DOF_999: f64 = 13.815_510_557_964_274;
 
 /// Every filter parameter, in a fixed order (the FMU's value references follow it).
 pub const PARAMETERS: &[ParamSpec] = &[

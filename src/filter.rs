@@ -124,11 +124,32 @@ pub struct SigmaSolution {
     pub current_east: f64,
 }
 
+/// `kf.status`: normal operation (aligning, or aligned), last update applied.
+pub const KF_STATUS_NORMAL: i32 = 0;
+/// `kf.status`: coasting: the log was invalid at the last scheduled update.
+pub const KF_STATUS_COASTING: i32 = 1;
+/// `kf.status`: the last update was rejected by the innovation gate.
+pub const KF_STATUS_REJECTED: i32 = 2;
+/// `kf.status`: the last update followed `kf.max_rejections` rejections and was applied with
+/// its R inflated so that its NIS met the gate (the recovery rule).
+pub const KF_STATUS_INFLATED: i32 = 3;
+/// `kf.status`: the covariance was found not positive semi-definite (or not finite) since the
+/// last scheduled update and was repaired.
+pub const KF_STATUS_REPAIRED: i32 = 4;
+
 /// Kalman-filter counters and the last innovation.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct KfSolution {
-    /// Number of log updates applied.
+    /// Number of log updates applied (including inflated ones).
     pub updates: u64,
+    /// Number of updates rejected by the gate.
+    pub rejected: u64,
+    /// Consecutive rejections so far.
+    pub consecutive_rejections: u64,
+    /// Number of covariance repairs.
+    pub repairs: u64,
+    /// Status code, `KF_STATUS_*`.
+    pub status: i32,
     /// Last innovation, north [m/s].
     pub innovation_north: f64,
     /// Last innovation, east [m/s].
@@ -164,6 +185,15 @@ pub enum InputError {
         /// Its value.
         value: f64,
     },
+    /// A named IMU input is beyond its physical range (`imu.max_gyro`, `imu.max_accel`).
+    OutOfRange {
+        /// The input's name.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// The limit on its magnitude.
+        limit: f64,
+    },
 }
 
 impl fmt::Display for InputError {
@@ -172,6 +202,9 @@ impl fmt::Display for InputError {
             InputError::BadStep(dt) => write!(f, "step size {dt} s is not finite and positive"),
             InputError::NotFinite { name, value } => {
                 write!(f, "input {name} = {value} is not finite")
+            }
+            InputError::OutOfRange { name, value, limit } => {
+                write!(f, "input {name} = {value} is beyond the plausible range of ±{limit}")
             }
         }
     }
@@ -312,7 +345,7 @@ impl Filter {
         log_speed: f64,
         log_valid: bool,
     ) -> Result<(), InputError> {
-        check_inputs(dt, gyro, accel, log_speed)?;
+        check_inputs(dt, gyro, accel, log_speed, &self.cfg)?;
         let gyro = Vector3::from_row_slice(gyro);
         let accel = Vector3::from_row_slice(accel);
         let max_step = self.cfg.imu_max_step;
@@ -370,32 +403,78 @@ impl Filter {
         kalman::propagate(&mut self.p, &phi, &qd);
         project_norm_direction(&mut self.p, &self.nav.q_bn);
         self.est.current *= (-dt / tau).exp();
+        if self.repair_covariance() {
+            self.kf.repairs += 1;
+            self.kf.status = KF_STATUS_REPAIRED;
+        }
 
         self.grid_index += 1;
         self.acc_dt = 0.0;
         self.acc_f = Vector3::zeros();
         self.acc_w = Vector3::zeros();
-        if log_valid && self.grid_index % self.grid_per_update == 0 {
-            self.log_update(log_speed);
+        if self.grid_index % self.grid_per_update == 0 {
+            let repaired = self.kf.status == KF_STATUS_REPAIRED;
+            let status = if log_valid { self.log_update(log_speed) } else { KF_STATUS_COASTING };
+            self.kf.status = if repaired { KF_STATUS_REPAIRED } else { status };
         }
     }
 
-    fn log_update(&mut self, log_speed: f64) {
+    /// Checks that P is finite and positive semi-definite; repairs it if not (non-finite: back
+    /// to the initial covariance; indefinite: negative eigenvalues clamped to zero). Returns
+    /// whether it repaired anything.
+    fn repair_covariance(&mut self) -> bool {
+        if !self.p.iter().all(|v| v.is_finite()) {
+            let attitude = self.nav.q_bn;
+            let mut fresh = Filter::new(&self.cfg).expect("validated configuration").p;
+            project_norm_direction(&mut fresh, &attitude);
+            self.p = fresh;
+            return true;
+        }
+        if is_positive_semidefinite(&self.p) {
+            return false;
+        }
+        let eig = self.p.symmetric_eigen();
+        let lambda = eig.eigenvalues.map(|l| l.max(0.0));
+        self.p = eig.eigenvectors * Mat15::from_diagonal(&lambda) * eig.eigenvectors.transpose();
+        project_norm_direction(&mut self.p, &self.nav.q_bn);
+        true
+    }
+
+    /// The gated log update; returns the `KF_STATUS_*` outcome.
+    fn log_update(&mut self, log_speed: f64) -> i32 {
         let est = LogEstimates {
             scale_factor: self.est.log_scale_factor,
             bias: self.est.log_bias,
             current: self.est.current,
         };
-        let m = log_measurement(
-            &self.nav.v_n,
-            &self.nav.q_bn,
-            log_speed,
-            &est,
-            self.cfg.noise_log,
-        );
-        let Some(u) = kalman::update(&self.p, &m.z, &m.h, &m.r) else {
-            return;
+        let mut m = log_measurement(&self.nav.v_n, &self.nav.q_bn, log_speed, &est, self.cfg.noise_log);
+        let Some(mut u) = kalman::update(&self.p, &m.z, &m.h, &m.r) else {
+            self.kf.rejected += 1;
+            return KF_STATUS_REJECTED;
         };
+        self.kf.innovation_north = m.z[0];
+        self.kf.innovation_east = m.z[1];
+        self.kf.nis = u.nis;
+        let mut outcome = KF_STATUS_NORMAL;
+        if u.nis > self.cfg.kf_gate {
+            if (self.kf.consecutive_rejections as f64) < self.cfg.kf_max_rejections {
+                self.kf.rejected += 1;
+                self.kf.consecutive_rejections += 1;
+                return KF_STATUS_REJECTED;
+            }
+            // Recovery: inflate R so that the NIS meets the gate, and apply.
+            let scale = kalman::inflation_for_gate(&self.p, &m.z, &m.h, &m.r, self.cfg.kf_gate);
+            m.r *= scale;
+            match kalman::update(&self.p, &m.z, &m.h, &m.r) {
+                Some(v) => u = v,
+                None => {
+                    self.kf.rejected += 1;
+                    return KF_STATUS_REJECTED;
+                }
+            }
+            outcome = KF_STATUS_INFLATED;
+        }
+        self.kf.consecutive_rejections = 0;
         let dx = u.dx;
         self.nav.v_n[0] -= dx[VN];
         self.nav.v_n[1] -= dx[VE];
@@ -409,9 +488,7 @@ impl Filter {
         self.p = u.p;
         project_norm_direction(&mut self.p, &self.nav.q_bn);
         self.kf.updates += 1;
-        self.kf.innovation_north = m.z[0];
-        self.kf.innovation_east = m.z[1];
-        self.kf.nis = u.nis;
+        outcome
     }
 
     /// The current solution: navigation state, estimates, sigmas and Kalman counters.
@@ -468,24 +545,52 @@ impl Filter {
     }
 }
 
-fn check_inputs(
+/// Checks a step's inputs without touching any state.
+pub fn check_inputs(
     dt: f64,
     gyro: &[f64; 3],
     accel: &[f64; 3],
     log_speed: f64,
+    cfg: &Config,
 ) -> Result<(), InputError> {
     if !(dt.is_finite() && dt > 0.0) {
         return Err(InputError::BadStep(dt));
     }
-    let values = [
-        gyro[0], gyro[1], gyro[2], accel[0], accel[1], accel[2], log_speed,
-    ];
-    for (name, value) in INPUT_NAMES.iter().zip(values) {
+    let values = [gyro[0], gyro[1], gyro[2], accel[0], accel[1], accel[2], log_speed];
+    for (k, (name, value)) in INPUT_NAMES.iter().zip(values).enumerate() {
         if !value.is_finite() {
             return Err(InputError::NotFinite { name, value });
         }
+        let limit = match k {
+            0..=2 => cfg.imu_max_gyro,
+            3..=5 => cfg.imu_max_accel,
+            _ => f64::INFINITY,
+        };
+        if value.abs() > limit {
+            return Err(InputError::OutOfRange { name, value, limit });
+        }
     }
     Ok(())
+}
+
+/// Whether the symmetric `p` is positive semi-definite, judged on its correlation matrix
+/// (scale-free) with a 1e-9 tolerance.
+fn is_positive_semidefinite(p: &Mat15) -> bool {
+    let d: Vec<f64> = (0..N).map(|k| p[(k, k)]).collect();
+    if d.iter().any(|&v| v < 0.0) {
+        return false;
+    }
+    let s: Vec<f64> = d.iter().map(|&v| if v > 0.0 { 1.0 / v.sqrt() } else { 0.0 }).collect();
+    let mut c = Mat15::identity() * 1e-9;
+    for i in 0..N {
+        for j in 0..N {
+            c[(i, j)] += p[(i, j)] * s[i] * s[j];
+        }
+        if d[i] == 0.0 {
+            c[(i, i)] += 1.0;
+        }
+    }
+    c.cholesky().is_some()
 }
 
 /// Projects the quaternion rows and columns of `p` onto the tangent space `I − Q Qᵀ` of the
@@ -564,7 +669,7 @@ impl Reader<'_> {
 
 /// Number of 8-byte words after the 8-byte header.
 const WORDS: usize =
-    1 + PARAMETERS.len() + 3 + 3 + 4 + 2 + 3 + 2 + 2 + N * N + 1 + 1 + 3 + 3 + 1 + 1 + 3;
+    1 + PARAMETERS.len() + 3 + 3 + 4 + 2 + 3 + 2 + 2 + N * N + 1 + 1 + 3 + 3 + 1 + 4 + 3;
 
 impl Filter {
     /// Serialises the whole filter (configuration and state) into a self-describing byte
@@ -613,6 +718,10 @@ impl Filter {
         }
         w.f(self.water_speed);
         w.u(self.kf.updates);
+        w.u(self.kf.rejected);
+        w.u(self.kf.consecutive_rejections);
+        w.u(self.kf.repairs);
+        w.u(self.kf.status as u64);
         w.f(self.kf.innovation_north);
         w.f(self.kf.innovation_east);
         w.f(self.kf.nis);
@@ -684,6 +793,13 @@ impl Filter {
         }
         filter.water_speed = r.f();
         filter.kf.updates = r.u();
+        filter.kf.rejected = r.u();
+        filter.kf.consecutive_rejections = r.u();
+        filter.kf.repairs = r.u();
+        filter.kf.status = match r.u() {
+            v @ 0..=4 => v as i32,
+            _ => return Err(DecodeError::Invalid("Kalman status")),
+        };
         filter.kf.innovation_north = r.f();
         filter.kf.innovation_east = r.f();
         filter.kf.nis = r.f();

@@ -19,6 +19,7 @@ pub mod earth;
 pub mod error_model;
 pub mod filter;
 pub mod kalman;
+pub mod outputs;
 pub mod rng;
 pub mod sim;
 pub mod state;

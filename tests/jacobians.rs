@@ -1,0 +1,153 @@
+//! Every block of F and H against central finite differences of the nonlinear model, at
+//! points of the paper's trajectory (straight, inside each turn, after the turns) and at a
+//! point with lateral specific force, sideslip and non-zero log-error estimates.
+
+use emlog_ins::aiding::{log_measurement, LogEstimates};
+use emlog_ins::analysis::paper_truth;
+use emlog_ins::attitude::{dcm, Quat};
+use emlog_ins::config::{Config, QuaternionBlock};
+use emlog_ins::error_model::{system_matrix, Nominal};
+use emlog_ins::state::*;
+use emlog_ins::strapdown::derivatives;
+use nalgebra::{SVector, Vector2, Vector3};
+
+type X = SVector<f64, N>;
+
+/// The nonlinear INS derivative, as a function of the error state `x` added to the nominal
+/// (velocity and quaternion: computed = true + error; sensor residuals B: the compensated
+/// sensor is true + B). Returns the 6 (δV_N, δV_E, δq0..3) derivatives.
+fn ins_rates(nom: &Nominal, x: &X) -> [f64; 6] {
+    let v = nom.v_n + Vector3::new(x[VN], x[VE], 0.0);
+    let q = nom.q_bn + Quat::new(x[Q0], x[Q0 + 1], x[Q0 + 2], x[Q0 + 3]);
+    let f = nom.f_b + Vector3::new(x[BAX], x[BAY], 0.0);
+    let w = nom.omega_ib_b + Vector3::new(x[BGX], x[BGY], x[BGZ]);
+    let (vd, qd) = derivatives(&v, &q, &f, &w, nom.lat, nom.h);
+    [vd[0], vd[1], qd[0], qd[1], qd[2], qd[3]]
+}
+
+fn check_close(name: &str, analytic: f64, fd: f64, scale: f64) {
+    let err = (analytic - fd).abs();
+    let tol = 1e-6 * analytic.abs().max(fd.abs()) + 1e-9 * scale;
+    assert!(err <= tol, "{name}: analytic {analytic:e}, finite difference {fd:e}");
+}
+
+fn nominal_points() -> Vec<(String, Nominal)> {
+    let cfg = Config::default();
+    let (truth, _) = paper_truth(&cfg, 1500.0);
+    let mut out = vec![];
+    for t in [100.0, 220.0, 300.0, 420.0, 1000.0] {
+        let s = truth.state(t);
+        let (w, f) = truth.imu(t);
+        let nom = Nominal { v_n: s.v_n, q_bn: s.q_bn, f_b: f, omega_ib_b: w, lat: s.lat, h: s.h, tau: 4374.0 };
+        out.push((format!("t={t}"), nom));
+    }
+    // An off-trajectory point: tilted, with lateral specific force, a vertical velocity and a
+    // non-zero height, to exercise every entry.
+    let q = emlog_ins::attitude::quat_from_euler(&Vector3::new(0.05, -0.03, 2.0));
+    out.push((
+        "tilted".into(),
+        Nominal {
+            v_n: Vector3::new(3.0, -2.0, 0.4),
+            q_bn: q,
+            f_b: Vector3::new(0.3, -0.4, -9.7),
+            omega_ib_b: Vector3::new(1e-3, -2e-3, 0.02),
+            lat: 0.9,
+            h: -150.0,
+            tau: 500.0,
+        },
+    ));
+    out
+}
+
+#[test]
+fn jacobian_f_matches_finite_differences_on_paper_trajectory_and_in_turns() {
+    for (name, nom) in nominal_points() {
+        let f = system_matrix(&nom, QuaternionBlock::Derived);
+        let steps = {
+            let mut h = X::repeat(1e-6);
+            for k in [BAX, BAY] {
+                h[k] = 1e-5;
+            }
+            for k in [BGX, BGY, BGZ] {
+                h[k] = 1e-7;
+            }
+            h
+        };
+        for j in 0..N {
+            let mut xp = X::zeros();
+            let mut xm = X::zeros();
+            xp[j] = steps[j];
+            xm[j] = -steps[j];
+            let (rp, rm) = (ins_rates(&nom, &xp), ins_rates(&nom, &xm));
+            for i in 0..6 {
+                let fd = (rp[i] - rm[i]) / (2.0 * steps[j]);
+                // Scale of the row for the absolute floor: gravity for δV rows, rates for δq.
+                let scale = if i < 2 { 10.0 } else { 1e-2 };
+                check_close(&format!("{name} F[{},{}]", STATES[i].name, STATES[j].name), f[(i, j)], fd, scale);
+            }
+        }
+        // The log and current states have no dynamics but their own (Markov current).
+        for i in [SF, LB] {
+            assert!(f.row(i).iter().all(|v| *v == 0.0));
+        }
+        assert_eq!(f[(CN, CN)], -1.0 / nom.tau);
+        assert_eq!(f[(CE, CE)], -1.0 / nom.tau);
+    }
+}
+
+#[test]
+fn printed_quaternion_block_differs_from_the_linearisation() {
+    let (_, nom) = nominal_points().remove(1);
+    let a = system_matrix(&nom, QuaternionBlock::Derived);
+    let b = system_matrix(&nom, QuaternionBlock::AsPrinted);
+    assert!((a.fixed_view::<4, 4>(Q0, Q0) - b.fixed_view::<4, 4>(Q0, Q0)).norm() > 1e-3);
+}
+
+/// The measurement as a function of the error state, about a truth where the log reads
+/// `(1+s)u + b` and the estimates are the truth perturbed by the residual states.
+fn measurement(nom: &Nominal, s: f64, b: f64, c: Vector2<f64>, sideslip: f64, x: &X) -> Vector2<f64> {
+    let u = 4.572;
+    let c_true = dcm(&nom.q_bn);
+    let v_true = c_true * Vector3::new(u, sideslip, 0.0) + Vector3::new(c[0], c[1], 0.0);
+    let v_ins = v_true + Vector3::new(x[VN], x[VE], 0.0);
+    let q_ins = nom.q_bn + Quat::new(x[Q0], x[Q0 + 1], x[Q0 + 2], x[Q0 + 3]);
+    let est = LogEstimates { scale_factor: s - x[SF], bias: b - x[LB], current: c - Vector2::new(x[CN], x[CE]) };
+    let log = (1.0 + s) * u + b;
+    log_measurement(&v_ins, &q_ins, log, &est, 0.3).z
+}
+
+#[test]
+fn jacobian_h_matches_finite_differences_of_the_log_measurement() {
+    for (name, nom) in nominal_points() {
+        for (s, b, c) in [(0.0, 0.0, Vector2::zeros()), (0.04, -0.2, Vector2::new(0.3, -0.5))] {
+            let x0 = X::zeros();
+            let c_true = dcm(&nom.q_bn);
+            let v_true = c_true * Vector3::new(4.572, 0.0, 0.0) + Vector3::new(c[0], c[1], 0.0);
+            let q_ins = nom.q_bn;
+            let est = LogEstimates { scale_factor: s, bias: b, current: c };
+            let m = log_measurement(&v_true, &q_ins, (1.0 + s) * 4.572 + b, &est, 0.3);
+            assert!(measurement(&nom, s, b, c, 0.0, &x0).norm() < 1e-12, "z = 0 at the truth");
+            for j in 0..N {
+                let h = 1e-6;
+                let mut xp = X::zeros();
+                let mut xm = X::zeros();
+                xp[j] = h;
+                xm[j] = -h;
+                let fd = (measurement(&nom, s, b, c, 0.0, &xp) - measurement(&nom, s, b, c, 0.0, &xm)) / (2.0 * h);
+                for i in 0..2 {
+                    check_close(&format!("{name} H[{i},{}]", STATES[j].name), m.h[(i, j)], fd[i], 10.0);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn measurement_noise_is_log_noise_rotated_to_ned() {
+    let (_, nom) = nominal_points().remove(2);
+    let est = LogEstimates { scale_factor: 0.0, bias: 0.0, current: Vector2::zeros() };
+    let m = log_measurement(&nom.v_n, &nom.q_bn, 4.572, &est, 0.3);
+    let c = dcm(&nom.q_bn);
+    // For a level vehicle the body x-y plane is the horizontal: R = σ² I.
+    assert!((m.r - nalgebra::Matrix2::identity() * 0.09).norm() < 1e-12 * (1.0 + c.norm()));
+}
