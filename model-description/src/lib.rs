@@ -1,0 +1,1 @@
+//! The FMU variable table (work in progress).
