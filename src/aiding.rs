@@ -13,10 +13,14 @@
 //! water's velocity over ground (the paper's −1 is the opposite sign convention).
 //! `R = C₂ₓ₂ diag(σ²/(1+ŝ)², σ²) C₂ₓ₂ᵀ`, the log noise along body x and y rotated to N, E.
 //!
-//! The speed `u` in H is the INS's predicted speed through the water,
-//! `u = (C_n^b (V_INS − ĉ))_x`, not the raw reading: the reading's noise would otherwise
-//! correlate with the innovation and create a false observability of scale factor and bias
-//! (see PAPER.md, "A pitfall in eq. (13)").
+//! The speed `u` in H is given by the caller (the filter passes its low-pass-filtered log
+//! reading, corrected with ŝ and b̂). It must not be the raw reading — whose noise would
+//! correlate with the innovation — nor the INS's predicted speed through water
+//! `(C_n^b (V_INS − ĉ))_x`, whose fluctuations are the error states themselves: both make the
+//! filter see speed variations that are not there, a false observability that separates
+//! scale factor from bias at constant speed (PAPER.md, "A pitfall in eq. (13)"; the Monte Carlo
+//! with a 0.03 m/s log shows rms(error/σ) of the scale factor ≈ 2.8 at 1500 s with the
+//! predicted speed, 1.0 with a constant one).
 
 use crate::attitude::{dcm, dcm_times_vector_jacobian, Quat};
 use crate::state::{CN, LB, M, N, Q0, SF, VN};
@@ -48,11 +52,13 @@ pub struct LogEstimates {
 }
 
 /// Forms `(z, H, R)` from the INS velocity `v_n` [m/s], attitude `q_bn`, the log reading
-/// `log_speed` [m/s], the estimates, and the log noise `sigma_log` [m/s per axis].
+/// `log_speed` [m/s], the speed through water `u_h` [m/s] to linearise with, the estimates,
+/// and the log noise `sigma_log` [m/s per axis].
 pub fn log_measurement(
     v_n: &Vector3<f64>,
     q_bn: &Quat,
     log_speed: f64,
+    u_h: f64,
     est: &LogEstimates,
     sigma_log: f64,
 ) -> LogMeasurement {
@@ -64,18 +70,16 @@ pub fn log_measurement(
         v_n[0] - c1[0] * u_c - est.current[0],
         v_n[1] - c1[1] * u_c - est.current[1],
     );
-    let v_water = Vector3::new(v_n[0] - est.current[0], v_n[1] - est.current[1], v_n[2]);
-    let u_pred = (c.transpose() * v_water)[0];
 
     let mut h = MatH::zeros();
     h[(0, VN)] = 1.0;
     h[(1, VN + 1)] = 1.0;
-    let att = dcm_times_vector_jacobian(q_bn, &Vector3::new(u_pred, 0.0, 0.0));
+    let att = dcm_times_vector_jacobian(q_bn, &Vector3::new(u_h, 0.0, 0.0));
     for i in 0..2 {
         for k in 0..4 {
             h[(i, Q0 + k)] = -att[(i, k)];
         }
-        h[(i, SF)] = -c1[i] * u_pred / one_s;
+        h[(i, SF)] = -c1[i] * u_h / one_s;
         h[(i, LB)] = -c1[i] / one_s;
         h[(i, CN + i)] = 1.0;
     }

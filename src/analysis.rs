@@ -216,7 +216,9 @@ pub struct ScenarioOptions {
 
 impl Default for ScenarioOptions {
     fn default() -> Self {
-        ScenarioOptions { sideslip_sigma: 0.0 }
+        ScenarioOptions {
+            sideslip_sigma: 0.0,
+        }
     }
 }
 
@@ -226,7 +228,12 @@ pub fn draw_scenario(cfg: &Config, seed: u64, duration: f64) -> McScenario {
 }
 
 /// Draws one Monte Carlo scenario from `cfg` with `seed` and explicit options.
-pub fn draw_scenario_with(cfg: &Config, seed: u64, duration: f64, options: &ScenarioOptions) -> McScenario {
+pub fn draw_scenario_with(
+    cfg: &Config,
+    seed: u64,
+    duration: f64,
+    options: &ScenarioOptions,
+) -> McScenario {
     let mut rng = Rng::new(seed);
     let spec = TrajectorySpec::paper(cfg, duration).with_disturbances(
         &mut rng,

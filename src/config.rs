@@ -76,6 +76,9 @@ pub struct Config {
     /// Consecutive rejections after which the next update is applied with its R inflated so
     /// that its NIS equals the gate (the recovery rule) [-].
     pub kf_max_rejections: f64,
+    /// Time constant of the low-pass filter on the log reading whose output linearises H and
+    /// sets τ = d/v [s].
+    pub log_smoothing_time: f64,
     /// Largest plausible |ω_ib^b| component; a larger sample is rejected [rad/s].
     pub imu_max_gyro: f64,
     /// Largest plausible |f^b| component; a larger sample is rejected [m/s²].
@@ -113,6 +116,7 @@ impl Default for Config {
             imu_max_step: 0.02,
             kf_gate: CHI2_2DOF_999,
             kf_max_rejections: 10.0,
+            log_smoothing_time: 30.0,
             imu_max_gyro: 10.0,
             imu_max_accel: 160.0,
             quaternion_block: QuaternionBlock::Derived,

@@ -204,7 +204,10 @@ impl fmt::Display for InputError {
                 write!(f, "input {name} = {value} is not finite")
             }
             InputError::OutOfRange { name, value, limit } => {
-                write!(f, "input {name} = {value} is beyond the plausible range of ±{limit}")
+                write!(
+                    f,
+                    "input {name} = {value} is beyond the plausible range of ±{limit}"
+                )
             }
         }
     }
@@ -242,8 +245,9 @@ pub struct Filter {
     acc_f: Vector3<f64>,
     /// ∫ compensated ω_ib^b dt since the last grid point [rad].
     acc_w: Vector3<f64>,
-    /// Latest speed through water used for τ = d/v [m/s].
-    water_speed: f64,
+    /// Low-pass-filtered raw log reading [m/s] (time constant `log.smoothing_time`); NaN
+    /// until the first valid reading.
+    log_smoothed: f64,
     kf: KfSolution,
 }
 
@@ -302,7 +306,7 @@ impl Filter {
             acc_dt: 0.0,
             acc_f: Vector3::zeros(),
             acc_w: Vector3::zeros(),
-            water_speed: cfg.init_v_north.hypot(cfg.init_v_east),
+            log_smoothed: f64::NAN,
             kf: KfSolution::default(),
         })
     }
@@ -368,8 +372,12 @@ impl Filter {
             self.acc_w += w * h;
             remaining -= h;
             if log_valid {
-                self.water_speed =
-                    ((log_speed - self.est.log_bias) / (1.0 + self.est.log_scale_factor)).abs();
+                self.log_smoothed = if self.log_smoothed.is_nan() {
+                    log_speed
+                } else {
+                    let a = 1.0 - (-h / self.cfg.log_smoothing_time).exp();
+                    self.log_smoothed + a * (log_speed - self.log_smoothed)
+                };
             }
             if reach {
                 self.grid_point(log_speed, log_valid);
@@ -382,7 +390,7 @@ impl Filter {
     /// one is due.
     fn grid_point(&mut self, log_speed: f64, log_valid: bool) {
         let dt = self.acc_dt;
-        let tau = self.cfg.current_tau(self.water_speed);
+        let tau = self.cfg.current_tau(self.speed_through_water());
         let nom = Nominal {
             v_n: self.nav.v_n,
             q_bn: self.nav.q_bn,
@@ -414,7 +422,11 @@ impl Filter {
         self.acc_w = Vector3::zeros();
         if self.grid_index % self.grid_per_update == 0 {
             let repaired = self.kf.status == KF_STATUS_REPAIRED;
-            let status = if log_valid { self.log_update(log_speed) } else { KF_STATUS_COASTING };
+            let status = if log_valid {
+                self.log_update(log_speed)
+            } else {
+                KF_STATUS_COASTING
+            };
             self.kf.status = if repaired { KF_STATUS_REPAIRED } else { status };
         }
     }
@@ -440,6 +452,18 @@ impl Filter {
         true
     }
 
+    /// The forward speed through water [m/s] used in H and in τ = d/v: the smoothed log
+    /// reading corrected with the current estimates (before any valid reading: the INS's
+    /// horizontal speed). Smoothing keeps the reading's noise — and any quantity correlated
+    /// with the error state — out of H (see [`crate::aiding`]).
+    pub fn speed_through_water(&self) -> f64 {
+        if self.log_smoothed.is_nan() {
+            self.nav.v_n[0].hypot(self.nav.v_n[1])
+        } else {
+            (self.log_smoothed - self.est.log_bias) / (1.0 + self.est.log_scale_factor)
+        }
+    }
+
     /// The gated log update; returns the `KF_STATUS_*` outcome.
     fn log_update(&mut self, log_speed: f64) -> i32 {
         let est = LogEstimates {
@@ -447,7 +471,15 @@ impl Filter {
             bias: self.est.log_bias,
             current: self.est.current,
         };
-        let mut m = log_measurement(&self.nav.v_n, &self.nav.q_bn, log_speed, &est, self.cfg.noise_log);
+        let u_h = self.speed_through_water();
+        let mut m = log_measurement(
+            &self.nav.v_n,
+            &self.nav.q_bn,
+            log_speed,
+            u_h,
+            &est,
+            self.cfg.noise_log,
+        );
         let Some(mut u) = kalman::update(&self.p, &m.z, &m.h, &m.r) else {
             self.kf.rejected += 1;
             return KF_STATUS_REJECTED;
@@ -556,7 +588,9 @@ pub fn check_inputs(
     if !(dt.is_finite() && dt > 0.0) {
         return Err(InputError::BadStep(dt));
     }
-    let values = [gyro[0], gyro[1], gyro[2], accel[0], accel[1], accel[2], log_speed];
+    let values = [
+        gyro[0], gyro[1], gyro[2], accel[0], accel[1], accel[2], log_speed,
+    ];
     for (k, (name, value)) in INPUT_NAMES.iter().zip(values).enumerate() {
         if !value.is_finite() {
             return Err(InputError::NotFinite { name, value });
@@ -580,7 +614,10 @@ fn is_positive_semidefinite(p: &Mat15) -> bool {
     if d.iter().any(|&v| v < 0.0) {
         return false;
     }
-    let s: Vec<f64> = d.iter().map(|&v| if v > 0.0 { 1.0 / v.sqrt() } else { 0.0 }).collect();
+    let s: Vec<f64> = d
+        .iter()
+        .map(|&v| if v > 0.0 { 1.0 / v.sqrt() } else { 0.0 })
+        .collect();
     let mut c = Mat15::identity() * 1e-9;
     for i in 0..N {
         for j in 0..N {
@@ -716,7 +753,7 @@ impl Filter {
         for k in 0..3 {
             w.f(self.acc_w[k]);
         }
-        w.f(self.water_speed);
+        w.f(self.log_smoothed);
         w.u(self.kf.updates);
         w.u(self.kf.rejected);
         w.u(self.kf.consecutive_rejections);
@@ -791,7 +828,7 @@ impl Filter {
         for k in 0..3 {
             filter.acc_w[k] = r.f();
         }
-        filter.water_speed = r.f();
+        filter.log_smoothed = r.f();
         filter.kf.updates = r.u();
         filter.kf.rejected = r.u();
         filter.kf.consecutive_rejections = r.u();
@@ -840,7 +877,7 @@ impl Filter {
             && self.acc_dt <= self.grid_dt * (1.0 + 1e-9))
             || !finite(self.acc_f.as_slice())
             || !finite(self.acc_w.as_slice())
-            || !(self.water_speed.is_finite() && self.water_speed >= 0.0)
+            || self.log_smoothed.is_infinite()
         {
             return Err(DecodeError::Invalid("schedule"));
         }

@@ -62,7 +62,13 @@ pub fn update(p: &Mat15, z: &Vector2<f64>, h: &MatH, r: &SMatrix<f64, 2, 2>) -> 
 
 /// The factor `k ≥ 1` by which to scale `r` so that `zᵀ(HPHᵀ + kR)⁻¹z` equals `gate`
 /// (bisection on log k; the NIS decreases monotonically in k).
-pub fn inflation_for_gate(p: &Mat15, z: &Vector2<f64>, h: &MatH, r: &SMatrix<f64, 2, 2>, gate: f64) -> f64 {
+pub fn inflation_for_gate(
+    p: &Mat15,
+    z: &Vector2<f64>,
+    h: &MatH,
+    r: &SMatrix<f64, 2, 2>,
+    gate: f64,
+) -> f64 {
     let hph = h * p * h.transpose();
     let nis = |k: f64| {
         (hph + r * k)

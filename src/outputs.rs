@@ -28,7 +28,9 @@ pub struct OutputSpec {
 
 impl std::fmt::Debug for OutputSpec {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("OutputSpec").field("name", &self.name).finish()
+        f.debug_struct("OutputSpec")
+            .field("name", &self.name)
+            .finish()
     }
 }
 

@@ -28,7 +28,10 @@ fn ins_rates(nom: &Nominal, x: &X) -> [f64; 6] {
 fn check_close(name: &str, analytic: f64, fd: f64, scale: f64) {
     let err = (analytic - fd).abs();
     let tol = 1e-6 * analytic.abs().max(fd.abs()) + 1e-9 * scale;
-    assert!(err <= tol, "{name}: analytic {analytic:e}, finite difference {fd:e}");
+    assert!(
+        err <= tol,
+        "{name}: analytic {analytic:e}, finite difference {fd:e}"
+    );
 }
 
 fn nominal_points() -> Vec<(String, Nominal)> {
@@ -38,7 +41,15 @@ fn nominal_points() -> Vec<(String, Nominal)> {
     for t in [100.0, 220.0, 300.0, 420.0, 1000.0] {
         let s = truth.state(t);
         let (w, f) = truth.imu(t);
-        let nom = Nominal { v_n: s.v_n, q_bn: s.q_bn, f_b: f, omega_ib_b: w, lat: s.lat, h: s.h, tau: 4374.0 };
+        let nom = Nominal {
+            v_n: s.v_n,
+            q_bn: s.q_bn,
+            f_b: f,
+            omega_ib_b: w,
+            lat: s.lat,
+            h: s.h,
+            tau: 4374.0,
+        };
         out.push((format!("t={t}"), nom));
     }
     // An off-trajectory point: tilted, with lateral specific force, a vertical velocity and a
@@ -83,7 +94,12 @@ fn jacobian_f_matches_finite_differences_on_paper_trajectory_and_in_turns() {
                 let fd = (rp[i] - rm[i]) / (2.0 * steps[j]);
                 // Scale of the row for the absolute floor: gravity for δV rows, rates for δq.
                 let scale = if i < 2 { 10.0 } else { 1e-2 };
-                check_close(&format!("{name} F[{},{}]", STATES[i].name, STATES[j].name), f[(i, j)], fd, scale);
+                check_close(
+                    &format!("{name} F[{},{}]", STATES[i].name, STATES[j].name),
+                    f[(i, j)],
+                    fd,
+                    scale,
+                );
             }
         }
         // The log and current states have no dynamics but their own (Markov current).
@@ -105,37 +121,65 @@ fn printed_quaternion_block_differs_from_the_linearisation() {
 
 /// The measurement as a function of the error state, about a truth where the log reads
 /// `(1+s)u + b` and the estimates are the truth perturbed by the residual states.
-fn measurement(nom: &Nominal, s: f64, b: f64, c: Vector2<f64>, sideslip: f64, x: &X) -> Vector2<f64> {
+fn measurement(
+    nom: &Nominal,
+    s: f64,
+    b: f64,
+    c: Vector2<f64>,
+    sideslip: f64,
+    x: &X,
+) -> Vector2<f64> {
     let u = 4.572;
     let c_true = dcm(&nom.q_bn);
     let v_true = c_true * Vector3::new(u, sideslip, 0.0) + Vector3::new(c[0], c[1], 0.0);
     let v_ins = v_true + Vector3::new(x[VN], x[VE], 0.0);
     let q_ins = nom.q_bn + Quat::new(x[Q0], x[Q0 + 1], x[Q0 + 2], x[Q0 + 3]);
-    let est = LogEstimates { scale_factor: s - x[SF], bias: b - x[LB], current: c - Vector2::new(x[CN], x[CE]) };
+    let est = LogEstimates {
+        scale_factor: s - x[SF],
+        bias: b - x[LB],
+        current: c - Vector2::new(x[CN], x[CE]),
+    };
     let log = (1.0 + s) * u + b;
-    log_measurement(&v_ins, &q_ins, log, &est, 0.3).z
+    log_measurement(&v_ins, &q_ins, log, u, &est, 0.3).z
 }
 
 #[test]
 fn jacobian_h_matches_finite_differences_of_the_log_measurement() {
     for (name, nom) in nominal_points() {
-        for (s, b, c) in [(0.0, 0.0, Vector2::zeros()), (0.04, -0.2, Vector2::new(0.3, -0.5))] {
+        for (s, b, c) in [
+            (0.0, 0.0, Vector2::zeros()),
+            (0.04, -0.2, Vector2::new(0.3, -0.5)),
+        ] {
             let x0 = X::zeros();
             let c_true = dcm(&nom.q_bn);
             let v_true = c_true * Vector3::new(4.572, 0.0, 0.0) + Vector3::new(c[0], c[1], 0.0);
             let q_ins = nom.q_bn;
-            let est = LogEstimates { scale_factor: s, bias: b, current: c };
-            let m = log_measurement(&v_true, &q_ins, (1.0 + s) * 4.572 + b, &est, 0.3);
-            assert!(measurement(&nom, s, b, c, 0.0, &x0).norm() < 1e-12, "z = 0 at the truth");
+            let est = LogEstimates {
+                scale_factor: s,
+                bias: b,
+                current: c,
+            };
+            let m = log_measurement(&v_true, &q_ins, (1.0 + s) * 4.572 + b, 4.572, &est, 0.3);
+            assert!(
+                measurement(&nom, s, b, c, 0.0, &x0).norm() < 1e-12,
+                "z = 0 at the truth"
+            );
             for j in 0..N {
                 let h = 1e-6;
                 let mut xp = X::zeros();
                 let mut xm = X::zeros();
                 xp[j] = h;
                 xm[j] = -h;
-                let fd = (measurement(&nom, s, b, c, 0.0, &xp) - measurement(&nom, s, b, c, 0.0, &xm)) / (2.0 * h);
+                let fd = (measurement(&nom, s, b, c, 0.0, &xp)
+                    - measurement(&nom, s, b, c, 0.0, &xm))
+                    / (2.0 * h);
                 for i in 0..2 {
-                    check_close(&format!("{name} H[{i},{}]", STATES[j].name), m.h[(i, j)], fd[i], 10.0);
+                    check_close(
+                        &format!("{name} H[{i},{}]", STATES[j].name),
+                        m.h[(i, j)],
+                        fd[i],
+                        10.0,
+                    );
                 }
             }
         }
@@ -145,8 +189,12 @@ fn jacobian_h_matches_finite_differences_of_the_log_measurement() {
 #[test]
 fn measurement_noise_is_log_noise_rotated_to_ned() {
     let (_, nom) = nominal_points().remove(2);
-    let est = LogEstimates { scale_factor: 0.0, bias: 0.0, current: Vector2::zeros() };
-    let m = log_measurement(&nom.v_n, &nom.q_bn, 4.572, &est, 0.3);
+    let est = LogEstimates {
+        scale_factor: 0.0,
+        bias: 0.0,
+        current: Vector2::zeros(),
+    };
+    let m = log_measurement(&nom.v_n, &nom.q_bn, 4.572, 4.572, &est, 0.3);
     let c = dcm(&nom.q_bn);
     // For a level vehicle the body x-y plane is the horizontal: R = σ² I.
     assert!((m.r - nalgebra::Matrix2::identity() * 0.09).norm() < 1e-12 * (1.0 + c.norm()));

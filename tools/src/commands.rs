@@ -1,8 +1,8 @@
 //! The subcommands.
 
 use emlog_ins::analysis::{
-    self, consistency, covariance_analysis, estimation_percent, record_at, sigma_by_key, McSettings,
-    MC_COMPONENTS, PAPER_PERCENT, SUMMARY_KEYS,
+    self, consistency, covariance_analysis, estimation_percent, record_at, sigma_by_key,
+    McSettings, MC_COMPONENTS, PAPER_PERCENT, SUMMARY_KEYS,
 };
 use emlog_ins::config::{Config, QuaternionBlock, PARAMETERS};
 use emlog_ins::outputs::OUTPUTS;
@@ -45,18 +45,28 @@ impl Opts {
             let v = it.next().ok_or_else(|| format!("--{key} needs a value"))?;
             pairs.push((key.to_owned(), v.clone()));
         }
-        Ok(Opts { pairs, flags: found })
+        Ok(Opts {
+            pairs,
+            flags: found,
+        })
     }
     fn get(&self, key: &str) -> Option<&str> {
-        self.pairs.iter().rev().find(|(k, _)| k == key).map(|(_, v)| v.as_str())
+        self.pairs
+            .iter()
+            .rev()
+            .find(|(k, _)| k == key)
+            .map(|(_, v)| v.as_str())
     }
     fn require(&self, key: &str) -> Result<&str> {
-        self.get(key).ok_or_else(|| format!("--{key} is required\n{USAGE}"))
+        self.get(key)
+            .ok_or_else(|| format!("--{key} is required\n{USAGE}"))
     }
     fn num<T: std::str::FromStr>(&self, key: &str, default: T) -> Result<T> {
         match self.get(key) {
             None => Ok(default),
-            Some(v) => v.parse().map_err(|_| format!("--{key}: cannot parse {v:?}")),
+            Some(v) => v
+                .parse()
+                .map_err(|_| format!("--{key}: cannot parse {v:?}")),
         }
     }
     fn flag(&self, f: &str) -> bool {
@@ -77,8 +87,12 @@ impl Opts {
             if k != "set" {
                 continue;
             }
-            let (name, value) = v.split_once('=').ok_or_else(|| format!("--set {v:?}: expected NAME=VALUE"))?;
-            let value: f64 = value.parse().map_err(|_| format!("--set {name}: cannot parse {value:?}"))?;
+            let (name, value) = v
+                .split_once('=')
+                .ok_or_else(|| format!("--set {v:?}: expected NAME=VALUE"))?;
+            let value: f64 = value
+                .parse()
+                .map_err(|_| format!("--set {name}: cannot parse {value:?}"))?;
             cfg.set(name, value).map_err(|e| e.to_string())?;
         }
         cfg.validate().map_err(|e| e.to_string())?;
@@ -154,7 +168,9 @@ fn paper(args: &[String]) -> Result<()> {
     }
     let duration: f64 = o.num("duration", 1500.0)?;
     if !(duration >= 1200.0) {
-        return Err("--duration must be at least 1200 s (the paper reports 500 s and 1200 s)".into());
+        return Err(
+            "--duration must be at least 1200 s (the paper reports 500 s and 1200 s)".into(),
+        );
     }
     let records = covariance_analysis(&cfg, duration, 1.0).map_err(|e| e.to_string())?;
     let s0 = records[0].sigma;
@@ -163,7 +179,10 @@ fn paper(args: &[String]) -> Result<()> {
         let r = record_at(&records, t as f64);
         let mut m = Map::new();
         for k in SUMMARY_KEYS {
-            let p = estimation_percent(sigma_by_key(&s0, k).expect("key"), sigma_by_key(&r.sigma, k).expect("key"));
+            let p = estimation_percent(
+                sigma_by_key(&s0, k).expect("key"),
+                sigma_by_key(&r.sigma, k).expect("key"),
+            );
             m.insert(k.to_owned(), json!(round3(p)));
         }
         est.insert(t.to_string(), Value::Object(m));
@@ -183,10 +202,17 @@ fn paper(args: &[String]) -> Result<()> {
         "paper": paper,
         "assumptions": assumptions(&cfg),
     });
-    write_file(&dir.join("summary.json"), &serde_json::to_string_pretty(&summary).expect("json"))?;
+    write_file(
+        &dir.join("summary.json"),
+        &serde_json::to_string_pretty(&summary).expect("json"),
+    )?;
     write_sigma_csv(&dir.join("sigma.csv"), &records)?;
     print!("{}", paper_table(&summary));
-    println!("wrote {} and {}", dir.join("summary.json").display(), dir.join("sigma.csv").display());
+    println!(
+        "wrote {} and {}",
+        dir.join("summary.json").display(),
+        dir.join("sigma.csv").display()
+    );
     Ok(())
 }
 
@@ -197,11 +223,20 @@ fn round3(x: f64) -> f64 {
 /// The table of ours next to the paper's numbers (from a summary.json value).
 pub fn paper_table(summary: &Value) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "Estimation 100*(1 - sigma(t)/sigma(0)) [%], the paper's scenario");
-    let _ = writeln!(s, "{:<18} {:>10} {:>10} {:>10} {:>10}", "quantity", "paper 500", "ours 500", "paper 1200", "ours 1200");
+    let _ = writeln!(
+        s,
+        "Estimation 100*(1 - sigma(t)/sigma(0)) [%], the paper's scenario"
+    );
+    let _ = writeln!(
+        s,
+        "{:<18} {:>10} {:>10} {:>10} {:>10}",
+        "quantity", "paper 500", "ours 500", "paper 1200", "ours 1200"
+    );
     for k in SUMMARY_KEYS {
         let cell = |src: &str, t: &str| {
-            summary[src][t][k].as_f64().map_or("-".to_owned(), |v| format!("{v:.1}"))
+            summary[src][t][k]
+                .as_f64()
+                .map_or("-".to_owned(), |v| format!("{v:.1}"))
         };
         let _ = writeln!(
             s,
@@ -264,11 +299,20 @@ fn montecarlo(args: &[String]) -> Result<()> {
     let dir = out_dir(&o)?;
     let cfg = o.config()?;
     let settings = McSettings {
-        runs: o.require("runs")?.parse().map_err(|_| "--runs: not a number".to_owned())?,
-        seed: o.require("seed")?.parse().map_err(|_| "--seed: not a number".to_owned())?,
+        runs: o
+            .require("runs")?
+            .parse()
+            .map_err(|_| "--runs: not a number".to_owned())?,
+        seed: o
+            .require("seed")?
+            .parse()
+            .map_err(|_| "--seed: not a number".to_owned())?,
         duration: o.num("duration", 1500.0)?,
         record_every: 10.0,
-        threads: o.num("threads", std::thread::available_parallelism().map_or(1, |n| n.get()))?,
+        threads: o.num(
+            "threads",
+            std::thread::available_parallelism().map_or(1, |n| n.get()),
+        )?,
     };
     if settings.runs < 2 {
         return Err("--runs must be at least 2".into());
@@ -297,11 +341,20 @@ fn montecarlo(args: &[String]) -> Result<()> {
         }
     }
     write_file(&dir.join("runs.csv"), &csv)?;
-    let nees_times: Vec<f64> = [600.0, 900.0, 1200.0, 1500.0].into_iter().filter(|t| *t <= settings.duration).collect();
+    let nees_times: Vec<f64> = [600.0, 900.0, 1200.0, 1500.0]
+        .into_iter()
+        .filter(|t| *t <= settings.duration)
+        .collect();
     let c = consistency(&runs, 600.0, &nees_times);
-    let rms_ok = c.rms_normalized.iter().all(|(_, v)| (0.7..=1.4).contains(v));
+    let rms_ok = c
+        .rms_normalized
+        .iter()
+        .all(|(_, v)| (0.7..=1.4).contains(v));
     let (lo, hi) = c.nees_band_3dof;
-    let nees_ok = c.nees.iter().all(|(_, a, g)| (lo..=hi).contains(a) && (lo..=hi).contains(g));
+    let nees_ok = c
+        .nees
+        .iter()
+        .all(|(_, a, g)| (lo..=hi).contains(a) && (lo..=hi).contains(g));
     let summary = json!({
         "runs": settings.runs,
         "seed": settings.seed,
@@ -316,8 +369,14 @@ fn montecarlo(args: &[String]) -> Result<()> {
         "wall_time_s": elapsed,
         "parameters": params_json(&cfg),
     });
-    write_file(&dir.join("consistency.json"), &serde_json::to_string_pretty(&summary).expect("json"))?;
-    println!("Monte Carlo: {} runs of {} s, seed {}, {:.1} s wall", settings.runs, settings.duration, settings.seed, elapsed);
+    write_file(
+        &dir.join("consistency.json"),
+        &serde_json::to_string_pretty(&summary).expect("json"),
+    )?;
+    println!(
+        "Monte Carlo: {} runs of {} s, seed {}, {:.1} s wall",
+        settings.runs, settings.duration, settings.seed, elapsed
+    );
     println!("rms(error/sigma) after 600 s, per group (target 0.7..1.4):");
     for (k, v) in &c.rms_normalized {
         println!("  {k:<12} {v:.3}");
@@ -326,8 +385,16 @@ fn montecarlo(args: &[String]) -> Result<()> {
     for (t, a, g) in &c.nees {
         println!("  t = {t:>6.0} s  attitude {a:.3}  gyro bias {g:.3}");
     }
-    println!("consistency: rms {} / NEES {}", if rms_ok { "ok" } else { "OUT OF RANGE" }, if nees_ok { "ok" } else { "OUT OF BAND" });
-    println!("wrote {} and {}", dir.join("runs.csv").display(), dir.join("consistency.json").display());
+    println!(
+        "consistency: rms {} / NEES {}",
+        if rms_ok { "ok" } else { "OUT OF RANGE" },
+        if nees_ok { "ok" } else { "OUT OF BAND" }
+    );
+    println!(
+        "wrote {} and {}",
+        dir.join("runs.csv").display(),
+        dir.join("consistency.json").display()
+    );
     Ok(())
 }
 
@@ -365,8 +432,10 @@ fn simulate(args: &[String]) -> Result<()> {
         (sc.truth, sc.errors, sc.filter_cfg, sc.noise_seed)
     };
     let n = (duration * rate).round() as usize;
-    let mut inputs = BufWriter::new(fs::File::create(dir.join("inputs.csv")).map_err(|e| e.to_string())?);
-    let mut truth_csv = BufWriter::new(fs::File::create(dir.join("truth.csv")).map_err(|e| e.to_string())?);
+    let mut inputs =
+        BufWriter::new(fs::File::create(dir.join("inputs.csv")).map_err(|e| e.to_string())?);
+    let mut truth_csv =
+        BufWriter::new(fs::File::create(dir.join("truth.csv")).map_err(|e| e.to_string())?);
     let io = |e: std::io::Error| e.to_string();
     writeln!(inputs, "{}", INPUT_COLUMNS.join(",")).map_err(io)?;
     writeln!(truth_csv, "time,latitude,longitude,height,v_north,v_east,v_down,roll,pitch,heading,current_north,current_east").map_err(io)?;
@@ -374,7 +443,16 @@ fn simulate(args: &[String]) -> Result<()> {
         writeln!(
             inputs,
             "{},{},{},{},{},{},{},{},{},{}",
-            s.t, s.dt, s.gyro[0], s.gyro[1], s.gyro[2], s.accel[0], s.accel[1], s.accel[2], s.log_speed, s.log_valid as u8
+            s.t,
+            s.dt,
+            s.gyro[0],
+            s.gyro[1],
+            s.gyro[2],
+            s.accel[0],
+            s.accel[1],
+            s.accel[2],
+            s.log_speed,
+            s.log_valid as u8
         )
         .map_err(io)?;
         let t = s.t + s.dt;
@@ -382,7 +460,17 @@ fn simulate(args: &[String]) -> Result<()> {
         writeln!(
             truth_csv,
             "{t},{},{},{},{},{},{},{},{},{},{},{}",
-            ts.lat, ts.lon, ts.h, ts.v_n[0], ts.v_n[1], ts.v_n[2], ts.euler[0], ts.euler[1], ts.euler[2], ts.current[0], ts.current[1]
+            ts.lat,
+            ts.lon,
+            ts.h,
+            ts.v_n[0],
+            ts.v_n[1],
+            ts.v_n[2],
+            ts.euler[0],
+            ts.euler[1],
+            ts.euler[2],
+            ts.current[0],
+            ts.current[1]
         )
         .map_err(io)?;
     }
@@ -409,7 +497,10 @@ fn simulate(args: &[String]) -> Result<()> {
             "heading": emlog_ins::earth::wrap_pi(filter_cfg.init_heading - truth.state(0.0).euler[2]),
         },
     });
-    write_file(&dir.join("scenario.json"), &serde_json::to_string_pretty(&scenario).expect("json"))?;
+    write_file(
+        &dir.join("scenario.json"),
+        &serde_json::to_string_pretty(&scenario).expect("json"),
+    )?;
     println!("wrote {n} samples to {}", dir.join("inputs.csv").display());
     Ok(())
 }
@@ -422,7 +513,11 @@ pub fn read_inputs(path: &Path) -> Result<Vec<[f64; 10]>> {
         let line = line.map_err(|e| e.to_string())?;
         if i == 0 {
             if line.trim() != INPUT_COLUMNS.join(",") {
-                return Err(format!("{}: header must be {}", path.display(), INPUT_COLUMNS.join(",")));
+                return Err(format!(
+                    "{}: header must be {}",
+                    path.display(),
+                    INPUT_COLUMNS.join(",")
+                ));
             }
             continue;
         }
@@ -432,7 +527,10 @@ pub fn read_inputs(path: &Path) -> Result<Vec<[f64; 10]>> {
             if k >= 10 {
                 return Err(format!("{}:{}: too many columns", path.display(), i + 1));
             }
-            row[k] = v.trim().parse().map_err(|_| format!("{}:{}: bad number {v:?}", path.display(), i + 1))?;
+            row[k] = v
+                .trim()
+                .parse()
+                .map_err(|_| format!("{}:{}: bad number {v:?}", path.display(), i + 1))?;
             n += 1;
         }
         if n != 10 {
@@ -446,12 +544,19 @@ pub fn read_inputs(path: &Path) -> Result<Vec<[f64; 10]>> {
 /// Reads a configuration from a JSON file: an object of parameters, or a scenario.json with
 /// a "parameters" object. Unknown names are an error.
 pub fn read_params(path: &Path) -> Result<Config> {
-    let text = fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let text =
+        fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let v: Value = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-    let obj = v.get("parameters").unwrap_or(&v).as_object().ok_or("parameters must be a JSON object")?;
+    let obj = v
+        .get("parameters")
+        .unwrap_or(&v)
+        .as_object()
+        .ok_or("parameters must be a JSON object")?;
     let mut cfg = Config::default();
     for (k, val) in obj {
-        let x = val.as_f64().ok_or_else(|| format!("parameter {k} is not a number"))?;
+        let x = val
+            .as_f64()
+            .ok_or_else(|| format!("parameter {k} is not a number"))?;
         cfg.set(k, x).map_err(|e| e.to_string())?;
     }
     cfg.validate().map_err(|e| e.to_string())?;
@@ -465,13 +570,20 @@ fn replay(args: &[String]) -> Result<()> {
     let cfg = read_params(Path::new(o.require("params")?))?;
     let mut filter = Filter::new(&cfg).map_err(|e| e.to_string())?;
     let out = o.require("out")?;
-    let mut w = BufWriter::new(fs::File::create(out).map_err(|e| format!("cannot create {out}: {e}"))?);
+    let mut w =
+        BufWriter::new(fs::File::create(out).map_err(|e| format!("cannot create {out}: {e}"))?);
     let io = |e: std::io::Error| e.to_string();
     let names: Vec<&str> = OUTPUTS.iter().map(|o| o.name).collect();
     writeln!(w, "time,{}", names.join(",")).map_err(io)?;
     for r in &rows {
         filter
-            .step(r[1], &[r[2], r[3], r[4]], &[r[5], r[6], r[7]], r[8], r[9] != 0.0)
+            .step(
+                r[1],
+                &[r[2], r[3], r[4]],
+                &[r[5], r[6], r[7]],
+                r[8],
+                r[9] != 0.0,
+            )
             .map_err(|e| format!("at t = {}: {e}", r[0]))?;
         let sol = filter.solution();
         let mut line = format!("{}", r[0] + r[1]);
