@@ -222,199 +222,37 @@ const PI: f64 = std::f64::consts::PI;
 pub const CHI2_2DOF_999: f64 = 13.815_510_557_964_274;
 
 /// Every filter parameter, in a fixed order (the FMU's value references follow it).
+#[rustfmt::skip]
 pub const PARAMETERS: &[ParamSpec] = &[
-    param!(
-        "init.latitude",
-        init_latitude,
-        Angle,
-        -85.0 * DEG,
-        85.0 * DEG,
-        "initial geodetic latitude"
-    ),
-    param!(
-        "init.longitude",
-        init_longitude,
-        Angle,
-        -PI,
-        PI,
-        "initial longitude"
-    ),
-    param!(
-        "init.height",
-        init_height,
-        Length,
-        -12_000.0,
-        10_000.0,
-        "initial (and held) height above the WGS-84 ellipsoid, negative below the surface"
-    ),
-    param!(
-        "init.v_north",
-        init_v_north,
-        Velocity,
-        -100.0,
-        100.0,
-        "initial north velocity of the INS"
-    ),
-    param!(
-        "init.v_east",
-        init_v_east,
-        Velocity,
-        -100.0,
-        100.0,
-        "initial east velocity of the INS"
-    ),
-    param!(
-        "init.roll",
-        init_roll,
-        Angle,
-        -PI,
-        PI,
-        "initial roll of the INS solution (includes the misalignment to be removed)"
-    ),
-    param!(
-        "init.pitch",
-        init_pitch,
-        Angle,
-        -85.0 * DEG,
-        85.0 * DEG,
-        "initial pitch of the INS solution (includes the misalignment to be removed)"
-    ),
-    param!(
-        "init.heading",
-        init_heading,
-        Angle,
-        -PI,
-        PI,
-        "initial heading of the INS solution (includes the misalignment to be removed)"
-    ),
-    param!(
-        "sigma0.velocity",
-        sigma0_velocity,
-        Velocity,
-        0.0,
-        100.0,
-        "initial 1-sigma of the north and east velocity errors"
-    ),
-    param!(
-        "sigma0.roll",
-        sigma0_roll,
-        Angle,
-        0.0,
-        30.0 * DEG,
-        "initial 1-sigma of the roll error"
-    ),
-    param!(
-        "sigma0.pitch",
-        sigma0_pitch,
-        Angle,
-        0.0,
-        30.0 * DEG,
-        "initial 1-sigma of the pitch error"
-    ),
-    param!(
-        "sigma0.heading",
-        sigma0_heading,
-        Angle,
-        0.0,
-        PI,
-        "initial 1-sigma of the heading error"
-    ),
-    param!(
-        "sigma0.accel_bias",
-        sigma0_accel_bias,
-        Acceleration,
-        0.0,
-        10.0,
-        "initial 1-sigma of the accelerometer bias, body x and y"
-    ),
-    param!(
-        "sigma0.gyro_bias",
-        sigma0_gyro_bias,
-        AngularRate,
-        0.0,
-        0.1,
-        "initial 1-sigma of the gyro bias, body x, y and z"
-    ),
-    param!(
-        "sigma0.log_scale_factor",
-        sigma0_log_scale_factor,
-        Ratio,
-        0.0,
-        0.5,
-        "initial 1-sigma of the log scale-factor error"
-    ),
-    param!(
-        "sigma0.log_bias",
-        sigma0_log_bias,
-        Velocity,
-        0.0,
-        10.0,
-        "initial 1-sigma of the log bias"
-    ),
-    param!(
-        "sigma0.current",
-        sigma0_current,
-        Velocity,
-        0.0,
-        10.0,
-        "initial and stationary 1-sigma of the sea current, north and east"
-    ),
-    param!(
-        "noise.accel",
-        noise_accel,
-        AccelDensity,
-        0.0,
-        1.0,
-        "accelerometer white-noise density, each body axis"
-    ),
-    param!(
-        "noise.gyro",
-        noise_gyro,
-        RateDensity,
-        0.0,
-        0.01,
-        "gyro white-noise density, each body axis"
-    ),
-    param!(
-        "noise.log",
-        noise_log,
-        Velocity,
-        1e-4,
-        10.0,
-        "log white noise, 1-sigma per update per body axis (forward and lateral)"
-    ),
-    param!(
-        "current.correlation_distance",
-        current_correlation_distance,
-        Length,
-        1.0,
-        1e8,
-        "correlation distance d of the sea current, tau = d/v"
-    ),
-    param!(
-        "current.min_speed",
-        current_min_speed,
-        Velocity,
-        1e-3,
-        100.0,
-        "speed floor in tau = d/max(v, floor) as the log speed goes to zero"
-    ),
-    param!(
-        "kf.period",
-        kf_period,
-        Time,
-        0.01,
-        3600.0,
-        "Kalman update period (log measurement)"
-    ),
-    param!(
-        "imu.max_step",
-        imu_max_step,
-        Time,
-        1e-4,
-        1.0,
-        "largest mechanization sub-step"
-    ),
+    param!("init.latitude", init_latitude, Angle, -85.0 * DEG, 85.0 * DEG, "initial geodetic latitude"),
+    param!("init.longitude", init_longitude, Angle, -PI, PI, "initial longitude"),
+    param!("init.height", init_height, Length, -12_000.0, 10_000.0, "initial (and held) height above the WGS-84 ellipsoid, negative below the surface"),
+    param!("init.v_north", init_v_north, Velocity, -100.0, 100.0, "initial north velocity of the INS"),
+    param!("init.v_east", init_v_east, Velocity, -100.0, 100.0, "initial east velocity of the INS"),
+    param!("init.roll", init_roll, Angle, -PI, PI, "initial roll of the INS solution (includes the misalignment to be removed)"),
+    param!("init.pitch", init_pitch, Angle, -85.0 * DEG, 85.0 * DEG, "initial pitch of the INS solution (includes the misalignment to be removed)"),
+    param!("init.heading", init_heading, Angle, -PI, PI, "initial heading of the INS solution (includes the misalignment to be removed)"),
+    param!("sigma0.velocity", sigma0_velocity, Velocity, 0.0, 100.0, "initial 1-sigma of the north and east velocity errors"),
+    param!("sigma0.roll", sigma0_roll, Angle, 0.0, 30.0 * DEG, "initial 1-sigma of the roll error"),
+    param!("sigma0.pitch", sigma0_pitch, Angle, 0.0, 30.0 * DEG, "initial 1-sigma of the pitch error"),
+    param!("sigma0.heading", sigma0_heading, Angle, 0.0, PI, "initial 1-sigma of the heading error"),
+    param!("sigma0.accel_bias", sigma0_accel_bias, Acceleration, 0.0, 10.0, "initial 1-sigma of the accelerometer bias, body x and y"),
+    param!("sigma0.gyro_bias", sigma0_gyro_bias, AngularRate, 0.0, 0.1, "initial 1-sigma of the gyro bias, body x, y and z"),
+    param!("sigma0.log_scale_factor", sigma0_log_scale_factor, Ratio, 0.0, 0.5, "initial 1-sigma of the log scale-factor error"),
+    param!("sigma0.log_bias", sigma0_log_bias, Velocity, 0.0, 10.0, "initial 1-sigma of the log bias"),
+    param!("sigma0.current", sigma0_current, Velocity, 0.0, 10.0, "initial and stationary 1-sigma of the sea current, north and east"),
+    param!("noise.accel", noise_accel, AccelDensity, 0.0, 1.0, "accelerometer white-noise density, each body axis"),
+    param!("noise.gyro", noise_gyro, RateDensity, 0.0, 0.01, "gyro white-noise density, each body axis"),
+    param!("noise.log", noise_log, Velocity, 1e-4, 10.0, "log white noise, 1-sigma per update per body axis (forward and lateral)"),
+    param!("current.correlation_distance", current_correlation_distance, Length, 1.0, 1e8, "correlation distance d of the sea current, tau = d/v"),
+    param!("current.min_speed", current_min_speed, Velocity, 1e-3, 100.0, "speed floor in tau = d/max(v, floor) as the log speed goes to zero"),
+    param!("kf.period", kf_period, Time, 0.01, 3600.0, "Kalman update period (log measurement)"),
+    param!("kf.gate", kf_gate, Ratio, 0.1, 1e6, "innovation gate on the NIS (chi-square, 2 dof); default the 99.9 % point"),
+    param!("kf.max_rejections", kf_max_rejections, Ratio, 1.0, 1e6, "consecutive rejections after which the next update is applied with R inflated to meet the gate"),
+    param!("log.smoothing_time", log_smoothing_time, Time, 0.01, 1e5, "time constant of the low-pass filter on the log reading that linearises H and sets tau"),
+    param!("imu.max_step", imu_max_step, Time, 1e-4, 1.0, "largest mechanization sub-step"),
+    param!("imu.max_gyro", imu_max_gyro, AngularRate, 1e-3, 1e3, "largest plausible gyro sample per axis; larger samples are rejected"),
+    param!("imu.max_accel", imu_max_accel, Acceleration, 1.0, 1e4, "largest plausible accelerometer sample per axis; larger samples are rejected"),
 ];
 
 /// A configuration that cannot build a filter.
@@ -543,6 +381,20 @@ mod tests {
             c.set("no.such", 1.0),
             Err(ConfigError::UnknownParameter(_))
         ));
+    }
+
+    #[test]
+    fn every_config_field_is_in_the_table() {
+        let debug = format!("{:?}", Config::default());
+        // All fields but the analysis-only `quaternion_block` are parameters.
+        assert_eq!(debug.matches(": ").count() - 1, PARAMETERS.len(), "{debug}");
+        for p in PARAMETERS {
+            assert!(
+                debug.contains(&format!("{}: ", p.name.replace('.', "_"))),
+                "{}",
+                p.name
+            );
+        }
     }
 
     #[test]

@@ -706,7 +706,7 @@ impl Reader<'_> {
 
 /// Number of 8-byte words after the 8-byte header.
 const WORDS: usize =
-    1 + PARAMETERS.len() + 3 + 3 + 4 + 2 + 3 + 2 + 2 + N * N + 1 + 1 + 3 + 3 + 1 + 4 + 3;
+    1 + PARAMETERS.len() + 3 + 3 + 4 + 2 + 3 + 2 + 2 + N * N + 1 + 1 + 3 + 3 + 1 + 5 + 3;
 
 impl Filter {
     /// Serialises the whole filter (configuration and state) into a self-describing byte

@@ -1,0 +1,253 @@
+//! Behaviour of the running filter: schedule, step-size independence, bad input, state
+//! serialisation, covariance properties.
+
+use emlog_ins::analysis::{draw_scenario, paper_truth};
+use emlog_ins::config::{Config, ConfigError};
+use emlog_ins::filter::{DecodeError, Filter, InputError, KF_STATUS_COASTING, KF_STATUS_NORMAL};
+use emlog_ins::sim::{SensorErrors, SensorSim};
+use emlog_ins::state::Q0;
+
+const GRAVITY_UP: [f64; 3] = [0.0, 0.0, -9.8];
+
+fn scenario_samples(seconds: f64) -> (Config, Vec<emlog_ins::sim::Sample>) {
+    let sc = draw_scenario(&Config::default(), 11, seconds + 10.0);
+    let samples = SensorSim::new(&sc.truth, sc.errors, 50.0, sc.noise_seed)
+        .take((seconds * 50.0) as usize)
+        .collect();
+    (sc.filter_cfg, samples)
+}
+
+fn run(cfg: &Config, samples: &[emlog_ins::sim::Sample]) -> Filter {
+    let mut f = Filter::new(cfg).unwrap();
+    for s in samples {
+        f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
+            .unwrap();
+    }
+    f
+}
+
+#[test]
+fn configuration_errors_name_the_field() {
+    let cfg = Config {
+        sigma0_heading: -1.0,
+        ..Config::default()
+    };
+    match Filter::new(&cfg) {
+        Err(ConfigError::OutOfRange { name, .. }) => assert_eq!(name, "sigma0.heading"),
+        other => panic!("{other:?}"),
+    }
+    let cfg = Config {
+        kf_period: f64::INFINITY,
+        ..Config::default()
+    };
+    assert_eq!(
+        Filter::new(&cfg).unwrap_err(),
+        ConfigError::NotFinite { name: "kf.period" }
+    );
+    assert!(Filter::new(&cfg)
+        .unwrap_err()
+        .to_string()
+        .contains("kf.period"));
+}
+
+#[test]
+fn updates_run_every_kf_period_while_the_log_is_valid() {
+    let (cfg, samples) = scenario_samples(30.0);
+    let f = run(&cfg, &samples);
+    assert_eq!(f.solution().kf.updates, 10);
+    assert_eq!(f.solution().kf.status, KF_STATUS_NORMAL);
+    assert!((f.time() - 30.0).abs() < 1e-9);
+    let invalid: Vec<_> = samples
+        .iter()
+        .map(|s| emlog_ins::sim::Sample {
+            log_valid: false,
+            ..*s
+        })
+        .collect();
+    let g = run(&cfg, &invalid);
+    assert_eq!(g.solution().kf.updates, 0);
+    assert_eq!(g.solution().kf.status, KF_STATUS_COASTING);
+    // Coasting: the sigmas grow.
+    assert!(g.solution().sigma.v_north > f.solution().sigma.v_north);
+}
+
+#[test]
+fn coarser_steps_with_the_same_held_inputs_are_the_same_filter() {
+    // Hold each 0.02 s sample for five sub-steps, once as one 0.1 s step and once as five
+    // 0.02 s steps: the same filter up to round-off in the sub-step lengths.
+    let (cfg, samples) = scenario_samples(60.0);
+    let mut coarse = Filter::new(&cfg).unwrap();
+    let mut fine = Filter::new(&cfg).unwrap();
+    for s in samples.iter().step_by(5) {
+        coarse
+            .step(0.1, &s.gyro, &s.accel, s.log_speed, true)
+            .unwrap();
+        for _ in 0..5 {
+            fine.step(0.02, &s.gyro, &s.accel, s.log_speed, true)
+                .unwrap();
+        }
+    }
+    let (a, b) = (coarse.solution(), fine.solution());
+    assert_eq!(a.kf.updates, b.kf.updates);
+    let close = |x: f64, y: f64| (x - y).abs() <= 1e-9 * x.abs().max(y.abs()) + 1e-15;
+    for spec in emlog_ins::outputs::OUTPUTS {
+        let (x, y) = ((spec.get)(&a), (spec.get)(&b));
+        assert!(close(x, y), "{}: {x} vs {y}", spec.name);
+    }
+}
+
+#[test]
+fn bad_samples_are_rejected_and_leave_the_filter_unchanged() {
+    let (cfg, samples) = scenario_samples(7.0);
+    let mut f = run(&cfg, &samples);
+    let before = f.clone();
+    let bytes = f.to_bytes();
+    let s = samples[0];
+    let cases: Vec<(f64, [f64; 3], [f64; 3], f64, &str)> = vec![
+        (0.0, s.gyro, s.accel, s.log_speed, "step"),
+        (-0.02, s.gyro, s.accel, s.log_speed, "step"),
+        (f64::NAN, s.gyro, s.accel, s.log_speed, "step"),
+        (
+            0.02,
+            [f64::NAN, 0.0, 0.0],
+            s.accel,
+            s.log_speed,
+            "imu.gyro_x",
+        ),
+        (
+            0.02,
+            [0.0, f64::INFINITY, 0.0],
+            s.accel,
+            s.log_speed,
+            "imu.gyro_y",
+        ),
+        (
+            0.02,
+            s.gyro,
+            [0.0, 0.0, f64::NEG_INFINITY],
+            s.log_speed,
+            "imu.accel_z",
+        ),
+        (0.02, s.gyro, s.accel, f64::NAN, "log.speed"),
+        (0.02, [0.0, 0.0, 11.0], s.accel, s.log_speed, "imu.gyro_z"),
+        (0.02, s.gyro, [200.0, 0.0, -9.8], s.log_speed, "imu.accel_x"),
+    ];
+    for (dt, g, a, l, name) in cases {
+        let err = f.step(dt, &g, &a, l, true).unwrap_err();
+        assert!(err.to_string().contains(name), "{err} should name {name}");
+        assert!(matches!(
+            err,
+            InputError::BadStep(_) | InputError::NotFinite { .. } | InputError::OutOfRange { .. }
+        ));
+        assert_eq!(f, before);
+        assert_eq!(f.to_bytes(), bytes);
+    }
+    // And it carries on normally.
+    f.step(0.02, &s.gyro, &s.accel, s.log_speed, true).unwrap();
+}
+
+#[test]
+fn state_round_trips_and_continues_bit_identically() {
+    let (cfg, samples) = scenario_samples(40.0);
+    let (first, rest) = samples.split_at(1234);
+    let mut a = run(&cfg, first);
+    let bytes = a.to_bytes();
+    let mut b = Filter::from_bytes(&bytes).unwrap();
+    assert_eq!(a, b);
+    for s in rest {
+        a.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
+            .unwrap();
+        b.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
+            .unwrap();
+    }
+    assert_eq!(a.to_bytes(), b.to_bytes());
+}
+
+#[test]
+fn truncated_corrupted_and_foreign_states_are_rejected() {
+    let (cfg, samples) = scenario_samples(5.0);
+    let bytes = run(&cfg, &samples).to_bytes();
+    assert!(matches!(
+        Filter::from_bytes(&bytes[..bytes.len() - 1]),
+        Err(DecodeError::Length { .. })
+    ));
+    assert!(matches!(Filter::from_bytes(&[]), Err(DecodeError::Magic)));
+    assert!(matches!(
+        Filter::from_bytes(b"not a filter state at all"),
+        Err(DecodeError::Magic)
+    ));
+    let mut v = bytes.clone();
+    v[4] = 99;
+    assert!(matches!(
+        Filter::from_bytes(&v),
+        Err(DecodeError::Version(_))
+    ));
+    // A NaN in any floating-point word of the payload is caught — the integer words are the
+    // model variant (first), the grid counter (after P) and the Kalman counters (8th to 4th
+    // from the end); the smoothed-log slot (9th from the end) uses NaN for "no reading yet".
+    let words = (bytes.len() - 8) / 8;
+    let grid_counter = 1 + emlog_ins::config::PARAMETERS.len() + 19 + 225;
+    let skip = [
+        0,
+        grid_counter,
+        words - 9,
+        words - 8,
+        words - 7,
+        words - 6,
+        words - 5,
+        words - 4,
+    ];
+    for word in (0..words).filter(|w| !skip.contains(w)) {
+        let mut v = bytes.clone();
+        let at = 8 + 8 * word;
+        v[at..at + 8].copy_from_slice(&f64::NAN.to_le_bytes());
+        assert!(
+            Filter::from_bytes(&v).is_err(),
+            "NaN at word {word} accepted"
+        );
+    }
+}
+
+#[test]
+fn the_quaternion_norm_direction_keeps_zero_variance() {
+    let (cfg, samples) = scenario_samples(120.0);
+    let f = run(&cfg, &samples);
+    let p = f.covariance();
+    let q = f.nav().q_bn;
+    let pqq = p.fixed_view::<4, 4>(Q0, Q0);
+    let along = (q.transpose() * pqq * q)[(0, 0)];
+    assert!(
+        along.abs() < 1e-15 * pqq.trace(),
+        "variance along q: {along}"
+    );
+    assert_eq!(*p, p.transpose());
+}
+
+#[test]
+fn heading_is_reported_in_the_half_open_interval() {
+    let cfg = Config {
+        init_heading: std::f64::consts::PI,
+        ..Config::default()
+    };
+    let mut f = Filter::new(&cfg).unwrap();
+    assert!((f.solution().nav.heading - std::f64::consts::PI).abs() < 1e-12);
+    f.step(1.0, &[0.0, 0.0, 0.0], &GRAVITY_UP, 0.0, false)
+        .unwrap();
+    let h = f.solution().nav.heading;
+    assert!(h > -std::f64::consts::PI && h <= std::f64::consts::PI);
+}
+
+#[test]
+fn ideal_sensors_keep_the_filter_on_the_truth() {
+    let cfg = Config::default();
+    let (truth, fc) = paper_truth(&cfg, 600.0);
+    let samples: Vec<_> = SensorSim::new(&truth, SensorErrors::default(), 50.0, 0)
+        .take(30_000)
+        .collect();
+    let f = run(&fc, &samples);
+    let t = truth.state(600.0);
+    let s = f.solution();
+    assert!((s.nav.v_north - t.v_n[0]).abs() < 1e-4 && (s.nav.v_east - t.v_n[1]).abs() < 1e-4);
+    assert!((s.nav.heading - t.euler[2]).abs() < 1e-6);
+    assert!(s.est.gyro_bias_z.abs() < 1e-9);
+}
