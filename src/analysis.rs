@@ -167,6 +167,8 @@ pub struct McSettings {
     pub record_every: f64,
     /// Worker threads.
     pub threads: usize,
+    /// What the truth contains beyond the drawn sensor errors.
+    pub options: ScenarioOptions,
 }
 
 /// One recorded instant of one run: errors (estimate − truth) and the filter's sigmas, in
@@ -365,7 +367,12 @@ pub fn monte_carlo(cfg: &Config, settings: &McSettings) -> Result<Vec<Vec<McReco
             scope.spawn(move || {
                 for (j, slot) in chunk.iter_mut().enumerate() {
                     let i = c * chunk_len + j;
-                    let sc = draw_scenario(cfg, run_seed(settings.seed, i), settings.duration);
+                    let sc = draw_scenario_with(
+                        cfg,
+                        run_seed(settings.seed, i),
+                        settings.duration,
+                        &settings.options,
+                    );
                     *slot = Some(run_scenario(&sc, settings.duration, settings.record_every));
                 }
             });

@@ -872,9 +872,8 @@ impl Filter {
         if (0..N).any(|k| self.p[(k, k)] < 0.0) {
             return Err(DecodeError::Invalid("covariance diagonal"));
         }
-        if !(self.acc_dt.is_finite()
-            && self.acc_dt >= 0.0
-            && self.acc_dt <= self.grid_dt * (1.0 + 1e-9))
+        let acc_dt_ok = (0.0..=self.grid_dt * (1.0 + 1e-9)).contains(&self.acc_dt);
+        if !acc_dt_ok
             || !finite(self.acc_f.as_slice())
             || !finite(self.acc_w.as_slice())
             || self.log_smoothed.is_infinite()

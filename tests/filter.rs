@@ -103,7 +103,8 @@ fn bad_samples_are_rejected_and_leave_the_filter_unchanged() {
     let before = f.clone();
     let bytes = f.to_bytes();
     let s = samples[0];
-    let cases: Vec<(f64, [f64; 3], [f64; 3], f64, &str)> = vec![
+    type Case = (f64, [f64; 3], [f64; 3], f64, &'static str);
+    let cases: Vec<Case> = vec![
         (0.0, s.gyro, s.accel, s.log_speed, "step"),
         (-0.02, s.gyro, s.accel, s.log_speed, "step"),
         (f64::NAN, s.gyro, s.accel, s.log_speed, "step"),

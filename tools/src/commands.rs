@@ -19,7 +19,7 @@ type Result<T> = std::result::Result<T, String>;
 
 const USAGE: &str = "usage:
   emlog-ins-tools paper --out DIR [--set NAME=VALUE]... [--printed-eq12] [--duration S]
-  emlog-ins-tools montecarlo --runs N --seed S --out DIR [--duration S] [--threads K] [--set NAME=VALUE]...
+  emlog-ins-tools montecarlo --runs N --seed S --out DIR [--duration S] [--threads K] [--sideslip SIGMA] [--set NAME=VALUE]...
   emlog-ins-tools simulate --out DIR [--seed S] [--duration S] [--rate HZ] [--ideal] [--set NAME=VALUE]...
   emlog-ins-tools replay --inputs FILE --params FILE --out FILE";
 
@@ -167,7 +167,7 @@ fn paper(args: &[String]) -> Result<()> {
         cfg.quaternion_block = QuaternionBlock::AsPrinted;
     }
     let duration: f64 = o.num("duration", 1500.0)?;
-    if !(duration >= 1200.0) {
+    if duration.is_nan() || duration < 1200.0 {
         return Err(
             "--duration must be at least 1200 s (the paper reports 500 s and 1200 s)".into(),
         );
@@ -295,7 +295,7 @@ fn write_sigma_csv(path: &Path, records: &[analysis::SigmaRecord]) -> Result<()>
 
 fn montecarlo(args: &[String]) -> Result<()> {
     let o = Opts::parse(args, &[])?;
-    o.check_known(&["runs", "seed", "out", "duration", "threads"])?;
+    o.check_known(&["runs", "seed", "out", "duration", "threads", "sideslip"])?;
     let dir = out_dir(&o)?;
     let cfg = o.config()?;
     let settings = McSettings {
@@ -313,11 +313,14 @@ fn montecarlo(args: &[String]) -> Result<()> {
             "threads",
             std::thread::available_parallelism().map_or(1, |n| n.get()),
         )?,
+        options: analysis::ScenarioOptions {
+            sideslip_sigma: o.num("sideslip", 0.0)?,
+        },
     };
     if settings.runs < 2 {
         return Err("--runs must be at least 2".into());
     }
-    if !(settings.duration > 600.0) {
+    if settings.duration.is_nan() || settings.duration <= 600.0 {
         return Err("--duration must exceed 600 s (statistics start at 600 s)".into());
     }
     let start = std::time::Instant::now();
@@ -360,6 +363,7 @@ fn montecarlo(args: &[String]) -> Result<()> {
         "seed": settings.seed,
         "duration_s": settings.duration,
         "statistics_from_s": 600.0,
+        "sideslip_sigma_m_s": settings.options.sideslip_sigma,
         "rms_error_over_sigma": c.rms_normalized.iter().map(|(k, v)| (k.clone(), json!(v))).collect::<Map<_, _>>(),
         "rms_error_over_sigma_by_component": c.rms_normalized_component.iter().map(|(k, v)| (k.clone(), json!(v))).collect::<Map<_, _>>(),
         "mean_nees": c.nees.iter().map(|(t, a, g)| json!({"t_s": t, "attitude": a, "gyro_bias": g})).collect::<Vec<_>>(),

@@ -1,0 +1,138 @@
+//! Criterion benchmarks of the filter's pieces and of the whole paper scenario at 100 Hz.
+//!
+//! `cargo bench -p emlog-ins --bench filter`. The real-time factor is
+//! 1500 s / (time of `paper_scenario_1500s_100hz`).
+
+use criterion::{black_box, criterion_group, criterion_main, BatchSize, Criterion};
+use emlog_ins::aiding::{log_measurement, LogEstimates};
+use emlog_ins::analysis::{draw_scenario, paper_truth};
+use emlog_ins::config::{Config, QuaternionBlock};
+use emlog_ins::error_model::{discretize, process_noise_density, system_matrix, Nominal};
+use emlog_ins::kalman;
+use emlog_ins::sim::{Sample, SensorSim};
+use emlog_ins::strapdown::{self, NavState};
+use emlog_ins::Filter;
+use nalgebra::{Vector2, Vector3};
+
+fn samples(rate: f64, seconds: f64) -> (Config, Vec<Sample>) {
+    let cfg = Config {
+        imu_max_step: 1.0 / rate,
+        ..Config::default()
+    };
+    let sc = draw_scenario(&cfg, 5, seconds + 10.0);
+    let s = SensorSim::new(&sc.truth, sc.errors, rate, sc.noise_seed)
+        .take((seconds * rate) as usize)
+        .collect();
+    (sc.filter_cfg, s)
+}
+
+fn benches(c: &mut Criterion) {
+    let cfg = Config::default();
+    let (truth, _) = paper_truth(&cfg, 400.0);
+    let t = truth.state(220.0);
+    let (w, f) = truth.imu(220.0);
+    let nav = NavState {
+        lat: t.lat,
+        lon: t.lon,
+        h: t.h,
+        v_n: t.v_n,
+        q_bn: t.q_bn,
+    };
+
+    c.bench_function("strapdown_step", |b| {
+        b.iter_batched_ref(
+            || nav,
+            |n| strapdown::step(n, black_box(0.01), &w, &f),
+            BatchSize::SmallInput,
+        )
+    });
+
+    let nom = Nominal {
+        v_n: t.v_n,
+        q_bn: t.q_bn,
+        f_b: f,
+        omega_ib_b: w,
+        lat: t.lat,
+        h: t.h,
+        tau: 4374.0,
+    };
+    let filter = Filter::new(&cfg).unwrap();
+    let p0 = *filter.covariance();
+    c.bench_function("covariance_propagation_1s", |b| {
+        b.iter_batched_ref(
+            || p0,
+            |p| {
+                let fm = system_matrix(black_box(&nom), QuaternionBlock::Derived);
+                let q = process_noise_density(
+                    &nom,
+                    cfg.noise_accel,
+                    cfg.noise_gyro,
+                    cfg.sigma0_current,
+                );
+                let (phi, qd) = discretize(&fm, &q, 1.0, nom.tau, cfg.sigma0_current);
+                kalman::propagate(p, &phi, &qd);
+            },
+            BatchSize::SmallInput,
+        )
+    });
+
+    let est = LogEstimates {
+        scale_factor: 0.01,
+        bias: 0.1,
+        current: Vector2::new(0.2, -0.1),
+    };
+    c.bench_function("kalman_update", |b| {
+        b.iter(|| {
+            let m = log_measurement(
+                &(t.v_n + Vector3::new(0.05, -0.02, 0.0)),
+                &t.q_bn,
+                4.7,
+                4.6,
+                &est,
+                cfg.noise_log,
+            );
+            kalman::update(black_box(&p0), &m.z, &m.h, &m.r)
+        })
+    });
+
+    // Whole-filter cost per IMU sample at 100 Hz, amortised over one 3 s update period
+    // (300 samples: 300 mechanization steps, 3 propagations, 1 update).
+    let (cfg100, s100) = samples(100.0, 1500.0);
+    let warm = {
+        let mut f = Filter::new(&cfg100).unwrap();
+        for s in &s100[..60_000] {
+            f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
+                .unwrap();
+        }
+        f
+    };
+    c.bench_function("filter_300_samples_100hz", |b| {
+        b.iter_batched_ref(
+            || warm.clone(),
+            |f| {
+                for s in &s100[60_000..60_300] {
+                    f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
+                        .unwrap();
+                }
+            },
+            BatchSize::SmallInput,
+        )
+    });
+
+    let mut group = c.benchmark_group("scenario");
+    group.sample_size(10);
+    group.bench_function("paper_scenario_1500s_100hz", |b| {
+        b.iter(|| {
+            let mut f = Filter::new(&cfg100).unwrap();
+            for s in &s100 {
+                f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
+                    .unwrap();
+            }
+            f.solution()
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(filter, benches);
+criterion_main!(filter);
