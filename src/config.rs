@@ -73,8 +73,11 @@ pub struct Config {
     pub imu_max_step: f64,
     /// Innovation gate: an update whose NIS exceeds it is rejected [-] (χ², 2 dof).
     pub kf_gate: f64,
-    /// Consecutive rejections after which the next update is applied with its R inflated so
-    /// that its NIS equals the gate (the recovery rule) [-].
+    /// Gate that ends a run of rejections: while the previous update was rejected, an update
+    /// is accepted only with NIS below this (and below `kf_gate`) [-].
+    pub kf_recovery_gate: f64,
+    /// Consecutive rejections after which the log-bias and current variances are given back
+    /// their initial values and the update is retried (the recovery rule) [-].
     pub kf_max_rejections: f64,
     /// Time constant of the low-pass filter on the log reading whose output linearises H and
     /// sets τ = d/v [s].
@@ -115,7 +118,8 @@ impl Default for Config {
             kf_period: 3.0,
             imu_max_step: 0.02,
             kf_gate: CHI2_2DOF_999,
-            kf_max_rejections: 10.0,
+            kf_recovery_gate: CHI2_2DOF_95,
+            kf_max_rejections: 20.0,
             log_smoothing_time: 30.0,
             imu_max_gyro: 10.0,
             imu_max_accel: 160.0,
@@ -218,6 +222,9 @@ macro_rules! param {
 
 const PI: f64 = std::f64::consts::PI;
 
+/// The 95 % point of χ²(2): −2 ln(0.05).
+pub const CHI2_2DOF_95: f64 = 5.991_464_547_107_979;
+
 /// The 99.9 % point of χ²(2): −2 ln(0.001).
 pub const CHI2_2DOF_999: f64 = 13.815_510_557_964_274;
 
@@ -248,7 +255,8 @@ pub const PARAMETERS: &[ParamSpec] = &[
     param!("current.min_speed", current_min_speed, Velocity, 1e-3, 100.0, "speed floor in tau = d/max(v, floor) as the log speed goes to zero"),
     param!("kf.period", kf_period, Time, 0.01, 3600.0, "Kalman update period (log measurement)"),
     param!("kf.gate", kf_gate, Ratio, 0.1, 1e6, "innovation gate on the NIS (chi-square, 2 dof); default the 99.9 % point"),
-    param!("kf.max_rejections", kf_max_rejections, Ratio, 1.0, 1e6, "consecutive rejections after which the next update is applied with R inflated to meet the gate"),
+    param!("kf.recovery_gate", kf_recovery_gate, Ratio, 0.1, 1e6, "NIS below which an update ends a run of rejections (hysteresis); default the 95 % point"),
+    param!("kf.max_rejections", kf_max_rejections, Ratio, 1.0, 1e6, "consecutive rejections after which the log-bias and current variances are re-inflated to their initial values and the update retried"),
     param!("log.smoothing_time", log_smoothing_time, Time, 0.01, 1e5, "time constant of the low-pass filter on the log reading that linearises H and sets tau"),
     param!("imu.max_step", imu_max_step, Time, 1e-4, 1.0, "largest mechanization sub-step"),
     param!("imu.max_gyro", imu_max_gyro, AngularRate, 1e-3, 1e3, "largest plausible gyro sample per axis; larger samples are rejected"),

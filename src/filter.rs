@@ -130,8 +130,9 @@ pub const KF_STATUS_NORMAL: i32 = 0;
 pub const KF_STATUS_COASTING: i32 = 1;
 /// `kf.status`: the last update was rejected by the innovation gate.
 pub const KF_STATUS_REJECTED: i32 = 2;
-/// `kf.status`: the last update followed `kf.max_rejections` rejections and was applied with
-/// its R inflated so that its NIS met the gate (the recovery rule).
+/// `kf.status`: the last update was accepted after `kf.max_rejections` rejections in a row,
+/// once the recovery rule had re-inflated the log-bias and current variances to their
+/// initial values.
 pub const KF_STATUS_INFLATED: i32 = 3;
 /// `kf.status`: the covariance was found not positive semi-definite (or not finite) since the
 /// last scheduled update and was repaired.
@@ -245,9 +246,13 @@ pub struct Filter {
     acc_f: Vector3<f64>,
     /// ∫ compensated ω_ib^b dt since the last grid point [rad].
     acc_w: Vector3<f64>,
-    /// Low-pass-filtered raw log reading [m/s] (time constant `log.smoothing_time`); NaN
-    /// until the first valid reading.
+    /// Low-pass-filtered raw log reading [m/s] (time constant `log.smoothing_time`), fed with
+    /// the mean reading of each update interval whose update was accepted; NaN until then.
     log_smoothed: f64,
+    /// ∫ log reading dt over the valid samples of the current update interval [m].
+    log_sum: f64,
+    /// Valid-log time in the current update interval [s].
+    log_time: f64,
     kf: KfSolution,
 }
 
@@ -307,6 +312,8 @@ impl Filter {
             acc_f: Vector3::zeros(),
             acc_w: Vector3::zeros(),
             log_smoothed: f64::NAN,
+            log_sum: 0.0,
+            log_time: 0.0,
             kf: KfSolution::default(),
         })
     }
@@ -372,12 +379,8 @@ impl Filter {
             self.acc_w += w * h;
             remaining -= h;
             if log_valid {
-                self.log_smoothed = if self.log_smoothed.is_nan() {
-                    log_speed
-                } else {
-                    let a = 1.0 - (-h / self.cfg.log_smoothing_time).exp();
-                    self.log_smoothed + a * (log_speed - self.log_smoothed)
-                };
+                self.log_sum += log_speed * h;
+                self.log_time += h;
             }
             if reach {
                 self.grid_point(log_speed, log_valid);
@@ -427,6 +430,17 @@ impl Filter {
             } else {
                 KF_STATUS_COASTING
             };
+            if (status == KF_STATUS_NORMAL || status == KF_STATUS_INFLATED) && self.log_time > 0.0 {
+                let mean = self.log_sum / self.log_time;
+                self.log_smoothed = if self.log_smoothed.is_nan() {
+                    mean
+                } else {
+                    let a = 1.0 - (-self.cfg.kf_period / self.cfg.log_smoothing_time).exp();
+                    self.log_smoothed + a * (mean - self.log_smoothed)
+                };
+            }
+            self.log_sum = 0.0;
+            self.log_time = 0.0;
             self.kf.status = if repaired { KF_STATUS_REPAIRED } else { status };
         }
     }
@@ -453,15 +467,20 @@ impl Filter {
     }
 
     /// The forward speed through water [m/s] used in H and in τ = d/v: the smoothed log
-    /// reading corrected with the current estimates (before any valid reading: the INS's
-    /// horizontal speed). Smoothing keeps the reading's noise — and any quantity correlated
-    /// with the error state — out of H (see [`crate::aiding`]).
+    /// reading of the accepted update intervals, corrected with the current estimates (before
+    /// the first accepted update: the mean reading of the current interval; before any valid
+    /// reading: the INS's horizontal speed). Smoothing over past accepted intervals keeps the
+    /// reading's noise — and anything correlated with the error state or with a rejected
+    /// reading — out of H (see [`crate::aiding`]).
     pub fn speed_through_water(&self) -> f64 {
-        if self.log_smoothed.is_nan() {
-            self.nav.v_n[0].hypot(self.nav.v_n[1])
+        let raw = if !self.log_smoothed.is_nan() {
+            self.log_smoothed
+        } else if self.log_time > 0.0 {
+            self.log_sum / self.log_time
         } else {
-            (self.log_smoothed - self.est.log_bias) / (1.0 + self.est.log_scale_factor)
-        }
+            return self.nav.v_n[0].hypot(self.nav.v_n[1]);
+        };
+        (raw - self.est.log_bias) / (1.0 + self.est.log_scale_factor)
     }
 
     /// The gated log update; returns the `KF_STATUS_*` outcome.
@@ -472,7 +491,7 @@ impl Filter {
             current: self.est.current,
         };
         let u_h = self.speed_through_water();
-        let mut m = log_measurement(
+        let m = log_measurement(
             &self.nav.v_n,
             &self.nav.q_bn,
             log_speed,
@@ -488,19 +507,34 @@ impl Filter {
         self.kf.innovation_east = m.z[1];
         self.kf.nis = u.nis;
         let mut outcome = KF_STATUS_NORMAL;
-        if u.nis > self.cfg.kf_gate {
+        // Hysteresis: once rejecting, accept again only below the (lower) recovery gate, so
+        // that a persistent fault is not let in by a noise dip.
+        let gate = if self.kf.consecutive_rejections > 0 {
+            self.cfg.kf_recovery_gate.min(self.cfg.kf_gate)
+        } else {
+            self.cfg.kf_gate
+        };
+        if u.nis > gate {
             if (self.kf.consecutive_rejections as f64) < self.cfg.kf_max_rejections {
                 self.kf.rejected += 1;
                 self.kf.consecutive_rejections += 1;
                 return KF_STATUS_REJECTED;
             }
-            // Recovery: inflate R so that the NIS meets the gate, and apply.
-            let scale = kalman::inflation_for_gate(&self.p, &m.z, &m.h, &m.r, self.cfg.kf_gate);
-            m.r *= scale;
+            // Recovery: a log that disagrees for kf.max_rejections updates in a row most likely
+            // means its bias or the current changed. Give those states back their initial
+            // uncertainty (the INS's own velocity and attitude keep theirs) and try again with
+            // the normal gate; if it still fails, a new run of rejections starts.
+            self.p[(LB, LB)] += self.cfg.sigma0_log_bias.powi(2);
+            self.p[(CN, CN)] += self.cfg.sigma0_current.powi(2);
+            self.p[(CE, CE)] += self.cfg.sigma0_current.powi(2);
             match kalman::update(&self.p, &m.z, &m.h, &m.r) {
-                Some(v) => u = v,
-                None => {
+                Some(v) if v.nis <= self.cfg.kf_gate => {
+                    self.kf.nis = v.nis;
+                    u = v;
+                }
+                _ => {
                     self.kf.rejected += 1;
+                    self.kf.consecutive_rejections = 1;
                     return KF_STATUS_REJECTED;
                 }
             }
@@ -706,7 +740,7 @@ impl Reader<'_> {
 
 /// Number of 8-byte words after the 8-byte header.
 const WORDS: usize =
-    1 + PARAMETERS.len() + 3 + 3 + 4 + 2 + 3 + 2 + 2 + N * N + 1 + 1 + 3 + 3 + 1 + 5 + 3;
+    1 + PARAMETERS.len() + 3 + 3 + 4 + 2 + 3 + 2 + 2 + N * N + 1 + 1 + 3 + 3 + 3 + 5 + 3;
 
 impl Filter {
     /// Serialises the whole filter (configuration and state) into a self-describing byte
@@ -754,6 +788,8 @@ impl Filter {
             w.f(self.acc_w[k]);
         }
         w.f(self.log_smoothed);
+        w.f(self.log_sum);
+        w.f(self.log_time);
         w.u(self.kf.updates);
         w.u(self.kf.rejected);
         w.u(self.kf.consecutive_rejections);
@@ -829,6 +865,8 @@ impl Filter {
             filter.acc_w[k] = r.f();
         }
         filter.log_smoothed = r.f();
+        filter.log_sum = r.f();
+        filter.log_time = r.f();
         filter.kf.updates = r.u();
         filter.kf.rejected = r.u();
         filter.kf.consecutive_rejections = r.u();
@@ -872,12 +910,14 @@ impl Filter {
         if (0..N).any(|k| self.p[(k, k)] < 0.0) {
             return Err(DecodeError::Invalid("covariance diagonal"));
         }
-        let acc_dt_ok = (0.0..=self.grid_dt * (1.0 + 1e-9)).contains(&self.acc_dt);
-        if !acc_dt_ok
-            || !finite(self.acc_f.as_slice())
-            || !finite(self.acc_w.as_slice())
-            || self.log_smoothed.is_infinite()
-        {
+        let schedule_ok = (0.0..=self.grid_dt * (1.0 + 1e-9)).contains(&self.acc_dt)
+            && finite(self.acc_f.as_slice())
+            && finite(self.acc_w.as_slice())
+            && !self.log_smoothed.is_infinite()
+            && self.log_sum.is_finite()
+            && (0.0..=self.grid_dt * (1.0 + 1e-9) * self.grid_per_update as f64)
+                .contains(&self.log_time);
+        if !schedule_ok {
             return Err(DecodeError::Invalid("schedule"));
         }
         if !finite(&[

@@ -59,34 +59,3 @@ pub fn update(p: &Mat15, z: &Vector2<f64>, h: &MatH, r: &SMatrix<f64, 2, 2>) -> 
         nis,
     })
 }
-
-/// The factor `k ≥ 1` by which to scale `r` so that `zᵀ(HPHᵀ + kR)⁻¹z` equals `gate`
-/// (bisection on log k; the NIS decreases monotonically in k).
-pub fn inflation_for_gate(
-    p: &Mat15,
-    z: &Vector2<f64>,
-    h: &MatH,
-    r: &SMatrix<f64, 2, 2>,
-    gate: f64,
-) -> f64 {
-    let hph = h * p * h.transpose();
-    let nis = |k: f64| {
-        (hph + r * k)
-            .try_inverse()
-            .map_or(0.0, |s_inv| (z.transpose() * s_inv * z)[(0, 0)])
-    };
-    let (mut lo, mut hi) = (0.0f64, 1.0f64);
-    while nis(hi.exp()) > gate && hi < 700.0 {
-        lo = hi;
-        hi *= 2.0;
-    }
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if nis(mid.exp()) > gate {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    hi.exp()
-}

@@ -86,7 +86,7 @@ pub const OUTPUTS: &[OutputSpec] = &[
     out!("sigma.current_east", Velocity, sigma.current_east, "1-sigma of the east current error"),
     out!("kf.updates", int, kf.updates, "number of log updates applied"),
     out!("kf.rejected", int, kf.rejected, "number of log updates rejected by the innovation gate"),
-    out!("kf.status", int, kf.status, "0 normal, 1 coasting without log, 2 update rejected, 3 inflated update after kf.max_rejections rejections, 4 covariance repaired"),
+    out!("kf.status", int, kf.status, "0 normal, 1 coasting without log, 2 update rejected, 3 update accepted after the recovery rule re-inflated the log-bias and current variances, 4 covariance repaired"),
     out!("kf.innovation_north", Velocity, kf.innovation_north, "last log innovation, north"),
     out!("kf.innovation_east", Velocity, kf.innovation_east, "last log innovation, east"),
     out!("kf.nis", Ratio, kf.nis, "normalised innovation squared of the last log update"),

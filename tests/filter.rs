@@ -185,13 +185,13 @@ fn truncated_corrupted_and_foreign_states_are_rejected() {
     ));
     // A NaN in any floating-point word of the payload is caught — the integer words are the
     // model variant (first), the grid counter (after P) and the Kalman counters (8th to 4th
-    // from the end); the smoothed-log slot (9th from the end) uses NaN for "no reading yet".
+    // from the end); the smoothed-log slot (11th from the end) uses NaN for "no reading yet".
     let words = (bytes.len() - 8) / 8;
     let grid_counter = 1 + emlog_ins::config::PARAMETERS.len() + 19 + 225;
     let skip = [
         0,
         grid_counter,
-        words - 9,
+        words - 11,
         words - 8,
         words - 7,
         words - 6,
@@ -204,7 +204,7 @@ fn truncated_corrupted_and_foreign_states_are_rejected() {
         v[at..at + 8].copy_from_slice(&f64::NAN.to_le_bytes());
         assert!(
             Filter::from_bytes(&v).is_err(),
-            "NaN at word {word} accepted"
+            "NaN at word {word} of {words} accepted"
         );
     }
 }
