@@ -1,1 +1,115 @@
-//! The FMU variable table (work in progress).
+//! # emlog-ins-model-description
+//!
+//! The one table of the EmLogIns FMU's variables, and the three products made from it:
+//!
+//! - [`model_description_xml`]: the FMI 2.0 `modelDescription.xml` (written with quick-xml),
+//! - [`documentation_html`]: `documentation/index.html`, the interface as a readable table,
+//! - [`guid`]: the GUID, a fingerprint of the whole interface.
+//!
+//! The FMU crate dispatches `fmi2Get*`/`fmi2Set*` through the same table ([`lookup`],
+//! [`Variable::role`]), so the binary and the XML cannot drift apart.
+//!
+//! The table is derived from the core's tables: the inputs from
+//! [`emlog_ins::filter::INPUT_NAMES`] (plus the Boolean `log.valid`), the parameters from
+//! [`emlog_ins::config::PARAMETERS`] and the outputs from [`emlog_ins::outputs::OUTPUTS`],
+//! each block in the core's order.
+//!
+//! ## Value references
+//!
+//! One numbering across all types (no two variables share a value reference, whatever their
+//! type), in blocks so that adding a parameter or an output never renumbers another block:
+//!
+//! | block | value references |
+//! |---|---|
+//! | inputs `imu.gyro_x` … `log.speed` (Real) | 0 … 6, in [`INPUT_NAMES`] order |
+//! | `log.valid` (Boolean) | 7 |
+//! | parameters (Real) | 1000 + index in [`PARAMETERS`] |
+//! | outputs (Real or Integer) | 2000 + index in [`OUTPUTS`] |
+//!
+//! The order in `<ModelVariables>` is the same: inputs, `log.valid`, parameters, outputs.
+
+mod html;
+mod table;
+mod xml;
+
+pub use html::documentation_html;
+pub use table::{
+    display_unit_factor, lookup, unit_definitions, variables, Causality, DisplayUnit, Initial,
+    LookupError, Role, Start, UnitDefinition, VarType, Variability, Variable, LOG_VALID_VR,
+    OUTPUT_VR_BASE, PARAMETER_VR_BASE,
+};
+pub use xml::{guid_for, model_description_xml, model_description_xml_for};
+
+pub use emlog_ins::config::PARAMETERS;
+pub use emlog_ins::filter::INPUT_NAMES;
+pub use emlog_ins::outputs::OUTPUTS;
+
+use std::sync::OnceLock;
+
+/// The FMI model identifier (also the model name and the shared library's base name).
+pub const MODEL_IDENTIFIER: &str = "EmLogIns";
+
+/// `<DefaultExperiment>`: start time (s).
+pub const DEFAULT_START_TIME: f64 = 0.0;
+/// `<DefaultExperiment>`: stop time (s), the paper's 1500 s alignment run.
+pub const DEFAULT_STOP_TIME: f64 = 1500.0;
+/// `<DefaultExperiment>`: communication step size (s) (the IMU at 50 Hz).
+pub const DEFAULT_STEP_SIZE: f64 = 0.02;
+
+/// One log category of `<LogCategories>`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LogCategory {
+    /// Name passed to `fmi2SetDebugLogging` and to the logger.
+    pub name: &'static str,
+    /// One-line description.
+    pub description: &'static str,
+}
+
+/// Index of `logEvents` in [`LOG_CATEGORIES`].
+pub const LOG_EVENTS: usize = 0;
+/// Index of `logStatusWarning` in [`LOG_CATEGORIES`].
+pub const LOG_STATUS_WARNING: usize = 1;
+/// Index of `logStatusDiscard` in [`LOG_CATEGORIES`].
+pub const LOG_STATUS_DISCARD: usize = 2;
+/// Index of `logStatusError` in [`LOG_CATEGORIES`].
+pub const LOG_STATUS_ERROR: usize = 3;
+/// Index of `logAll` in [`LOG_CATEGORIES`].
+pub const LOG_ALL: usize = 4;
+
+/// The log categories, in `<LogCategories>` order (see the `LOG_*` indices).
+pub const LOG_CATEGORIES: &[LogCategory] = &[
+    LogCategory {
+        name: "logEvents",
+        description: "life cycle: instantiation, initialization, termination, reset, FMU state save and restore",
+    },
+    LogCategory {
+        name: "logStatusWarning",
+        description: "calls that return fmi2Warning",
+    },
+    LogCategory {
+        name: "logStatusDiscard",
+        description: "calls that return fmi2Discard (status queries the FMU cannot answer)",
+    },
+    LogCategory {
+        name: "logStatusError",
+        description: "calls refused with fmi2Error, naming the function, the variable or argument and why (always logged)",
+    },
+    LogCategory {
+        name: "logAll",
+        description: "all categories",
+    },
+];
+
+/// The GUID of this interface, `{xxxxxxxx-xxxx-xxxx-xxxx-xxxxxxxxxxxx}`: a 128-bit FNV-1a
+/// hash of the complete model description (every attribute of every variable, the units,
+/// the log categories, the capability flags and the default experiment) written without
+/// its `guid` attribute. Computed once per process.
+pub fn guid() -> &'static str {
+    static GUID: OnceLock<String> = OnceLock::new();
+    GUID.get_or_init(|| guid_for(variables()))
+}
+
+/// Finds a log category by name.
+pub fn find_log_category(name: &str) -> Option<usize> {
+    LOG_CATEGORIES.iter().position(|c| c.name == name)
+}

@@ -1,0 +1,147 @@
+//! The FMU is the core filter: fmi2DoStep with held inputs gives bit-identically what
+//! `Filter::step` gives, at h = 0.02 s and at h = 0.1 s; the two step sizes are the same
+//! filter on a coarser input sampling; instances are independent (interleaved, threads).
+
+mod common;
+
+use common::*;
+use emlog_ins::sim::Sample;
+use emlog_ins::Filter;
+
+fn core_run(params: &[(&str, f64)], samples: &[Sample]) -> Vec<(Vec<f64>, Vec<i32>)> {
+    let mut core = Filter::new(&config_of(params)).unwrap();
+    samples
+        .iter()
+        .map(|s| {
+            core.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
+                .unwrap();
+            solution_values(&core.solution())
+        })
+        .collect()
+}
+
+fn fmu_run(f: &Fmu, params: &[(&str, f64)], samples: &[Sample]) -> Vec<(Vec<f64>, Vec<i32>)> {
+    f.initialize(None, params);
+    samples
+        .iter()
+        .map(|s| {
+            f.feed(s);
+            f.outputs()
+        })
+        .collect()
+}
+
+fn assert_same(a: &[(Vec<f64>, Vec<i32>)], b: &[(Vec<f64>, Vec<i32>)]) {
+    assert_eq!(a.len(), b.len());
+    for (k, (x, y)) in a.iter().zip(b).enumerate() {
+        assert_eq!(bits(&x.0), bits(&y.0), "step {k}");
+        assert_eq!(x.1, y.1, "step {k}");
+    }
+}
+
+#[test]
+fn do_step_equals_the_core_filter_at_50_hz() {
+    let (params, mut samples) = scenario(120.0, 50.0, 31);
+    // A log outage in the middle: coasting through the FMU's log.valid.
+    for s in &mut samples[2000..2600] {
+        s.log_valid = false;
+    }
+    let f = Fmu::new("h002");
+    let got = fmu_run(&f, &params, &samples);
+    assert_same(&got, &core_run(&params, &samples));
+    let last = &got.last().unwrap().1;
+    assert!(last[0] > 50, "updates {last:?}");
+}
+
+#[test]
+fn do_step_equals_the_core_filter_at_10_hz() {
+    let (params, samples) = scenario(120.0, 10.0, 41);
+    assert!((samples[0].dt - 0.1).abs() < 1e-15);
+    let f = Fmu::new("h01");
+    assert_same(
+        &fmu_run(&f, &params, &samples),
+        &core_run(&params, &samples),
+    );
+}
+
+#[test]
+fn step_size_changes_the_input_sampling_not_the_filter() {
+    // The 10 Hz samples, held: stepping them at 0.02 s (five steps per sample) and at 0.1 s
+    // is the same filter; they differ only by rounding of the sub-step lengths.
+    let (params, samples) = scenario(120.0, 10.0, 51);
+    let coarse = Fmu::new("coarse");
+    let a = fmu_run(&coarse, &params, &samples);
+    let fine = Fmu::new("fine");
+    fine.initialize(None, &params);
+    let mut b = Vec::new();
+    for s in &samples {
+        fine.set_sample(s);
+        for _ in 0..5 {
+            let t = fine.time();
+            assert_eq!(fine.do_step(t, s.dt / 5.0), fmi2OK);
+        }
+        b.push(fine.outputs());
+    }
+    let (x, y) = (a.last().unwrap(), b.last().unwrap());
+    assert_eq!(x.1, y.1, "Kalman counters differ");
+    for (k, (p, q)) in x.0.iter().zip(&y.0).enumerate() {
+        assert!(
+            (p - q).abs() <= 1e-6 * p.abs().max(1e-6),
+            "output {k}: {p} vs {q}"
+        );
+    }
+}
+
+#[test]
+fn interleaved_instances_are_independent() {
+    let (pa, sa) = scenario(40.0, 50.0, 61);
+    let (mut pb, sb) = scenario(40.0, 50.0, 62);
+    pb.push(("kf.period", 2.0));
+    let want_a = core_run(&pa, &sa);
+    let want_b = core_run(&pb, &sb);
+    let a = Fmu::new("a");
+    let b = Fmu::new("b");
+    assert_eq!(a.setup(0.0, None), fmi2OK);
+    assert_eq!(b.setup(0.0, None), fmi2OK);
+    assert_eq!(a.enter(), fmi2OK);
+    assert_eq!(b.enter(), fmi2OK);
+    for (n, v) in &pa {
+        assert_eq!(a.set_real(&[vr(n)], &[*v]), fmi2OK);
+    }
+    for (n, v) in &pb {
+        assert_eq!(b.set_real(&[vr(n)], &[*v]), fmi2OK);
+    }
+    assert_eq!(b.exit(), fmi2OK);
+    assert_eq!(a.exit(), fmi2OK);
+    let (mut got_a, mut got_b) = (Vec::new(), Vec::new());
+    for (x, y) in sa.iter().zip(&sb) {
+        a.set_sample(x);
+        b.set_sample(y);
+        let (ta, tb) = (a.time(), b.time());
+        assert_eq!(b.do_step(tb, y.dt), fmi2OK);
+        assert_eq!(a.do_step(ta, x.dt), fmi2OK);
+        got_a.push(a.outputs());
+        got_b.push(b.outputs());
+    }
+    assert_same(&got_a, &want_a);
+    assert_same(&got_b, &want_b);
+}
+
+#[test]
+fn instances_in_two_threads_are_independent() {
+    let (pa, sa) = scenario(40.0, 50.0, 71);
+    let (mut pb, sb) = scenario(40.0, 50.0, 72);
+    pb.push(("noise.log", 0.5));
+    let want_a = core_run(&pa, &sa);
+    let want_b = core_run(&pb, &sb);
+    let run = |p: Vec<(&'static str, f64)>, s: Vec<Sample>, name: &'static str| {
+        std::thread::spawn(move || {
+            let f = Fmu::new(name);
+            fmu_run(&f, &p, &s)
+        })
+    };
+    let ha = run(pa, sa, "thread-a");
+    let hb = run(pb, sb, "thread-b");
+    assert_same(&ha.join().unwrap(), &want_a);
+    assert_same(&hb.join().unwrap(), &want_b);
+}

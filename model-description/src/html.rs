@@ -1,0 +1,222 @@
+//! `documentation/index.html`: the interface as a readable page.
+
+use crate::table::{display_unit_factor, format_real, unit_definitions, Start, Variable};
+use crate::{
+    guid, variables, DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, LOG_CATEGORIES, MODEL_IDENTIFIER,
+};
+use std::fmt::Write;
+
+/// Escapes text for HTML element content and attribute values.
+fn esc(s: &str) -> String {
+    let mut o = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => o.push_str("&amp;"),
+            '<' => o.push_str("&lt;"),
+            '>' => o.push_str("&gt;"),
+            '"' => o.push_str("&quot;"),
+            '\'' => o.push_str("&#39;"),
+            c => o.push(c),
+        }
+    }
+    o
+}
+
+/// A start value in the display unit, e.g. `37 deg` (empty if there is no display unit).
+fn display_value(v: &Variable, x: f64) -> String {
+    match (v.unit, v.display_unit) {
+        (Some(u), Some(d)) => match display_unit_factor(u, d) {
+            Some(f) => format!("{} {d}", format_display(f * x)),
+            None => String::new(),
+        },
+        _ => String::new(),
+    }
+}
+
+/// A display value rounded to 12 significant digits (the XML keeps the exact SI value).
+fn format_display(x: f64) -> String {
+    if x == 0.0 {
+        return "0".into();
+    }
+    let s = format!("{x:.12e}");
+    let v: f64 = s.parse().unwrap_or(x);
+    format_real(v)
+}
+
+const SEMANTICS: &str = r#"
+<h2>Semantics</h2>
+<ul>
+<li><b>Inputs are held</b> (zero-order hold) over each communication step: the IMU sample
+(<code>imu.gyro_*</code> = &omega;<sub>ib</sub><sup>b</sup> in rad/s, <code>imu.accel_*</code> =
+f<sup>b</sup> in m/s&sup2;, body x forward, y starboard, z down) and the log reading
+(<code>log.speed</code>, forward speed through the water, m/s; used only while
+<code>log.valid</code> is true). An input is checked when it is set, against the current
+<code>imu.max_gyro</code>/<code>imu.max_accel</code> (set those parameters first when raising
+them), and the held inputs are checked again when initialization ends.</li>
+<li><b><code>fmi2DoStep(t<sub>c</sub>, h)</code></b> integrates the strapdown mechanization from
+t<sub>c</sub> to t<sub>c</sub>+h in sub-steps of at most <code>imu.max_step</code>, propagates the
+error covariance on its grid and runs the Kalman update with the log at every scheduled time
+(every <code>kf.period</code> from the start) that falls in the step. Any step size works
+(<code>canHandleVariableCommunicationStepSize</code>): the sub-steps always end on the filter's
+grid, so h = 0.02 s and h = 0.1 s with the same held inputs are the same filter fed a coarser
+input sampling, not a different filter. Outputs change only in <code>fmi2DoStep</code> (no
+direct feedthrough).</li>
+<li><b>Parameters</b> are fixed: they may be set after <code>fmi2Instantiate</code> and in
+Initialization Mode; <code>fmi2ExitInitializationMode</code> checks every parameter against
+its range (the error names the parameter; the FMU stays in Initialization Mode so that the
+value can be corrected) and builds the filter. Outputs read in Initialization Mode are the
+solution of the filter built from the current parameters. <code>init.*</code> is the INS's
+initial solution, including the misalignment the filter is to remove.</li>
+<li><b>Bad input is refused and changes nothing</b>: a non-finite input, a gyro or accelerometer
+sample beyond the plausible range (<code>imu.max_gyro</code>, <code>imu.max_accel</code>), a
+non-finite parameter value, h &le; 0, a <code>currentCommunicationPoint</code> other than the
+FMU's time, a step past a defined stop time, an unknown value reference or a parameter set
+after initialization each return <code>fmi2Error</code> with a message (category
+<code>logStatusError</code>) naming the function and the variable; the instance is left
+exactly as before the call and may be used on.</li>
+<li><b>Status queries</b>: <code>fmi2GetRealStatus(fmi2LastSuccessfulTime)</code> gives the
+time, <code>fmi2GetBooleanStatus(fmi2Terminated)</code> false; other kinds return
+<code>fmi2Discard</code>. Directional derivatives, input derivatives and
+<code>fmi2CancelStep</code> are not supported (<code>fmi2Error</code>).</li>
+</ul>
+<h2>State</h2>
+<p><code>fmi2GetFMUstate</code>/<code>fmi2SetFMUstate</code> save and restore the complete
+instance state (FMI state, time, start and stop time, held inputs, parameters and the filter:
+navigation solution, estimates, covariance, schedule and counters); a restored run continues
+bit-identically. <code>fmi2SerializeFMUstate</code> writes it as a self-checking byte string:
+magic <code>EMLIFMU\0</code>, a format version, this FMU's GUID, the instance fields, the
+filter's own serialisation and a checksum. <code>fmi2DeSerializeFMUstate</code> rejects a
+truncated, corrupted or foreign (other GUID) byte string with <code>fmi2Error</code> and leaves
+the instance untouched. <code>fmi2Reset</code> returns to the freshly instantiated state.
+Instances are independent (no global mutable state): several may run in one process, from
+different threads.</p>
+"#;
+
+/// The documentation page: semantics, state, and a table of every variable with its causality,
+/// type, unit, display unit, start value and description.
+pub fn documentation_html() -> String {
+    let vars = variables();
+    let mut h = String::new();
+    let _ = write!(
+        h,
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
+         <title>{id} FMU</title>\n<style>\n\
+         body {{ font-family: sans-serif; max-width: 80em; margin: 2em auto; line-height: 1.4; }}\n\
+         table {{ border-collapse: collapse; font-size: 90%; }}\n\
+         th, td {{ border: 1px solid #bbb; padding: 0.2em 0.5em; text-align: left; vertical-align: top; }}\n\
+         th {{ background: #eee; }}\n\
+         code {{ white-space: nowrap; }}\n\
+         </style>\n</head>\n<body>\n<h1>{id}: E.M.-log-aided strapdown INS (FMI 2.0 Co-Simulation)</h1>\n\
+         <p>The emlog-ins navigation filter: a strapdown INS aided by an electromagnetic speed \
+         log (forward speed through the water), with the 15-state indirect-feedback Kalman \
+         filter of Yu &amp; Jeon for in-motion alignment of an underwater vehicle. \
+         It estimates the attitude misalignment, the gyro and accelerometer biases, the log's \
+         scale factor and bias and the sea current.</p>\n\
+         <p>GUID <code>{guid}</code>. Default experiment: 0 to {stop} s, step {step} s. \
+         All values are SI (m, s, rad); angles are displayed in deg, gyro biases in deg/h and angular rates in deg/s.</p>\n",
+        id = MODEL_IDENTIFIER,
+        guid = esc(guid()),
+        stop = format_real(DEFAULT_STOP_TIME),
+        step = format_real(DEFAULT_STEP_SIZE),
+    );
+    h.push_str(SEMANTICS);
+
+    h.push_str(
+        "<h2>Variables</h2>\n<table>\n<tr><th>#</th><th>name</th><th>value reference</th>\
+         <th>causality</th><th>variability</th><th>type</th><th>unit</th><th>display unit</th>\
+         <th>start</th><th>range</th><th>description</th></tr>\n",
+    );
+    for (i, v) in vars.iter().enumerate() {
+        let start = match v.start {
+            None => "(calculated)".to_owned(),
+            Some(Start::Real(x)) => {
+                let d = display_value(v, x);
+                if d.is_empty() {
+                    format_real(x)
+                } else {
+                    format!("{} ({d})", format_real(x))
+                }
+            }
+            Some(s) => s.xml_value(),
+        };
+        let range = match (v.min, v.max) {
+            (Some(a), Some(b)) => format!("[{}, {}]", format_real(a), format_real(b)),
+            _ => String::new(),
+        };
+        let _ = writeln!(
+            h,
+            "<tr><td>{}</td><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td>\
+             <td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            i + 1,
+            esc(v.name),
+            v.value_reference,
+            v.causality.xml_name(),
+            v.variability.xml_name(),
+            v.var_type.xml_name(),
+            esc(v.unit.unwrap_or("")),
+            esc(v.display_unit.unwrap_or("")),
+            esc(&start),
+            esc(&range),
+            esc(v.description),
+        );
+    }
+    h.push_str("</table>\n");
+
+    h.push_str(
+        "<h2>Units</h2>\n<p>Display value = factor &times; value. The noise densities \
+         (m/s&sup2;/&radic;Hz = m&middot;s<sup>-1.5</sup>, rad/s/&radic;Hz = \
+         rad&middot;s<sup>-0.5</sup>) have no integer-exponent base unit and are declared \
+         without one.</p>\n<table>\n<tr><th>unit</th><th>base unit</th><th>display units</th></tr>\n",
+    );
+    for u in unit_definitions(vars) {
+        let base = match u.base {
+            None => "(none)".to_owned(),
+            Some(b) => {
+                let mut parts = Vec::new();
+                for (n, e) in [("m", b.m), ("s", b.s), ("rad", b.rad)] {
+                    match e {
+                        0 => {}
+                        1 => parts.push(n.to_owned()),
+                        e => parts.push(format!("{n}^{e}")),
+                    }
+                }
+                if parts.is_empty() {
+                    "1 (dimensionless)".to_owned()
+                } else {
+                    parts.join("&middot;")
+                }
+            }
+        };
+        let displays = u
+            .display_units
+            .iter()
+            .map(|d| format!("{} (factor {})", esc(d.name), format_real(d.factor)))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let _ = writeln!(
+            h,
+            "<tr><td><code>{}</code></td><td>{}</td><td>{}</td></tr>",
+            esc(u.name),
+            base,
+            displays
+        );
+    }
+    h.push_str("</table>\n");
+
+    h.push_str(
+        "<h2>Log categories</h2>\n<p>Messages go to the host's logger only. Errors are always \
+         logged; other categories when enabled with <code>fmi2SetDebugLogging</code> (or \
+         <code>loggingOn</code> at instantiation; no categories listed = all).</p>\n<table>\n\
+         <tr><th>category</th><th>description</th></tr>\n",
+    );
+    for c in LOG_CATEGORIES {
+        let _ = writeln!(
+            h,
+            "<tr><td><code>{}</code></td><td>{}</td></tr>",
+            esc(c.name),
+            esc(c.description)
+        );
+    }
+    h.push_str("</table>\n</body>\n</html>\n");
+    h
+}

@@ -1,0 +1,510 @@
+//! The variable table and the unit definitions.
+
+use emlog_ins::config::{Quantity, PARAMETERS};
+use emlog_ins::filter::INPUT_NAMES;
+use emlog_ins::outputs::{OutputKind, OUTPUTS};
+use emlog_ins::units::{DEG, DEG_PER_HOUR, G0};
+use std::fmt;
+use std::sync::OnceLock;
+
+/// Value reference of the Boolean input `log.valid` (the Real inputs are 0 … 6).
+pub const LOG_VALID_VR: u32 = INPUT_NAMES.len() as u32;
+/// Value reference of the first parameter; parameter `i` of `PARAMETERS` is this + `i`.
+pub const PARAMETER_VR_BASE: u32 = 1000;
+/// Value reference of the first output; output `i` of `OUTPUTS` is this + `i`.
+pub const OUTPUT_VR_BASE: u32 = 2000;
+
+/// FMI base type of a variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum VarType {
+    /// `fmi2Real` (double).
+    Real,
+    /// `fmi2Integer` (int).
+    Integer,
+    /// `fmi2Boolean` (int, 0 or 1).
+    Boolean,
+}
+
+impl VarType {
+    /// The element name in `<ScalarVariable>` (`Real`, `Integer`, `Boolean`).
+    pub fn xml_name(self) -> &'static str {
+        match self {
+            VarType::Real => "Real",
+            VarType::Integer => "Integer",
+            VarType::Boolean => "Boolean",
+        }
+    }
+}
+
+impl fmt::Display for VarType {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.xml_name())
+    }
+}
+
+/// FMI `causality`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Causality {
+    /// Set before initialization, fixed afterwards.
+    Parameter,
+    /// Set by the environment, held over a communication step.
+    Input,
+    /// Computed by the FMU.
+    Output,
+}
+
+impl Causality {
+    /// The attribute value.
+    pub fn xml_name(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        }
+    }
+}
+
+/// FMI `variability`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Variability {
+    /// Fixed after initialization.
+    Fixed,
+    /// Changes only at communication points (Integer and Boolean variables).
+    Discrete,
+    /// A Real that may change at any time.
+    Continuous,
+}
+
+impl Variability {
+    /// The attribute value.
+    pub fn xml_name(self) -> &'static str {
+        match self {
+            Variability::Fixed => "fixed",
+            Variability::Discrete => "discrete",
+            Variability::Continuous => "continuous",
+        }
+    }
+}
+
+/// FMI `initial`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Initial {
+    /// Initialized with its start value.
+    Exact,
+    /// Computed during initialization (no start value).
+    Calculated,
+}
+
+impl Initial {
+    /// The attribute value.
+    pub fn xml_name(self) -> &'static str {
+        match self {
+            Initial::Exact => "exact",
+            Initial::Calculated => "calculated",
+        }
+    }
+}
+
+/// A start value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Start {
+    /// Real start value (SI).
+    Real(f64),
+    /// Integer start value.
+    Integer(i32),
+    /// Boolean start value.
+    Boolean(bool),
+}
+
+impl Start {
+    /// The attribute value as written in the XML (shortest round-trip decimal for reals).
+    pub fn xml_value(&self) -> String {
+        match self {
+            Start::Real(v) => format_real(*v),
+            Start::Integer(v) => v.to_string(),
+            Start::Boolean(v) => v.to_string(),
+        }
+    }
+}
+
+/// Formats a double for the XML: the shortest decimal that reads back to the same bits.
+pub(crate) fn format_real(v: f64) -> String {
+    // `{:?}` is the shortest round-trip representation, with an exponent for very small or
+    // large magnitudes ("1e-7"), both valid xs:double lexical forms.
+    let s = format!("{v:?}");
+    s.strip_suffix(".0").map(str::to_owned).unwrap_or(s)
+}
+
+/// What a variable is bound to inside the FMU (the get/set dispatch).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Role {
+    /// Real input `k` of `INPUT_NAMES` (0–2 gyro, 3–5 accelerometer, 6 log speed).
+    Input(usize),
+    /// The Boolean input `log.valid`.
+    LogValid,
+    /// Parameter `i` of `PARAMETERS` (read and written through its accessors on `Config`).
+    Parameter(usize),
+    /// Output `i` of `OUTPUTS` (read through its accessor on `Solution`).
+    Output(usize),
+}
+
+/// One FMU variable: everything `<ScalarVariable>` says about it, and what it is bound to.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Variable {
+    /// Structured name (`imu.gyro_x`).
+    pub name: &'static str,
+    /// FMI value reference (see the crate docs for the numbering).
+    pub value_reference: u32,
+    /// Base type.
+    pub var_type: VarType,
+    /// Causality.
+    pub causality: Causality,
+    /// Variability.
+    pub variability: Variability,
+    /// `initial`, or `None` where the attribute is omitted (inputs).
+    pub initial: Option<Initial>,
+    /// Start value, or `None` (calculated outputs).
+    pub start: Option<Start>,
+    /// SI unit (Real only), defined in `<UnitDefinitions>`.
+    pub unit: Option<&'static str>,
+    /// Display unit (Real only), a `<DisplayUnit>` of `unit`.
+    pub display_unit: Option<&'static str>,
+    /// Smallest valid value (Real only) (SI).
+    pub min: Option<f64>,
+    /// Largest valid value (Real only) (SI).
+    pub max: Option<f64>,
+    /// One-line description.
+    pub description: &'static str,
+    /// What the FMU binds the variable to.
+    pub role: Role,
+}
+
+/// A `<DisplayUnit>`: `display = factor · value + offset`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DisplayUnit {
+    /// Name (`deg`).
+    pub name: &'static str,
+    /// Factor from the unit to the display unit.
+    pub factor: f64,
+}
+
+/// A `<Unit>` with its `<BaseUnit>` exponents (SI base units plus rad) and display units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UnitDefinition {
+    /// Unit name as used in the `unit` attribute.
+    pub name: &'static str,
+    /// Integer exponents of (m, s, rad) in the `<BaseUnit>`, or `None` where the unit has no
+    /// integer-exponent representation (the noise densities, m·s^-1.5 and rad·s^-0.5) and is
+    /// declared without a `<BaseUnit>` (the standard makes it optional).
+    pub base: Option<BaseExponents>,
+    /// Display units.
+    pub display_units: &'static [DisplayUnit],
+}
+
+/// Exponents of a `<BaseUnit>` (only the ones this FMU needs; factor 1, offset 0).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BaseExponents {
+    /// Exponent of m.
+    pub m: i32,
+    /// Exponent of s.
+    pub s: i32,
+    /// Exponent of rad.
+    pub rad: i32,
+}
+
+const DEG_DISPLAY: DisplayUnit = DisplayUnit {
+    name: "deg",
+    factor: 1.0 / DEG,
+};
+const DEG_PER_HOUR_DISPLAY: DisplayUnit = DisplayUnit {
+    name: "deg/h",
+    factor: 1.0 / DEG_PER_HOUR,
+};
+const DEG_PER_SECOND_DISPLAY: DisplayUnit = DisplayUnit {
+    name: "deg/s",
+    factor: 1.0 / DEG,
+};
+
+const UNIT_TABLE: &[UnitDefinition] = &[
+    UnitDefinition {
+        name: "rad",
+        base: Some(BaseExponents { m: 0, s: 0, rad: 1 }),
+        display_units: &[DEG_DISPLAY],
+    },
+    UnitDefinition {
+        name: "m",
+        base: Some(BaseExponents { m: 1, s: 0, rad: 0 }),
+        display_units: &[],
+    },
+    UnitDefinition {
+        name: "m/s",
+        base: Some(BaseExponents {
+            m: 1,
+            s: -1,
+            rad: 0,
+        }),
+        display_units: &[],
+    },
+    UnitDefinition {
+        name: "m/s2",
+        base: Some(BaseExponents {
+            m: 1,
+            s: -2,
+            rad: 0,
+        }),
+        display_units: &[],
+    },
+    UnitDefinition {
+        name: "rad/s",
+        base: Some(BaseExponents {
+            m: 0,
+            s: -1,
+            rad: 1,
+        }),
+        display_units: &[DEG_PER_HOUR_DISPLAY, DEG_PER_SECOND_DISPLAY],
+    },
+    UnitDefinition {
+        name: "m/s2/sqrt(Hz)",
+        base: None,
+        display_units: &[],
+    },
+    UnitDefinition {
+        name: "rad/s/sqrt(Hz)",
+        base: None,
+        display_units: &[],
+    },
+    UnitDefinition {
+        name: "s",
+        base: Some(BaseExponents { m: 0, s: 1, rad: 0 }),
+        display_units: &[],
+    },
+    UnitDefinition {
+        name: "1",
+        base: Some(BaseExponents { m: 0, s: 0, rad: 0 }),
+        display_units: &[],
+    },
+];
+
+/// The unit definitions used by [`variables`], in a fixed order (only units that some
+/// variable uses).
+pub fn unit_definitions(vars: &[Variable]) -> Vec<UnitDefinition> {
+    UNIT_TABLE
+        .iter()
+        .filter(|u| vars.iter().any(|v| v.unit == Some(u.name)))
+        .copied()
+        .collect()
+}
+
+/// The factor from `unit` to its display unit `display` (`None` if not defined).
+pub fn display_unit_factor(unit: &str, display: &str) -> Option<f64> {
+    UNIT_TABLE
+        .iter()
+        .find(|u| u.name == unit)?
+        .display_units
+        .iter()
+        .find(|d| d.name == display)
+        .map(|d| d.factor)
+}
+
+/// The display unit of a variable: deg for angles; for angular rates deg/h for the gyro
+/// biases and their sigmas (the paper's unit) and deg/s for the rates themselves (the gyro
+/// inputs and the `imu.max_gyro` limit).
+fn display_unit_of(name: &str, q: Quantity) -> Option<&'static str> {
+    match q {
+        Quantity::Angle => Some("deg"),
+        Quantity::AngularRate if name.contains("bias") => Some("deg/h"),
+        Quantity::AngularRate => Some("deg/s"),
+        _ => None,
+    }
+}
+
+const INPUT_DESCRIPTIONS: [&str; 7] = [
+    "measured body rate omega_ib^b about body x (forward), held over the step; |value| <= imu.max_gyro",
+    "measured body rate omega_ib^b about body y (starboard), held over the step; |value| <= imu.max_gyro",
+    "measured body rate omega_ib^b about body z (down), held over the step; |value| <= imu.max_gyro",
+    "measured specific force f^b along body x (forward), held over the step; |value| <= imu.max_accel",
+    "measured specific force f^b along body y (starboard), held over the step; |value| <= imu.max_accel",
+    "measured specific force f^b along body z (down; -g0 at rest), held over the step; |value| <= imu.max_accel",
+    "E.M. log reading: forward speed through the water, held over the communication step",
+];
+
+fn build() -> Vec<Variable> {
+    assert!(PARAMETERS.len() < (OUTPUT_VR_BASE - PARAMETER_VR_BASE) as usize);
+    assert!((LOG_VALID_VR as usize) < PARAMETER_VR_BASE as usize);
+    let mut vars = Vec::with_capacity(INPUT_NAMES.len() + 1 + PARAMETERS.len() + OUTPUTS.len());
+    for (k, name) in INPUT_NAMES.iter().enumerate() {
+        // No min/max: the plausible range is the parameters imu.max_gyro and imu.max_accel.
+        let (unit, display, start) = match k {
+            0..=2 => ("rad/s", Some("deg/s"), 0.0),
+            3..=5 => ("m/s2", None, if k == 5 { -G0 } else { 0.0 }),
+            _ => ("m/s", None, 0.0),
+        };
+        vars.push(Variable {
+            name,
+            value_reference: k as u32,
+            var_type: VarType::Real,
+            causality: Causality::Input,
+            variability: Variability::Continuous,
+            initial: None,
+            start: Some(Start::Real(start)),
+            unit: Some(unit),
+            display_unit: display,
+            min: None,
+            max: None,
+            description: INPUT_DESCRIPTIONS[k],
+            role: Role::Input(k),
+        });
+    }
+    vars.push(Variable {
+        name: "log.valid",
+        value_reference: LOG_VALID_VR,
+        var_type: VarType::Boolean,
+        causality: Causality::Input,
+        variability: Variability::Discrete,
+        initial: None,
+        start: Some(Start::Boolean(true)),
+        unit: None,
+        display_unit: None,
+        min: None,
+        max: None,
+        description:
+            "true while log.speed is a valid reading; a Kalman update due while it is false is skipped (coasting)",
+        role: Role::LogValid,
+    });
+    for (i, p) in PARAMETERS.iter().enumerate() {
+        vars.push(Variable {
+            name: p.name,
+            value_reference: PARAMETER_VR_BASE + i as u32,
+            var_type: VarType::Real,
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            initial: Some(Initial::Exact),
+            start: Some(Start::Real(p.default_value())),
+            unit: Some(p.unit()),
+            display_unit: display_unit_of(p.name, p.quantity),
+            min: Some(p.min),
+            max: Some(p.max),
+            description: p.description,
+            role: Role::Parameter(i),
+        });
+    }
+    for (i, o) in OUTPUTS.iter().enumerate() {
+        let (var_type, variability, unit, display) = match o.kind {
+            OutputKind::Real(q) => (
+                VarType::Real,
+                Variability::Continuous,
+                Some(q.unit()),
+                display_unit_of(o.name, q),
+            ),
+            OutputKind::Integer => (VarType::Integer, Variability::Discrete, None, None),
+        };
+        vars.push(Variable {
+            name: o.name,
+            value_reference: OUTPUT_VR_BASE + i as u32,
+            var_type,
+            causality: Causality::Output,
+            variability,
+            initial: Some(Initial::Calculated),
+            start: None,
+            unit,
+            display_unit: display,
+            min: None,
+            max: None,
+            description: o.description,
+            role: Role::Output(i),
+        });
+    }
+    vars
+}
+
+struct Table {
+    vars: Vec<Variable>,
+    /// (value reference, index into `vars`), sorted by value reference.
+    by_vr: Vec<(u32, usize)>,
+}
+
+fn table() -> &'static Table {
+    static TABLE: OnceLock<Table> = OnceLock::new();
+    TABLE.get_or_init(|| {
+        let vars = build();
+        let mut by_vr: Vec<(u32, usize)> = vars
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (v.value_reference, i))
+            .collect();
+        by_vr.sort_unstable();
+        Table { vars, by_vr }
+    })
+}
+
+/// Every variable, in `<ModelVariables>` order (the 1-based XML index of `variables()[i]` is
+/// `i + 1`). Built once from the core's tables; immutable.
+pub fn variables() -> &'static [Variable] {
+    &table().vars
+}
+
+/// Why a value reference cannot be used with a type.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum LookupError {
+    /// No variable has this value reference.
+    Unknown {
+        /// The value reference.
+        vr: u32,
+        /// The type asked for.
+        wanted: VarType,
+    },
+    /// The variable exists but has another type.
+    WrongType {
+        /// The value reference.
+        vr: u32,
+        /// The type asked for.
+        wanted: VarType,
+        /// The variable's name.
+        name: &'static str,
+        /// The variable's type.
+        actual: VarType,
+    },
+}
+
+impl fmt::Display for LookupError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            LookupError::Unknown { vr, wanted } => {
+                write!(
+                    f,
+                    "unknown value reference {vr} (no {wanted} variable has it)"
+                )
+            }
+            LookupError::WrongType {
+                vr,
+                wanted,
+                name,
+                actual,
+            } => write!(
+                f,
+                "value reference {vr} is {name}, a {actual} variable, not a {wanted} variable"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for LookupError {}
+
+/// The variable of type `wanted` with value reference `vr`.
+pub fn lookup(wanted: VarType, vr: u32) -> Result<&'static Variable, LookupError> {
+    let t = table();
+    let v = t
+        .by_vr
+        .binary_search_by_key(&vr, |&(r, _)| r)
+        .map(|k| &t.vars[t.by_vr[k].1])
+        .map_err(|_| LookupError::Unknown { vr, wanted })?;
+    if v.var_type != wanted {
+        return Err(LookupError::WrongType {
+            vr,
+            wanted,
+            name: v.name,
+            actual: v.var_type,
+        });
+    }
+    Ok(v)
+}
