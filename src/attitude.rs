@@ -11,6 +11,7 @@ use nalgebra::{Matrix3, Matrix3x4, Matrix4, Matrix4x3, Vector3, Vector4};
 pub type Quat = Vector4<f64>;
 
 /// Hamilton product `a ⊗ b`.
+#[inline]
 pub fn quat_mul(a: &Quat, b: &Quat) -> Quat {
     Vector4::new(
         a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
@@ -22,14 +23,17 @@ pub fn quat_mul(a: &Quat, b: &Quat) -> Quat {
 
 /// Quaternion of the rotation vector `phi` [rad]: `[cos(|φ|/2), φ/|φ|·sin(|φ|/2)]` (eq. 5),
 /// evaluated with a series near zero.
+#[inline]
 pub fn quat_from_rotation_vector(phi: &Vector3<f64>) -> Quat {
     let a2 = phi.norm_squared();
     let a = a2.sqrt();
-    let (c, s_over_a) = if a < 1e-4 {
-        // cos(a/2) and sin(a/2)/a to O(a⁶).
+    let (c, s_over_a) = if a < 1e-2 {
+        // cos(a/2) and sin(a/2)/a by their series to O(a¹⁰): the first omitted terms are
+        // a¹⁰/3.7e9 and a¹⁰/4.0e10, below 3e-30 for a < 1e-2.
+        let a4 = a2 * a2;
         (
-            1.0 - a2 / 8.0 + a2 * a2 / 384.0,
-            0.5 - a2 / 48.0 + a2 * a2 / 3840.0,
+            1.0 - a2 / 8.0 + a4 / 384.0 - a4 * a2 / 46_080.0 + a4 * a4 / 10_321_920.0,
+            0.5 - a2 / 48.0 + a4 / 3840.0 - a4 * a2 / 645_120.0 + a4 * a4 / 185_794_560.0,
         )
     } else {
         ((0.5 * a).cos(), (0.5 * a).sin() / a)
@@ -38,6 +42,7 @@ pub fn quat_from_rotation_vector(phi: &Vector3<f64>) -> Quat {
 }
 
 /// The un-normalised quadratic form M(q) of eq. (6) (C22 with the corrected sign).
+#[inline]
 fn quadratic_dcm(q: &Quat) -> Matrix3<f64> {
     let (q0, q1, q2, q3) = (q[0], q[1], q[2], q[3]);
     Matrix3::new(
@@ -54,6 +59,7 @@ fn quadratic_dcm(q: &Quat) -> Matrix3<f64> {
 }
 
 /// Body-to-NED DCM `C_b^n` of eq. (6), normalised: `M(q)/|q|²`.
+#[inline]
 pub fn dcm(q: &Quat) -> Matrix3<f64> {
     quadratic_dcm(q) / q.norm_squared()
 }
@@ -233,7 +239,7 @@ mod tests {
 
     #[test]
     fn rotation_vector_quaternion_is_continuous_at_small_angles() {
-        for a in [1e-9, 1e-5, 0.99e-4, 1.01e-4, 1e-3, 0.5] {
+        for a in [1e-9, 1e-5, 0.99e-4, 1.01e-4, 1e-3, 0.99e-2, 1.01e-2, 0.5] {
             let phi = Vector3::new(0.6, -0.8, 0.0) * a;
             let q = quat_from_rotation_vector(&phi);
             let exact = Vector4::new(
@@ -242,7 +248,7 @@ mod tests {
                 -0.8 * (0.5 * a).sin(),
                 0.0,
             );
-            assert!((q - exact).norm() < 1e-16 + 1e-15 * a, "{a}");
+            assert!((q - exact).norm() < 4e-16, "{a}");
         }
     }
 

@@ -188,3 +188,65 @@ pub fn discretize(f: &Mat15, q: &Mat15, dt: f64, tau: f64, sigma_current: f64) -
     }
     (phi, qd)
 }
+
+/// `P ← Φ P Φᵀ + Q_d` for the same second-order Φ and Q_d as [`discretize`] (current block
+/// exact), computed by blocks: only the 6 rows of δV and δq have dynamics (A = F_dd, driven by
+/// the sensor states through B = F_db), the sensor and log states are constant and the current
+/// only decays. About a tenth of the dense products; `tests/optimised.rs` checks it against
+/// [`discretize`] + [`crate::kalman::propagate`].
+pub fn propagate_blocked(
+    p: &mut Mat15,
+    f: &Mat15,
+    q: &Mat15,
+    dt: f64,
+    tau: f64,
+    sigma_current: f64,
+) {
+    const D: usize = 6; // δV_N, δV_E, δq0..δq3
+    const K: usize = 11; // D plus the five sensor-bias states that drive them
+    let a = f.fixed_view::<D, D>(0, 0).into_owned();
+    let b = f.fixed_view::<D, 5>(0, D).into_owned();
+    let q_dd = q.fixed_view::<D, D>(0, 0).into_owned();
+    let adt = a * dt;
+    let mut m = SMatrix::<f64, D, K>::zeros();
+    m.fixed_view_mut::<D, D>(0, 0)
+        .copy_from(&(SMatrix::<f64, D, D>::identity() + adt + adt * adt * 0.5));
+    let bdt = b * dt;
+    m.fixed_view_mut::<D, 5>(0, D)
+        .copy_from(&(bdt + adt * bdt * 0.5));
+    let aq = a * q_dd;
+    let qd_dd = q_dd * dt
+        + (aq + aq.transpose()) * (0.5 * dt * dt)
+        + aq * a.transpose() * (dt * dt * dt / 3.0);
+    let decay = (-dt / tau).exp();
+    let qc = sigma_current.powi(2) * (1.0 - decay * decay);
+
+    let t = m * p.fixed_view::<K, N>(0, 0); // rows δV, δq of Φ P
+    let p_dd = t.fixed_view::<D, K>(0, 0) * m.transpose() + qd_dd;
+    for i in 0..D {
+        for j in 0..D {
+            p[(i, j)] = 0.5 * (p_dd[(i, j)] + p_dd[(j, i)]);
+        }
+        for j in D..N {
+            let v = if j >= CN {
+                t[(i, j)] * decay
+            } else {
+                t[(i, j)]
+            };
+            p[(i, j)] = v;
+            p[(j, i)] = v;
+        }
+    }
+    for i in D..CN {
+        for j in [CN, CE] {
+            p[(i, j)] *= decay;
+            p[(j, i)] = p[(i, j)];
+        }
+    }
+    for i in [CN, CE] {
+        for j in [CN, CE] {
+            p[(i, j)] = p[(i, j)] * decay * decay;
+        }
+        p[(i, i)] += qc;
+    }
+}

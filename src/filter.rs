@@ -254,9 +254,21 @@ pub struct Filter {
     /// Valid-log time in the current update interval [s].
     log_time: f64,
     kf: KfSolution,
+    /// Use the straightforward reference computations (tests of the optimised path).
+    reference: bool,
 }
 
 impl Filter {
+    /// A filter that runs the straightforward reference computations
+    /// ([`strapdown::step_reference`], dense [`error_model::discretize`] and
+    /// [`kalman::propagate`]) instead of the optimised ones: the yardstick of
+    /// `tests/optimised.rs`. Not serialised: a decoded filter is always the optimised one.
+    pub fn new_reference(cfg: &Config) -> Result<Self, ConfigError> {
+        let mut f = Filter::new(cfg)?;
+        f.reference = true;
+        Ok(f)
+    }
+
     /// Builds a filter from a configuration, after validating it.
     pub fn new(cfg: &Config) -> Result<Self, ConfigError> {
         cfg.validate()?;
@@ -315,6 +327,7 @@ impl Filter {
             log_sum: 0.0,
             log_time: 0.0,
             kf: KfSolution::default(),
+            reference: false,
         })
     }
 
@@ -373,7 +386,11 @@ impl Filter {
             }
             let w = gyro - self.est.gyro_bias;
             let f = accel - Vector3::new(self.est.accel_bias[0], self.est.accel_bias[1], 0.0);
-            strapdown::step(&mut self.nav, h, &w, &f);
+            if self.reference {
+                strapdown::step_reference(&mut self.nav, h, &w, &f);
+            } else {
+                strapdown::step(&mut self.nav, h, &w, &f);
+            }
             self.acc_dt += h;
             self.acc_f += f * h;
             self.acc_w += w * h;
@@ -410,8 +427,12 @@ impl Filter {
             self.cfg.noise_gyro,
             self.cfg.sigma0_current,
         );
-        let (phi, qd) = error_model::discretize(&f, &q, dt, tau, self.cfg.sigma0_current);
-        kalman::propagate(&mut self.p, &phi, &qd);
+        if self.reference {
+            let (phi, qd) = error_model::discretize(&f, &q, dt, tau, self.cfg.sigma0_current);
+            kalman::propagate(&mut self.p, &phi, &qd);
+        } else {
+            error_model::propagate_blocked(&mut self.p, &f, &q, dt, tau, self.cfg.sigma0_current);
+        }
         project_norm_direction(&mut self.p, &self.nav.q_bn);
         self.est.current *= (-dt / tau).exp();
         if self.repair_covariance() {
@@ -644,20 +665,20 @@ pub fn check_inputs(
 /// Whether the symmetric `p` is positive semi-definite, judged on its correlation matrix
 /// (scale-free) with a 1e-9 tolerance.
 fn is_positive_semidefinite(p: &Mat15) -> bool {
-    let d: Vec<f64> = (0..N).map(|k| p[(k, k)]).collect();
-    if d.iter().any(|&v| v < 0.0) {
-        return false;
+    let mut s = [0.0; N];
+    for (k, sk) in s.iter_mut().enumerate() {
+        let d = p[(k, k)];
+        if d < 0.0 {
+            return false;
+        }
+        *sk = if d > 0.0 { 1.0 / d.sqrt() } else { 0.0 };
     }
-    let s: Vec<f64> = d
-        .iter()
-        .map(|&v| if v > 0.0 { 1.0 / v.sqrt() } else { 0.0 })
-        .collect();
     let mut c = Mat15::identity() * 1e-9;
     for i in 0..N {
         for j in 0..N {
             c[(i, j)] += p[(i, j)] * s[i] * s[j];
         }
-        if d[i] == 0.0 {
+        if s[i] == 0.0 {
             c[(i, i)] += 1.0;
         }
     }

@@ -15,7 +15,7 @@
 //!   nothing vertical can diverge.
 
 use crate::attitude::{dcm, quat_from_rotation_vector, quat_mul, Quat};
-use crate::earth;
+use crate::earth::{self, EarthPoint};
 use nalgebra::Vector3;
 
 /// The navigation solution of the INS.
@@ -35,7 +35,50 @@ pub struct NavState {
 
 /// Advances `nav` by `dt` [s] with held body rate `omega_ib_b` [rad/s] and specific force
 /// `f_b` [m/s²] (both already compensated for the estimated sensor biases).
+///
+/// The same scheme as [`step_reference`], computed without repeating work: the earth
+/// quantities come from one `sin_cos` of the latitude (mid-step values by a Taylor offset)
+/// instead of a dozen transcendental calls. `tests/optimised.rs` checks that both agree to
+/// 1e-12 over the paper's scenario. (Composing the full-step rotations from the half-step
+/// ones would save two more series evaluations, but its round-off, amplified by the weakly
+/// observable accelerometer bias, exceeds that bound.)
+#[inline]
 pub fn step(nav: &mut NavState, dt: f64, omega_ib_b: &Vector3<f64>, f_b: &Vector3<f64>) {
+    let h = nav.h;
+    let v0 = nav.v_n;
+    let e0 = EarthPoint::at(nav.lat, h);
+    let omega_ie_n = e0.omega_ie_n();
+    let omega_en_n = e0.omega_en_n(&v0);
+    let omega_in_n = omega_ie_n + omega_en_n;
+
+    let q_b_half = quat_from_rotation_vector(&(0.5 * dt * omega_ib_b));
+    let q_n_half = quat_from_rotation_vector(&(-0.5 * dt * omega_in_n));
+    let q_mid = quat_mul(&quat_mul(&q_n_half, &nav.q_bn), &q_b_half);
+    let q_new = quat_mul(
+        &quat_mul(&quat_from_rotation_vector(&(-dt * omega_in_n)), &nav.q_bn),
+        &quat_from_rotation_vector(&(dt * omega_ib_b)),
+    );
+    nav.q_bn = q_new / q_new.norm();
+
+    let dv_f = dcm(&q_mid) * f_b * dt;
+    let g_n = Vector3::new(0.0, 0.0, e0.g);
+    let coriolis0 = (2.0 * omega_ie_n + omega_en_n).cross(&v0);
+    let mut v_mid = v0 + 0.5 * (dv_f + (g_n - coriolis0) * dt);
+    v_mid[2] = 0.0;
+    let d_lat = 0.5 * dt * v_mid[0] / e0.rm_h;
+    let e1 = e0.offset(d_lat, h);
+    let coriolis_mid = (2.0 * e1.omega_ie_n() + e1.omega_en_n(&v_mid)).cross(&v_mid);
+    let mut v1 = v0 + dv_f + (Vector3::new(0.0, 0.0, e1.g) - coriolis_mid) * dt;
+    v1[2] = 0.0;
+    nav.v_n = v1;
+
+    nav.lat += 0.5 * (v0[0] + v1[0]) * dt / e1.rm_h;
+    nav.lon = earth::wrap_pi(nav.lon + 0.5 * (v0[1] + v1[1]) * dt / (e1.rt_h * e1.cos_lat));
+}
+
+/// The straightforward mechanization (every earth quantity from its free function, every
+/// rotation from its own rotation vector): the reference [`step`] is checked against.
+pub fn step_reference(nav: &mut NavState, dt: f64, omega_ib_b: &Vector3<f64>, f_b: &Vector3<f64>) {
     let lat0 = nav.lat;
     let h = nav.h;
     let v0 = nav.v_n;

@@ -1,0 +1,50 @@
+//! The optimised computations (mechanization without repeated work, blocked covariance
+//! propagation) against the straightforward reference ones, on the paper's scenario: every
+//! output agrees to 1e-12 relative (largest difference over the run divided by the output's
+//! largest magnitude over the run, so that values crossing zero are judged on their scale).
+
+use emlog_ins::analysis::draw_scenario;
+use emlog_ins::config::Config;
+use emlog_ins::outputs::OUTPUTS;
+use emlog_ins::sim::SensorSim;
+use emlog_ins::Filter;
+
+#[test]
+fn optimised_path_matches_the_reference_on_the_paper_scenario() {
+    let sc = draw_scenario(&Config::default(), 8, 1510.0);
+    let mut fast = Filter::new(&sc.filter_cfg).unwrap();
+    let mut slow = Filter::new_reference(&sc.filter_cfg).unwrap();
+    let mut max_diff = vec![0.0f64; OUTPUTS.len()];
+    let mut max_abs = vec![0.0f64; OUTPUTS.len()];
+    for (n, s) in SensorSim::new(&sc.truth, sc.errors, 50.0, sc.noise_seed)
+        .take(75_000)
+        .enumerate()
+    {
+        fast.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
+            .unwrap();
+        slow.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
+            .unwrap();
+        if n % 10 == 9 {
+            let (a, b) = (fast.solution(), slow.solution());
+            for (k, o) in OUTPUTS.iter().enumerate() {
+                let (x, y) = ((o.get)(&a), (o.get)(&b));
+                max_diff[k] = max_diff[k].max((x - y).abs());
+                max_abs[k] = max_abs[k].max(x.abs()).max(y.abs());
+            }
+        }
+    }
+    for (k, o) in OUTPUTS.iter().enumerate() {
+        let rel = if max_abs[k] > 0.0 {
+            max_diff[k] / max_abs[k]
+        } else {
+            0.0
+        };
+        assert!(
+            rel <= 1e-12,
+            "{}: largest difference {:e}, relative {rel:e}",
+            o.name,
+            max_diff[k]
+        );
+    }
+    assert_eq!(fast.solution().kf.updates, slow.solution().kf.updates);
+}
