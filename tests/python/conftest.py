@@ -1,0 +1,58 @@
+"""Fixtures of the FMU tests: the packaged FMU, the tools binary, simulated scenarios and the
+core crate's own run of each (``emlog-ins-tools replay``), to compare the FMU against."""
+
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+
+import pytest
+from helpers import FMU, PAPER_DURATION, PAPER_SEED, ROOT, SO, TOOLS, Package, Scenario, make_scenario, run
+
+
+@pytest.fixture(scope="session")
+def fmu_path() -> Path:
+    """target/fmu/EmLogIns.fmu, from the current sources.
+
+    tools/build-fmu is always called (cargo makes it a ~1 s no-op when nothing changed, and
+    the packaging is byte-reproducible): the FMU and the tools binary of :func:`tools_bin`
+    must be built from the same core, or the comparisons with the core's run would compare
+    two versions of the filter."""
+    run([ROOT / "tools" / "build-fmu"], stdout=subprocess.DEVNULL)
+    assert FMU.is_file(), f"{FMU} was not built"
+    assert SO.stat().st_mtime <= FMU.stat().st_mtime
+    return FMU
+
+
+@pytest.fixture(scope="session")
+def tools_bin() -> Path:
+    """The emlog-ins-tools binary (cargo keeps it in step with the core)."""
+    run(["cargo", "build", "--release", "--quiet", "-p", "emlog-ins-tools"])
+    assert TOOLS.is_file()
+    return TOOLS
+
+
+@pytest.fixture(scope="session")
+def package(fmu_path, tmp_path_factory) -> Package:
+    """The FMU, extracted once for the session."""
+    return Package(fmu_path, unzipdir=tmp_path_factory.mktemp("fmu"))
+
+
+@pytest.fixture(scope="session")
+def short_scenario(tools_bin, tmp_path_factory) -> Scenario:
+    """120 s of the paper's scenario at 50 Hz (seed 7): 6000 steps, two log-update periods in
+    the first turn."""
+    return make_scenario(tools_bin, tmp_path_factory.mktemp("short"), seed=7, duration=120.0)
+
+
+@pytest.fixture(scope="session")
+def other_scenario(tools_bin, tmp_path_factory) -> Scenario:
+    """A different 120 s scenario: another seed and another Kalman period (so a second
+    instance has other parameters as well as other inputs)."""
+    return make_scenario(tools_bin, tmp_path_factory.mktemp("other"), seed=8, duration=120.0, sets=("kf.period=1.5",))
+
+
+@pytest.fixture(scope="session")
+def paper_scenario(tools_bin, tmp_path_factory) -> Scenario:
+    """The paper's scenario exactly as tools/run-paper simulates it (seed 1, 1500 s)."""
+    return make_scenario(tools_bin, tmp_path_factory.mktemp("paper"), seed=PAPER_SEED, duration=PAPER_DURATION)

@@ -1,0 +1,323 @@
+"""Bad inputs and wrong call sequences: each is refused with fmi2Error and a logged message
+that names the variable (or argument), and leaves the instance exactly as it was — the
+serialized FMU state before equals the state after, and the run then continues exactly like
+the core's."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import emlog_fmu
+import numpy as np
+import pytest
+from emlog_fmu import INPUT_REALS, Instance, InstantiateError
+from fmpy.fmi1 import FMICallException
+from helpers import assert_matches, start
+
+FMI2_ERROR = 3
+N_BEFORE = 300  # steps run before the bad call (6 s: two log updates)
+N_AFTER = 300  # steps run after it, compared with the core's run
+
+#: The core's defaults of imu.max_gyro [rad/s] and imu.max_accel [m/s²] (used when the FMU
+#: does not expose them as parameters).
+DEFAULT_MAX_GYRO = 10.0
+DEFAULT_MAX_ACCEL = 160.0
+
+
+def _limit(package, name: str, default: float) -> float:
+    v = package.variables.get(name)
+    return float(v.start) if v is not None and v.start is not None else default
+
+
+def expect_refused(inst: Instance, action: Callable[[], object], mentions: tuple[str, ...]) -> list[str]:
+    """Runs ``action``, which must raise FMICallException with fmi2Error, log an error that
+    mentions one of ``mentions``, and leave the serialized state unchanged."""
+    before = inst.snapshot()
+    n_log = len(inst.log)
+    with pytest.raises(FMICallException) as e:
+        action()
+    assert e.value.status == FMI2_ERROR, f"{e.value} (expected fmi2Error)"
+    msgs = [r.message for r in inst.log[n_log:] if r.status >= FMI2_ERROR]
+    assert msgs, f"no error message was logged for {e.value}"
+    text = "\n".join(msgs)
+    assert any(m in text for m in mentions), f"the logged error does not name any of {mentions}: {text!r}"
+    assert inst.snapshot() == before, "the refused call changed the FMU state"
+    return msgs
+
+
+def continue_and_compare(inst: Instance, sc, names) -> None:
+    """The next N_AFTER rows give exactly the core's outputs."""
+    rows = sc.inputs[N_BEFORE : N_BEFORE + N_AFTER]
+    got = emlog_fmu.run_inputs(inst, rows)
+    assert_matches(got, sc.ref_outputs(names)[N_BEFORE : N_BEFORE + N_AFTER], names, "after the refused call")
+
+
+@pytest.fixture
+def running(package, short_scenario):
+    """An instance N_BEFORE steps into the short scenario."""
+    inst = start(package, short_scenario)
+    emlog_fmu.run_inputs(inst, short_scenario.inputs[:N_BEFORE], record=False)
+    yield inst
+    inst.close()
+
+
+def _bad_row(sc, k: int, value: float) -> list[float]:
+    row = sc.inputs[N_BEFORE].tolist()
+    row[2 + k] = value
+    return row
+
+
+# -- inputs ------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("value", [math.nan, math.inf, -math.inf], ids=["nan", "inf", "-inf"])
+@pytest.mark.parametrize("k", range(len(INPUT_REALS)), ids=list(INPUT_REALS))
+def test_non_finite_input_is_refused(running, package, short_scenario, k, value):
+    sc = short_scenario
+    row = _bad_row(sc, k, value)
+
+    def step():
+        running.set_input_row(row)
+        running.do_step(row[0], row[1])
+
+    expect_refused(running, step, (INPUT_REALS[k],))
+    continue_and_compare(running, sc, package.outputs)
+
+
+@pytest.mark.parametrize("k,sign", [(0, 1), (1, -1), (2, 1), (3, -1), (4, 1), (5, 1)],
+                         ids=[f"{INPUT_REALS[k]}" for k in range(6)])  # fmt: skip
+def test_imu_sample_beyond_its_range_is_refused(running, package, short_scenario, k, sign):
+    sc = short_scenario
+    limit = (
+        _limit(package, "imu.max_gyro", DEFAULT_MAX_GYRO)
+        if k < 3
+        else _limit(package, "imu.max_accel", DEFAULT_MAX_ACCEL)
+    )
+    row = _bad_row(sc, k, sign * 2.0 * limit)
+
+    def step():
+        running.set_input_row(row)
+        running.do_step(row[0], row[1])
+
+    expect_refused(running, step, (INPUT_REALS[k],))
+    continue_and_compare(running, sc, package.outputs)
+
+
+def test_input_just_inside_its_range_is_accepted(package, short_scenario):
+    """The range check is not over-eager: a sample at 0.99 of the limit is stepped."""
+    sc = short_scenario
+    limit = _limit(package, "imu.max_gyro", DEFAULT_MAX_GYRO)
+    with start(package, sc) as inst:
+        row = sc.inputs[0].tolist()
+        row[2] = 0.99 * limit
+        inst.set_input_row(row)
+        inst.do_step(row[0], row[1])
+        assert not [r for r in inst.log if r.status >= FMI2_ERROR]
+
+
+# -- DoStep arguments and the stop time ----------------------------------------------------
+
+
+@pytest.mark.parametrize("h", [0.0, -0.02, math.nan, math.inf], ids=["zero", "negative", "nan", "inf"])
+def test_bad_step_size_is_refused(running, package, short_scenario, h):
+    sc = short_scenario
+    row = sc.inputs[N_BEFORE]
+
+    running.set_input_row(row)  # valid inputs, held before the refused step
+
+    def step():
+        running.do_step(row[0], h)
+
+    expect_refused(running, step, ("communicationStepSize", "step size"))
+    continue_and_compare(running, sc, package.outputs)
+
+
+def test_wrong_communication_point_is_refused(running, package, short_scenario):
+    sc = short_scenario
+    row = sc.inputs[N_BEFORE]
+
+    running.set_input_row(row)  # valid inputs, held before the refused step
+
+    def step():
+        running.do_step(row[0] + 1.0, row[1])
+
+    expect_refused(running, step, ("currentCommunicationPoint",))
+    continue_and_compare(running, sc, package.outputs)
+
+
+def test_step_past_the_stop_time_is_refused(package, short_scenario):
+    sc = short_scenario
+    n = 200
+    stop = float(sc.inputs[n - 1, 0] + sc.inputs[n - 1, 1])  # 4 s
+    with Instance(package) as inst:
+        inst.initialize(sc.params, start=0.0, stop=stop)
+        got = emlog_fmu.run_inputs(inst, sc.inputs[:n])  # the last step ends exactly at the stop time
+        assert_matches(got, sc.ref_outputs(package.outputs)[:n], package.outputs, "up to the stop time")
+        row = sc.inputs[n]
+        inst.set_input_row(row)
+
+        def step():
+            inst.do_step(row[0], row[1])
+
+        expect_refused(inst, step, ("stop",))
+
+        def big_step():
+            inst.do_step(row[0], 1e6)
+
+        expect_refused(inst, big_step, ("stop",))
+
+
+def test_step_that_overshoots_the_stop_time_from_the_middle_is_refused(running, package, short_scenario):
+    sc = short_scenario
+    row = sc.inputs[N_BEFORE]
+
+    running.set_input_row(row)  # valid inputs, held before the refused step
+
+    def step():
+        running.do_step(row[0], sc.stop)  # would end at t + stop > stop
+
+    expect_refused(running, step, ("stop",))
+    continue_and_compare(running, sc, package.outputs)
+
+
+# -- value references and causalities ---------------------------------------------------
+
+
+UNKNOWN_VR = 987654
+
+
+@pytest.mark.parametrize("call", ["getReal", "setReal", "getInteger", "setInteger", "getBoolean", "setBoolean"])
+def test_unknown_value_reference_is_refused(running, package, short_scenario, call):
+    fn = getattr(running.slave, call)
+    value = {"setReal": [1.0], "setInteger": [1], "setBoolean": [True]}.get(call)
+    expect_refused(
+        running, (lambda: fn([UNKNOWN_VR], value)) if value else (lambda: fn([UNKNOWN_VR])), (str(UNKNOWN_VR),)
+    )
+    continue_and_compare(running, short_scenario, package.outputs)
+
+
+def test_value_reference_of_another_type_is_refused(running, package, short_scenario):
+    """An Integer output's value reference is not a Real variable; a Real one not Boolean."""
+    vr_int = package.vr("kf.updates")
+    vr_real = package.vr("imu.gyro_x")
+    expect_refused(running, lambda: running.slave.getReal([vr_int]), ("kf.updates",))
+    expect_refused(running, lambda: running.slave.setBoolean([vr_real], [True]), ("imu.gyro_x",))
+    continue_and_compare(running, short_scenario, package.outputs)
+
+
+def test_parameter_set_after_initialization_is_refused(package, short_scenario):
+    sc = short_scenario
+    vr = package.vr("kf.period")
+    with start(package, sc) as inst:
+        # In step-complete mode before the first step ...
+        expect_refused(inst, lambda: inst.slave.setReal([vr], [1.0]), ("kf.period",))
+        assert inst.slave.getReal([vr]) == [sc.params["kf.period"]]
+        emlog_fmu.run_inputs(inst, sc.inputs[:N_BEFORE], record=False)
+        # ... and after some steps.
+        expect_refused(inst, lambda: inst.slave.setReal([vr], [1.0]), ("kf.period",))
+        assert inst.slave.getReal([vr]) == [sc.params["kf.period"]]
+        continue_and_compare(inst, sc, package.outputs)
+
+
+def test_output_cannot_be_set(running, package, short_scenario):
+    vr = package.vr("nav.latitude")
+    expect_refused(running, lambda: running.slave.setReal([vr], [0.5]), ("nav.latitude",))
+    vr = package.vr("kf.status")
+    expect_refused(running, lambda: running.slave.setInteger([vr], [0]), ("kf.status",))
+    continue_and_compare(running, short_scenario, package.outputs)
+
+
+@pytest.mark.parametrize("value", [math.nan, -1.0], ids=["nan", "out_of_range"])
+def test_invalid_parameter_value_is_refused(package, short_scenario, value):
+    """An invalid parameter is refused when it is set or when initialization ends, naming it;
+    the instance does not enter step mode with it."""
+    vr = package.vr("kf.period")
+    with Instance(package) as inst:
+        inst.slave.setupExperiment(startTime=0.0, stopTime=short_scenario.stop)
+        with pytest.raises(FMICallException) as e:
+            inst.slave.setReal([vr], [value])
+            inst.slave.enterInitializationMode()
+            inst.slave.exitInitializationMode()
+        assert e.value.status == FMI2_ERROR
+        text = "\n".join(inst.messages(FMI2_ERROR))
+        assert "kf.period" in text, text
+        with pytest.raises(FMICallException):
+            inst.do_step(0.0, 0.02)
+
+
+# -- call sequences --------------------------------------------------------------------------
+
+
+def test_do_step_before_initialization_is_refused(package):
+    with Instance(package) as inst:
+        inst.slave.setupExperiment(startTime=0.0, stopTime=10.0)
+        expect_refused(inst, lambda: inst.do_step(0.0, 0.02), ("DoStep",))
+        inst.slave.enterInitializationMode()
+        expect_refused(inst, lambda: inst.do_step(0.0, 0.02), ("DoStep",))
+        inst.slave.exitInitializationMode()
+        inst.do_step(0.0, 0.02)
+
+
+def test_do_step_after_terminate_is_refused(running, short_scenario):
+    running.slave.terminate()
+    row = short_scenario.inputs[N_BEFORE]
+    expect_refused(running, lambda: running.do_step(row[0], row[1]), ("DoStep",))
+
+
+def test_errors_are_logged_with_logging_off(package, short_scenario):
+    """Errors are logged even when the instance was created with loggingOn = false."""
+    sc = short_scenario
+    inst = Instance(package, logging_on=False)
+    with inst:
+        inst.initialize(sc.params, start=0.0, stop=sc.stop)
+        row = _bad_row(sc, 0, math.nan)
+        expect_refused(inst, lambda: (inst.set_input_row(row), inst.do_step(row[0], row[1])), ("imu.gyro_x",))
+
+
+# -- instantiation ---------------------------------------------------------------------------
+
+
+def test_guid_mismatch_gives_null_with_a_logged_reason(package):
+    with pytest.raises(InstantiateError) as e:
+        Instance(package, guid="{00000000-0000-0000-0000-000000000000}")
+    log = e.value.log
+    assert log, "fmi2Instantiate returned NULL without logging why"
+    text = "\n".join(r.message for r in log)
+    assert "guid" in text.lower(), text
+    assert any(r.status >= FMI2_ERROR for r in log)
+    # The package is still usable: the right GUID instantiates.
+    with Instance(package) as inst:
+        assert inst.slave.component
+
+
+def test_model_exchange_and_empty_name_give_null(package):
+    """fmi2Instantiate refuses fmi2ModelExchange (a CS-only FMU) and an empty instance name."""
+    import ctypes
+
+    from fmpy.fmi2 import fmi2CoSimulation, fmi2ModelExchange
+
+    with Instance(package, instance_name="probe") as inst:
+        s = inst.slave
+        uri = f"file://{package.unzipdir}/resources".encode()
+        n_log = len(inst.log)
+        c = s.fmi2Instantiate(b"me", fmi2ModelExchange, package.guid.encode(), uri, ctypes.byref(inst._cb), 0, 1)
+        assert not c
+        c = s.fmi2Instantiate(b"", fmi2CoSimulation, package.guid.encode(), uri, ctypes.byref(inst._cb), 0, 1)
+        assert not c
+        assert len([r for r in inst.log[n_log:] if r.status >= FMI2_ERROR]) >= 2
+
+
+def test_instances_do_not_share_a_log(package, short_scenario):
+    sc = short_scenario
+    with start(package, sc, "good") as good, start(package, sc, "bad") as bad:
+        row = _bad_row(sc, 3, math.inf)
+        with pytest.raises(FMICallException):
+            bad.set_input_row(row)
+            bad.do_step(row[0], row[1])
+        good.set_input_row(sc.inputs[0])
+        good.do_step(sc.inputs[0, 0], sc.inputs[0, 1])
+        assert any("imu.accel_x" in m for m in bad.messages(FMI2_ERROR))
+        assert not good.messages(FMI2_ERROR)
+        assert all(r.instance_name == "bad" for r in bad.log if r.status >= FMI2_ERROR)
+        assert np.isfinite(good.outputs()).all()

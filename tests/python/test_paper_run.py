@@ -1,0 +1,104 @@
+"""The paper's scenario through the FMU with fmpy (tools/fmu_run.py, the Python half of
+tools/run-paper) against the core crate's own run of the same inputs."""
+
+from __future__ import annotations
+
+import json
+import time
+
+import emlog_fmu
+import fmu_run
+import numpy as np
+import pytest
+from helpers import PAPER_DURATION, assert_matches, start
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+FIGURES = (
+    "fig1_roll_sigma.png",
+    "fig2_pitch_sigma.png",
+    "fig3_heading_sigma.png",
+    "attitude_error_3sigma.png",
+    "sensor_errors_3sigma.png",
+    "estimation_percent.png",
+)
+
+
+@pytest.fixture(scope="module")
+def paper_run(fmu_path, paper_scenario, tmp_path_factory):
+    """tools/fmu_run.py on the full 1500 s paper scenario (75,000 steps), with the figures."""
+    out = tmp_path_factory.mktemp("paper_out")
+    t0 = time.perf_counter()
+    summary = fmu_run.run(fmu_path, paper_scenario.dir, out, figures=True)
+    return out, summary, time.perf_counter() - t0
+
+
+def test_paper_scenario_through_the_fmu_matches_the_core_run(paper_run, paper_scenario):
+    """Every output after every one of the 75,000 steps of the full 1500 s scenario agrees
+    with the core's replay to 1e-9 relative (bit-identical in practice)."""
+    out, _, _ = paper_run
+    names, data = emlog_fmu.read_table(out / "timeseries.csv")
+    sc = paper_scenario
+    assert names == sc.ref_names, "timeseries.csv columns are not time + the core's OUTPUTS"
+    assert len(data) == len(sc.inputs) == int(round(PAPER_DURATION * 50))
+    assert_matches(data, sc.ref, names, "FMU vs core replay")
+    assert data[-1, 0] == pytest.approx(PAPER_DURATION, abs=1e-9)
+
+
+def test_paper_summary_follows_the_contract(paper_run, paper_scenario, package):
+    out, summary, _ = paper_run
+    on_disk = json.loads((out / "summary.json").read_text())
+    assert on_disk == json.loads(json.dumps(summary))
+    assert set(on_disk) >= {"estimation_percent", "paper", "assumptions"}
+    keys = set(emlog_fmu.SUMMARY_KEYS)
+    assert set(on_disk["estimation_percent"]) == {"500", "1200"}
+    for t in ("500", "1200"):
+        assert set(on_disk["estimation_percent"][t]) == keys
+    assert on_disk["paper"] == {
+        "500": {"gyro_bias_x": 90.0, "gyro_bias_y": 90.0, "current_north": 50.0, "current_east": 50.0,
+                "accel_bias_x": 33.0, "accel_bias_y": 33.0, "gyro_bias_z": 10.0},
+        "1200": {"gyro_bias_z": 50.0},
+    }  # fmt: skip
+    a = on_disk["assumptions"]
+    assert a["seed"] == 1 and a["guid"] == package.guid
+    assert a["parameters"] == paper_scenario.params
+    assert a["fmu_log_warnings_and_errors"] == []
+
+    # The percentages are 100(1 - sigma(t)/sigma(0)) of the core's own sigma at t, with
+    # sigma(0) the FMU's sigma after initialization, which is the configured initial sigma.
+    sc = paper_scenario
+    with start(package, sc) as inst:
+        sigma0 = dict(zip(package.outputs, inst.outputs(), strict=True))
+    p = sc.params
+    for key, par in (("roll", "sigma0.roll"), ("pitch", "sigma0.pitch"), ("heading", "sigma0.heading"),
+                     ("gyro_bias_z", "sigma0.gyro_bias"), ("accel_bias_x", "sigma0.accel_bias"),
+                     ("log_scale_factor", "sigma0.log_scale_factor"), ("log_bias", "sigma0.log_bias"),
+                     ("current_north", "sigma0.current")):  # fmt: skip
+        assert sigma0[f"sigma.{key}"] == pytest.approx(p[par], rel=1e-6), key
+    ref_t = sc.ref[:, 0]
+    col = {n: i for i, n in enumerate(sc.ref_names)}
+    for t in (500, 1200):
+        k = int(np.argmin(np.abs(ref_t - t)))
+        assert abs(ref_t[k] - t) < 1e-6
+        for key in keys:
+            expect = 100.0 * (1.0 - sc.ref[k, col[f"sigma.{key}"]] / sigma0[f"sigma.{key}"])
+            assert on_disk["estimation_percent"][str(t)][key] == pytest.approx(expect, abs=1e-3), (t, key)
+    # The table prints every key against the paper.
+    table = emlog_fmu.paper_table(on_disk)
+    for key in keys:
+        assert key in table
+    assert "paper 500" in table and "ours 1200" in table
+
+
+def test_paper_figures_are_written(paper_run):
+    out, _, _ = paper_run
+    for name in FIGURES:
+        data = (out / name).read_bytes()
+        assert data.startswith(PNG_SIGNATURE), name
+        assert len(data) > 20_000, f"{name} is suspiciously small"
+
+
+def test_the_fmu_loop_is_fast(paper_run):
+    """75,000 fmpy steps (8 inputs set, a step, 42 outputs read each) well under a minute."""
+    _, summary, total = paper_run
+    assert summary["assumptions"]["fmu_loop_wall_time_s"] < 30.0
+    assert total < 60.0
