@@ -177,7 +177,7 @@ pub struct Solution {
 /// A sample the filter refuses; the filter is left exactly as it was.
 #[derive(Clone, Debug, PartialEq)]
 pub enum InputError {
-    /// The step is not a finite positive number of seconds.
+    /// The step is not in (0, [`MAX_CALL_STEP`]] seconds.
     BadStep(f64),
     /// A named input is NaN or infinite.
     NotFinite {
@@ -200,7 +200,9 @@ pub enum InputError {
 impl fmt::Display for InputError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            InputError::BadStep(dt) => write!(f, "step size {dt} s is not finite and positive"),
+            InputError::BadStep(dt) => {
+                write!(f, "step size {dt} s is not in (0, {MAX_CALL_STEP}] s")
+            }
             InputError::NotFinite { name, value } => {
                 write!(f, "input {name} = {value} is not finite")
             }
@@ -215,6 +217,11 @@ impl fmt::Display for InputError {
 }
 
 impl std::error::Error for InputError {}
+
+/// The longest step one call of [`Filter::step`] accepts [s]: one hour (180,000 sub-steps at
+/// 50 Hz). A longer `dt` is almost surely a unit or time-base error, and would keep the caller
+/// busy for a long time.
+pub const MAX_CALL_STEP: f64 = 3600.0;
 
 /// The input names, in the order of [`Filter::step`]'s arguments.
 pub const INPUT_NAMES: [&str; 7] = [
@@ -640,7 +647,7 @@ pub fn check_inputs(
     log_speed: f64,
     cfg: &Config,
 ) -> Result<(), InputError> {
-    if !(dt.is_finite() && dt > 0.0) {
+    if !(dt > 0.0 && dt <= MAX_CALL_STEP) {
         return Err(InputError::BadStep(dt));
     }
     let values = [

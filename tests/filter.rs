@@ -108,6 +108,8 @@ fn bad_samples_are_rejected_and_leave_the_filter_unchanged() {
         (0.0, s.gyro, s.accel, s.log_speed, "step"),
         (-0.02, s.gyro, s.accel, s.log_speed, "step"),
         (f64::NAN, s.gyro, s.accel, s.log_speed, "step"),
+        (1e300, s.gyro, s.accel, s.log_speed, "step"),
+        (3600.5, s.gyro, s.accel, s.log_speed, "step"),
         (
             0.02,
             [f64::NAN, 0.0, 0.0],

@@ -41,11 +41,16 @@ fn any_double() -> impl Strategy<Value = f64> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig {
+        cases: 400,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x454d_4c49),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn step_with_arbitrary_doubles_never_panics_and_never_corrupts(
-        dt in prop_oneof![3 => 1e-4f64..0.5, 1 => any_double()],
+        dt in prop_oneof![3 => 1e-4f64..0.5, 1 => any_double(), 1 => Just(1e300), 1 => Just(3600.5)],
         g in prop::array::uniform3(any_double()),
         a in prop::array::uniform3(any_double()),
         log in any_double(),

@@ -110,7 +110,8 @@ typedef enum EmLogInsStatus {
      */
     EMLOG_INS_ERROR_OUT_OF_RANGE = 5,
     /**
-     * The step size dt is not finite and positive; the filter is unchanged.
+     * The step size dt is not in (0, 3600] s (not finite, not positive, or longer than the
+     * one-hour limit of a single call); the filter is unchanged.
      */
     EMLOG_INS_ERROR_BAD_STEP = 6,
     /**

@@ -24,7 +24,8 @@ pub enum EmLogInsStatus {
     /// A gyro or accelerometer component is beyond `imu_max_gyro` or `imu_max_accel`; the
     /// filter is unchanged.
     EMLOG_INS_ERROR_OUT_OF_RANGE = 5,
-    /// The step size dt is not finite and positive; the filter is unchanged.
+    /// The step size dt is not in (0, 3600] s (not finite, not positive, or longer than the
+    /// one-hour limit of a single call); the filter is unchanged.
     EMLOG_INS_ERROR_BAD_STEP = 6,
     /// A `struct_size` field, or the API version or struct sizes given to
     /// `emlog_ins_check_abi()`, do not match this library (a mismatched header or an
@@ -81,7 +82,7 @@ impl EmLogInsStatus {
                 c"an IMU sample is beyond imu.max_gyro or imu.max_accel; the filter is unchanged"
             }
             EMLOG_INS_ERROR_BAD_STEP => {
-                c"the step size dt is not finite and positive; the filter is unchanged"
+                c"the step size dt is not in (0, 3600] s; the filter is unchanged"
             }
             EMLOG_INS_ERROR_VERSION_MISMATCH => {
                 c"struct_size or API version does not match this library (mismatched header or uninitialised struct)"
