@@ -7,8 +7,8 @@ use crate::earth::wrap_pi;
 use crate::filter::{Filter, SigmaSolution};
 use crate::rng::Rng;
 use crate::sim::{SensorErrors, SensorSim, TrajectorySpec, Truth};
-use crate::state::{BGX, Q0};
-use nalgebra::{Matrix3, Vector3};
+use crate::state::{BAX, BGX, CN, Q0, SF, VN};
+use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 
 /// The quantities the reports use, with the paper's names.
 pub const SUMMARY_KEYS: [&str; 12] = [
@@ -172,7 +172,8 @@ pub struct McSettings {
 }
 
 /// One recorded instant of one run: errors (estimate − truth) and the filter's sigmas, in
-/// [`MC_COMPONENTS`] order, and the NEES of the attitude and gyro-bias groups.
+/// [`MC_COMPONENTS`] order, and the NEES of every state group ([`MC_GROUPS`] order) with the
+/// group's full covariance.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct McRecord {
     /// Time [s].
@@ -181,10 +182,8 @@ pub struct McRecord {
     pub error: [f64; 14],
     /// Sigmas.
     pub sigma: [f64; 14],
-    /// NEES of (roll, pitch, heading) with the full 3×3 covariance.
-    pub nees_attitude: f64,
-    /// NEES of the gyro bias with the full 3×3 covariance.
-    pub nees_gyro_bias: f64,
+    /// NEES per state group, `eᵀ P_g⁻¹ e`.
+    pub nees: [f64; 6],
 }
 
 /// The seed of run `i` of a campaign seeded with `seed`.
@@ -337,18 +336,31 @@ fn mc_record(filter: &Filter, sc: &McScenario, t: f64) -> McRecord {
     let p = filter.covariance();
     let j = euler_jacobian(&q);
     let p_att: Matrix3<f64> = j * p.fixed_view::<4, 4>(Q0, Q0) * j.transpose();
-    let p_g: Matrix3<f64> = p.fixed_view::<3, 3>(BGX, BGX).into_owned();
-    let e_g = Vector3::new(error[7], error[8], error[9]);
-    let nees = |m: &Matrix3<f64>, v: &Vector3<f64>| {
+    let nees3 = |m: Matrix3<f64>, e: Vector3<f64>| {
         m.try_inverse()
-            .map_or(f64::NAN, |inv| (v.transpose() * inv * v)[(0, 0)])
+            .map_or(f64::NAN, |inv| (e.transpose() * inv * e)[(0, 0)])
     };
+    let nees2 = |k: usize, e: Vector2<f64>| {
+        let m: Matrix2<f64> = p.fixed_view::<2, 2>(k, k).into_owned();
+        m.try_inverse()
+            .map_or(f64::NAN, |inv| (e.transpose() * inv * e)[(0, 0)])
+    };
+    let nees = [
+        nees2(VN, Vector2::new(error[0], error[1])),
+        nees3(p_att, att_err),
+        nees2(BAX, Vector2::new(error[5], error[6])),
+        nees3(
+            p.fixed_view::<3, 3>(BGX, BGX).into_owned(),
+            Vector3::new(error[7], error[8], error[9]),
+        ),
+        nees2(SF, Vector2::new(error[10], error[11])),
+        nees2(CN, Vector2::new(error[12], error[13])),
+    ];
     McRecord {
         t,
         error,
         sigma,
-        nees_attitude: nees(&p_att, &att_err),
-        nees_gyro_bias: nees(&p_g, &e_g),
+        nees,
     }
 }
 
@@ -395,10 +407,30 @@ pub struct Consistency {
     pub rms_normalized: Vec<(String, f64)>,
     /// rms(error/σ) per component ([`MC_COMPONENTS`] order).
     pub rms_normalized_component: Vec<(String, f64)>,
-    /// At each checked time: (t, mean attitude NEES, mean gyro-bias NEES).
-    pub nees: Vec<(f64, f64, f64)>,
-    /// Two-sided 95 % band of the mean NEES of a 3-dof group over `runs` runs.
-    pub nees_band_3dof: (f64, f64),
+    /// Mean NEES per group ([`MC_GROUPS`] order) at the checked times.
+    pub nees: Vec<GroupNees>,
+}
+
+/// The mean NEES of one state group over the runs, at the checked times.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GroupNees {
+    /// Group name.
+    pub group: String,
+    /// Degrees of freedom (the group's size).
+    pub dof: usize,
+    /// Two-sided 95 % band of the mean NEES over the campaign's runs.
+    pub band: (f64, f64),
+    /// (time [s], mean NEES).
+    pub mean: Vec<(f64, f64)>,
+}
+
+impl GroupNees {
+    /// Whether the mean NEES is inside the band at every checked time.
+    pub fn within_band(&self) -> bool {
+        self.mean
+            .iter()
+            .all(|(_, m)| (self.band.0..=self.band.1).contains(m))
+    }
 }
 
 /// Quantile of χ²(k) at the standard-normal quantile `z` (Wilson–Hilferty).
@@ -428,23 +460,37 @@ pub fn consistency(runs: &[Vec<McRecord>], t_from: f64, nees_times: &[f64]) -> C
         (s / n.max(1) as f64).sqrt()
     };
     let n = runs.len();
-    let nees = nees_times
+    let nees = MC_GROUPS
         .iter()
-        .map(|&t| {
-            let mut a = 0.0;
-            let mut g = 0.0;
-            for run in runs {
-                let r = run
-                    .iter()
-                    .min_by(|x, y| (x.t - t).abs().total_cmp(&(y.t - t).abs()))
-                    .expect("records");
-                a += r.nees_attitude;
-                g += r.nees_gyro_bias;
+        .enumerate()
+        .map(|(g, (name, idx))| {
+            let mean = nees_times
+                .iter()
+                .map(|&t| {
+                    let sum: f64 = runs
+                        .iter()
+                        .map(|run| {
+                            run.iter()
+                                .min_by(|x, y| (x.t - t).abs().total_cmp(&(y.t - t).abs()))
+                                .expect("records")
+                                .nees[g]
+                        })
+                        .sum();
+                    (t, sum / n as f64)
+                })
+                .collect();
+            let k = (idx.len() * n) as f64;
+            GroupNees {
+                group: name.to_string(),
+                dof: idx.len(),
+                band: (
+                    chi2_quantile(k, -1.959_964) / n as f64,
+                    chi2_quantile(k, 1.959_964) / n as f64,
+                ),
+                mean,
             }
-            (t, a / n as f64, g / n as f64)
         })
         .collect();
-    let k = 3.0 * n as f64;
     Consistency {
         runs: n,
         t_from,
@@ -458,9 +504,5 @@ pub fn consistency(runs: &[Vec<McRecord>], t_from: f64, nees_times: &[f64]) -> C
             .map(|(k, c)| (c.to_string(), rms(&[k])))
             .collect(),
         nees,
-        nees_band_3dof: (
-            chi2_quantile(k, -1.959_964) / n as f64,
-            chi2_quantile(k, 1.959_964) / n as f64,
-        ),
     }
 }

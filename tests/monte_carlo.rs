@@ -23,15 +23,17 @@ fn short_monte_carlo_is_consistent_after_600_s() {
             "rms(error/sigma) of {group} = {rms}"
         );
     }
-    let (lo, hi) = c.nees_band_3dof;
-    for (t, att, gyro) in &c.nees {
+    for g in c
+        .nees
+        .iter()
+        .filter(|g| g.group == "attitude" || g.group == "gyro_bias")
+    {
         assert!(
-            (lo..=hi).contains(att),
-            "attitude NEES {att} at {t} s outside [{lo}, {hi}]"
-        );
-        assert!(
-            (lo..=hi).contains(gyro),
-            "gyro-bias NEES {gyro} at {t} s outside [{lo}, {hi}]"
+            g.within_band(),
+            "mean NEES of {} {:?} outside {:?}",
+            g.group,
+            g.mean,
+            g.band
         );
     }
 }

@@ -2,7 +2,7 @@
 
 use emlog_ins::analysis::{
     self, consistency, covariance_analysis, estimation_percent, record_at, sigma_by_key,
-    McSettings, MC_COMPONENTS, PAPER_PERCENT, SUMMARY_KEYS,
+    McSettings, MC_COMPONENTS, MC_GROUPS, PAPER_PERCENT, SUMMARY_KEYS,
 };
 use emlog_ins::config::{Config, QuaternionBlock, PARAMETERS};
 use emlog_ins::outputs::OUTPUTS;
@@ -333,14 +333,20 @@ fn montecarlo(args: &[String]) -> Result<()> {
     for c in MC_COMPONENTS {
         let _ = write!(csv, ",sigma_{c}");
     }
-    csv.push_str(",nees_attitude,nees_gyro_bias\n");
+    for (g, _) in MC_GROUPS {
+        let _ = write!(csv, ",nees_{g}");
+    }
+    csv.push('\n');
     for (i, run) in runs.iter().enumerate() {
         for r in run {
             let _ = write!(csv, "{i},{}", r.t);
             for v in r.error.iter().chain(r.sigma.iter()) {
                 let _ = write!(csv, ",{v:e}");
             }
-            let _ = writeln!(csv, ",{:e},{:e}", r.nees_attitude, r.nees_gyro_bias);
+            for v in r.nees {
+                let _ = write!(csv, ",{v:e}");
+            }
+            csv.push('\n');
         }
     }
     write_file(&dir.join("runs.csv"), &csv)?;
@@ -353,11 +359,12 @@ fn montecarlo(args: &[String]) -> Result<()> {
         .rms_normalized
         .iter()
         .all(|(_, v)| (0.7..=1.4).contains(v));
-    let (lo, hi) = c.nees_band_3dof;
+    // The criterion is on the attitude and gyro-bias groups; the others are reported.
     let nees_ok = c
         .nees
         .iter()
-        .all(|(_, a, g)| (lo..=hi).contains(a) && (lo..=hi).contains(g));
+        .filter(|g| g.group == "attitude" || g.group == "gyro_bias")
+        .all(|g| g.within_band());
     let summary = json!({
         "runs": settings.runs,
         "seed": settings.seed,
@@ -366,10 +373,14 @@ fn montecarlo(args: &[String]) -> Result<()> {
         "sideslip_sigma_m_s": settings.options.sideslip_sigma,
         "rms_error_over_sigma": c.rms_normalized.iter().map(|(k, v)| (k.clone(), json!(v))).collect::<Map<_, _>>(),
         "rms_error_over_sigma_by_component": c.rms_normalized_component.iter().map(|(k, v)| (k.clone(), json!(v))).collect::<Map<_, _>>(),
-        "mean_nees": c.nees.iter().map(|(t, a, g)| json!({"t_s": t, "attitude": a, "gyro_bias": g})).collect::<Vec<_>>(),
-        "nees_band_95_3dof": [lo, hi],
+        "mean_nees": c.nees.iter().map(|g| (g.group.clone(), json!({
+            "dof": g.dof,
+            "band_95": [g.band.0, g.band.1],
+            "within_band": g.within_band(),
+            "at": g.mean.iter().map(|(t, m)| json!({"t_s": t, "mean": m})).collect::<Vec<_>>(),
+        }))).collect::<Map<_, _>>(),
         "rms_within_0.7_1.4": rms_ok,
-        "nees_within_band": nees_ok,
+        "attitude_and_gyro_nees_within_band": nees_ok,
         "wall_time_s": elapsed,
         "parameters": params_json(&cfg),
     });
@@ -385,12 +396,25 @@ fn montecarlo(args: &[String]) -> Result<()> {
     for (k, v) in &c.rms_normalized {
         println!("  {k:<12} {v:.3}");
     }
-    println!("mean NEES (3 dof; 95 % band {lo:.3}..{hi:.3}):");
-    for (t, a, g) in &c.nees {
-        println!("  t = {t:>6.0} s  attitude {a:.3}  gyro bias {g:.3}");
+    let times: Vec<String> = nees_times.iter().map(|t| format!("{t:>7.0} s")).collect();
+    println!(
+        "mean NEES per group at {} (two-sided 95 % band):",
+        times.join("")
+    );
+    for g in &c.nees {
+        let means: Vec<String> = g.mean.iter().map(|(_, m)| format!("{m:>9.3}")).collect();
+        println!(
+            "  {:<12} {}   band {:.3}..{:.3} ({} dof){}",
+            g.group,
+            means.join(""),
+            g.band.0,
+            g.band.1,
+            g.dof,
+            if g.within_band() { "" } else { "  outside" }
+        );
     }
     println!(
-        "consistency: rms {} / NEES {}",
+        "consistency: rms {} / attitude and gyro-bias NEES {}",
         if rms_ok { "ok" } else { "OUT OF RANGE" },
         if nees_ok { "ok" } else { "OUT OF BAND" }
     );
