@@ -8,7 +8,10 @@ use emlog_ins::*;
 
 /// Index of the sample whose hold interval ends at `t`.
 fn ending_at(samples: &[emlog_ins_core::sim::Sample], t: f64) -> usize {
-    samples.iter().position(|s| (s.t + s.dt - t).abs() < 1e-9).expect("sample")
+    samples
+        .iter()
+        .position(|s| (s.t + s.dt - t).abs() < 1e-9)
+        .expect("sample")
 }
 
 #[test]
@@ -48,7 +51,10 @@ fn without_log_the_filter_coasts() {
             statuses.push(solution(ins).kf.status);
         }
     }
-    assert_eq!(statuses, [EMLOG_INS_KF_STATUS_COASTING, EMLOG_INS_KF_STATUS_NORMAL]);
+    assert_eq!(
+        statuses,
+        [EMLOG_INS_KF_STATUS_COASTING, EMLOG_INS_KF_STATUS_NORMAL]
+    );
     assert_eq!(solution(ins).kf.updates, 30 - 10);
     unsafe { emlog_ins_free(ins) };
 }
@@ -71,9 +77,15 @@ fn the_recovery_rule_is_reported() {
             last = (kf.updates, kf.rejected);
         }
     }
-    let first = seen.iter().position(|&s| s == EMLOG_INS_KF_STATUS_REJECTED).expect("rejections");
+    let first = seen
+        .iter()
+        .position(|&s| s == EMLOG_INS_KF_STATUS_REJECTED)
+        .expect("rejections");
     assert_eq!(seen[first..first + 5], [EMLOG_INS_KF_STATUS_REJECTED; 5]);
-    assert!(seen[first..].contains(&EMLOG_INS_KF_STATUS_INFLATED), "{seen:?}");
+    assert!(
+        seen[first..].contains(&EMLOG_INS_KF_STATUS_INFLATED),
+        "{seen:?}"
+    );
     assert_eq!(*seen.last().unwrap(), EMLOG_INS_KF_STATUS_NORMAL);
     unsafe { emlog_ins_free(ins) };
 }
