@@ -442,16 +442,19 @@ impl Filter {
         }
         project_norm_direction(&mut self.p, &self.nav.q_bn);
         self.est.current *= (-dt / tau).exp();
-        if self.repair_covariance() {
-            self.kf.repairs += 1;
-            self.kf.status = KF_STATUS_REPAIRED;
-        }
-
         self.grid_index += 1;
         self.acc_dt = 0.0;
         self.acc_f = Vector3::zeros();
         self.acc_w = Vector3::zeros();
-        if self.grid_index % self.grid_per_update == 0 {
+        // Covariance health: a cheap check of the diagonal on every grid point, the full
+        // positive-semi-definiteness check before every scheduled update.
+        let update_due = self.grid_index % self.grid_per_update == 0;
+        let diagonal_ok = (0..N).all(|k| self.p[(k, k)].is_finite() && self.p[(k, k)] >= 0.0);
+        if (!diagonal_ok || update_due) && self.repair_covariance() {
+            self.kf.repairs += 1;
+            self.kf.status = KF_STATUS_REPAIRED;
+        }
+        if update_due {
             let repaired = self.kf.status == KF_STATUS_REPAIRED;
             let status = if log_valid {
                 self.log_update(log_speed)

@@ -254,3 +254,38 @@ fn ideal_sensors_keep_the_filter_on_the_truth() {
     assert!((s.nav.heading - t.euler[2]).abs() < 1e-6);
     assert!(s.est.gyro_bias_z.abs() < 1e-9);
 }
+
+#[test]
+fn an_indefinite_covariance_is_repaired_and_reported() {
+    let (cfg, samples) = scenario_samples(12.0);
+    let (first, rest) = samples.split_at(400);
+    let f = run(&cfg, first);
+    let p = *f.covariance();
+    // Correlate δV_N and δV_E beyond 1: symmetric, positive diagonal, indefinite.
+    let c = 10.0 * (p[(0, 0)] * p[(1, 1)]).sqrt();
+    assert!(c > 0.0);
+    let mut bytes = f.to_bytes();
+    let p0 = 8 + 8 * (1 + emlog_ins::config::PARAMETERS.len() + 19);
+    for idx in [1, 15] {
+        // Column-major: (1, 0) is entry 1, (0, 1) is entry 15.
+        bytes[p0 + 8 * idx..p0 + 8 * idx + 8].copy_from_slice(&c.to_le_bytes());
+    }
+    let mut g = Filter::from_bytes(&bytes).unwrap();
+    assert_eq!(g.covariance()[(0, 1)], c);
+    let updates = g.solution().kf.updates;
+    for s in rest {
+        g.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
+            .unwrap();
+        if g.solution().kf.updates + g.solution().kf.rejected > updates {
+            break;
+        }
+    }
+    let sol = g.solution();
+    assert_eq!(sol.kf.repairs, 1);
+    assert_eq!(sol.kf.status, emlog_ins::filter::KF_STATUS_REPAIRED);
+    let eig = g.covariance().symmetric_eigen();
+    assert!(eig
+        .eigenvalues
+        .iter()
+        .all(|l| *l >= -1e-12 * eig.eigenvalues.amax()));
+}
