@@ -86,6 +86,8 @@ pub struct Config {
     pub imu_max_gyro: f64,
     /// Largest plausible |f^b| component; a larger sample is rejected [m/s²].
     pub imu_max_accel: f64,
+    /// Largest plausible |log reading|; a larger one is rejected [m/s].
+    pub log_max_speed: f64,
     /// Which eq. (12) quaternion block to use (analysis option; not an FMU parameter).
     pub quaternion_block: QuaternionBlock,
 }
@@ -123,6 +125,7 @@ impl Default for Config {
             log_smoothing_time: 30.0,
             imu_max_gyro: 10.0,
             imu_max_accel: 160.0,
+            log_max_speed: 50.0,
             quaternion_block: QuaternionBlock::Derived,
         }
     }
@@ -261,6 +264,7 @@ pub const PARAMETERS: &[ParamSpec] = &[
     param!("imu.max_step", imu_max_step, Time, 1e-4, 1.0, "largest mechanization sub-step"),
     param!("imu.max_gyro", imu_max_gyro, AngularRate, 1e-3, 1e3, "largest plausible gyro sample per axis; larger samples are rejected"),
     param!("imu.max_accel", imu_max_accel, Acceleration, 1.0, 1e4, "largest plausible accelerometer sample per axis; larger samples are rejected"),
+    param!("log.max_speed", log_max_speed, Velocity, 0.1, 1e3, "largest plausible log reading in magnitude; larger readings are rejected"),
 ];
 
 /// A configuration that cannot build a filter.

@@ -179,6 +179,12 @@ pub struct Solution {
 pub enum InputError {
     /// The step is not in (0, [`MAX_CALL_STEP`]] seconds.
     BadStep(f64),
+    /// The step would take the solution out of its valid domain: a non-finite value, or a
+    /// latitude beyond ±[`MAX_LATITUDE`] (the NED mechanization is singular at the poles).
+    Diverged {
+        /// What left the domain.
+        what: &'static str,
+    },
     /// A named input is NaN or infinite.
     NotFinite {
         /// The input's name (`imu.gyro_x`, ..., `log.speed`).
@@ -186,7 +192,8 @@ pub enum InputError {
         /// Its value.
         value: f64,
     },
-    /// A named IMU input is beyond its physical range (`imu.max_gyro`, `imu.max_accel`).
+    /// A named input is beyond its physical range (`imu.max_gyro`, `imu.max_accel`,
+    /// `log.max_speed`).
     OutOfRange {
         /// The input's name.
         name: &'static str,
@@ -200,6 +207,11 @@ pub enum InputError {
 impl fmt::Display for InputError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
+            InputError::Diverged { what } => write!(
+                f,
+                "the step would take the {what} out of its valid domain (non-finite, or latitude beyond ±{:.1}°); refused",
+                MAX_LATITUDE.to_degrees()
+            ),
             InputError::BadStep(dt) => {
                 write!(f, "step size {dt} s is not in (0, {MAX_CALL_STEP}] s")
             }
@@ -222,6 +234,10 @@ impl std::error::Error for InputError {}
 /// 50 Hz). A longer `dt` is almost surely a unit or time-base error, and would keep the caller
 /// busy for a long time.
 pub const MAX_CALL_STEP: f64 = 3600.0;
+
+/// The largest latitude magnitude the mechanization accepts [rad] (89.5°): beyond it the
+/// transport rate's tan L and 1/cos L blow up.
+pub const MAX_LATITUDE: f64 = 89.5 * std::f64::consts::PI / 180.0;
 
 /// The input names, in the order of [`Filter::step`]'s arguments.
 pub const INPUT_NAMES: [&str; 7] = [
@@ -377,6 +393,83 @@ impl Filter {
         log_valid: bool,
     ) -> Result<(), InputError> {
         check_inputs(dt, gyro, accel, log_speed, &self.cfg)?;
+        // A step is a transaction: if its result leaves the valid domain the filter is put
+        // back as it was. Only the mechanization's part changes between grid points, so a full
+        // copy is needed only when the step reaches one (every ~1 s).
+        let reaches_grid = self.acc_dt + dt >= self.grid_dt * (1.0 - 1e-9);
+        let full_backup = reaches_grid.then(|| self.clone());
+        let nav_backup = (
+            self.nav,
+            self.acc_dt,
+            self.acc_f,
+            self.acc_w,
+            self.log_sum,
+            self.log_time,
+        );
+        self.advance(dt, gyro, accel, log_speed, log_valid);
+        if let Err(e) = self.check_domain(reaches_grid) {
+            match full_backup {
+                Some(b) => *self = b,
+                None => {
+                    (
+                        self.nav,
+                        self.acc_dt,
+                        self.acc_f,
+                        self.acc_w,
+                        self.log_sum,
+                        self.log_time,
+                    ) = nav_backup
+                }
+            }
+            return Err(e);
+        }
+        Ok(())
+    }
+
+    /// Whether the state after a step is inside the valid domain (the covariance and the
+    /// estimates are checked only when a grid point was passed: they change only there).
+    fn check_domain(&self, grid_passed: bool) -> Result<(), InputError> {
+        let n = &self.nav;
+        let nav_ok = n.lat.abs() <= MAX_LATITUDE
+            && n.lon.is_finite()
+            && n.v_n.iter().all(|v| v.is_finite())
+            && n.q_bn.iter().all(|v| v.is_finite());
+        if !nav_ok {
+            return Err(InputError::Diverged {
+                what: "navigation solution",
+            });
+        }
+        if grid_passed {
+            let e = &self.est;
+            let est_ok = e
+                .accel_bias
+                .iter()
+                .chain(e.gyro_bias.iter())
+                .chain(e.current.iter())
+                .all(|v| v.is_finite())
+                && e.log_scale_factor > -1.0
+                && e.log_bias.is_finite()
+                && self.log_smoothed.is_finite() | self.log_smoothed.is_nan()
+                && self.kf.nis.is_finite();
+            if !est_ok {
+                return Err(InputError::Diverged { what: "estimates" });
+            }
+            if !(0..N).all(|k| self.p[(k, k)].is_finite()) {
+                return Err(InputError::Diverged { what: "covariance" });
+            }
+        }
+        Ok(())
+    }
+
+    /// The step itself (inputs already checked).
+    fn advance(
+        &mut self,
+        dt: f64,
+        gyro: &[f64; 3],
+        accel: &[f64; 3],
+        log_speed: f64,
+        log_valid: bool,
+    ) {
         let gyro = Vector3::from_row_slice(gyro);
         let accel = Vector3::from_row_slice(accel);
         let max_step = self.cfg.imu_max_step;
@@ -410,7 +503,6 @@ impl Filter {
                 self.grid_point(log_speed, log_valid);
             }
         }
-        Ok(())
     }
 
     /// Covariance propagation over the grid interval just completed, then the log update if
@@ -663,7 +755,7 @@ pub fn check_inputs(
         let limit = match k {
             0..=2 => cfg.imu_max_gyro,
             3..=5 => cfg.imu_max_accel,
-            _ => f64::INFINITY,
+            _ => cfg.log_max_speed,
         };
         if value.abs() > limit {
             return Err(InputError::OutOfRange { name, value, limit });
@@ -915,30 +1007,36 @@ impl Filter {
 
     fn check_consistent(&self) -> Result<(), DecodeError> {
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        // Finite is not enough: the bounds are those of a vehicle the filter can navigate
+        // (a state outside them would only produce non-finite outputs later).
+        let within = |v: &[f64], limit: f64| v.iter().all(|x| x.abs() <= limit);
         if !finite(&[self.nav.lat, self.nav.lon, self.nav.h])
-            || self.nav.lat.abs() >= std::f64::consts::FRAC_PI_2
+            || self.nav.lat.abs() > MAX_LATITUDE
+            || self.nav.lon.abs() > std::f64::consts::PI
+            || self.nav.h.abs() > 1e5
         {
             return Err(DecodeError::Invalid("position"));
         }
-        if !finite(self.nav.v_n.as_slice()) {
+        if !within(self.nav.v_n.as_slice(), 1e3) {
             return Err(DecodeError::Invalid("velocity"));
         }
         if !finite(self.nav.q_bn.as_slice()) || (self.nav.q_bn.norm() - 1.0).abs() > 1e-6 {
             return Err(DecodeError::Invalid("attitude quaternion"));
         }
         let e = &self.est;
-        if !finite(e.accel_bias.as_slice())
-            || !finite(e.gyro_bias.as_slice())
-            || !finite(&[e.log_scale_factor, e.log_bias])
-            || e.log_scale_factor <= -1.0
-            || !finite(e.current.as_slice())
-        {
+        let estimates_ok = within(e.accel_bias.as_slice(), self.cfg.imu_max_accel)
+            && within(e.gyro_bias.as_slice(), self.cfg.imu_max_gyro)
+            && e.log_scale_factor > -1.0
+            && e.log_scale_factor <= 10.0
+            && within(&[e.log_bias], self.cfg.log_max_speed)
+            && within(e.current.as_slice(), 100.0);
+        if !estimates_ok {
             return Err(DecodeError::Invalid("estimates"));
         }
         if !finite(self.p.as_slice()) || (self.p - self.p.transpose()).amax() != 0.0 {
             return Err(DecodeError::Invalid("covariance"));
         }
-        if (0..N).any(|k| self.p[(k, k)] < 0.0) {
+        if (0..N).any(|k| !(0.0..=1e12).contains(&self.p[(k, k)])) {
             return Err(DecodeError::Invalid("covariance diagonal"));
         }
         let schedule_ok = (0.0..=self.grid_dt * (1.0 + 1e-9)).contains(&self.acc_dt)

@@ -134,6 +134,8 @@ fn bad_samples_are_rejected_and_leave_the_filter_unchanged() {
         (0.02, s.gyro, s.accel, f64::NAN, "log.speed"),
         (0.02, [0.0, 0.0, 11.0], s.accel, s.log_speed, "imu.gyro_z"),
         (0.02, s.gyro, [200.0, 0.0, -9.8], s.log_speed, "imu.accel_x"),
+        (0.02, s.gyro, s.accel, 60.0, "log.speed"),
+        (0.02, s.gyro, s.accel, -1e300, "log.speed"),
     ];
     for (dt, g, a, l, name) in cases {
         let err = f.step(dt, &g, &a, l, true).unwrap_err();
@@ -288,4 +290,32 @@ fn an_indefinite_covariance_is_repaired_and_reported() {
         .eigenvalues
         .iter()
         .all(|l| *l >= -1e-12 * eig.eigenvalues.amax()));
+}
+
+#[test]
+fn a_step_that_would_leave_the_valid_domain_is_refused_and_changes_nothing() {
+    // Accelerating northwards at 5 m/s² from 85° N, coasting: within minutes the latitude
+    // would pass the 89.5° limit of the NED mechanization.
+    let cfg = Config {
+        init_latitude: 85f64.to_radians(),
+        init_v_north: 100.0,
+        ..Config::default()
+    };
+    let mut f = Filter::new(&cfg).unwrap();
+    let level = [5.0, 0.0, -emlog_ins::earth::gravity(cfg.init_latitude, 0.0)];
+    let mut refused = None;
+    for _ in 0..10 {
+        let before = f.to_bytes();
+        match f.step(60.0, &[0.0; 3], &level, 0.0, false) {
+            Ok(()) => assert!(f.nav().lat <= emlog_ins::filter::MAX_LATITUDE),
+            Err(e) => {
+                assert!(matches!(e, InputError::Diverged { .. }), "{e}");
+                assert!(e.to_string().contains("valid domain"), "{e}");
+                assert_eq!(f.to_bytes(), before, "the refused step changed the filter");
+                refused = Some(e);
+                break;
+            }
+        }
+    }
+    assert!(refused.is_some(), "never reached the latitude limit");
 }

@@ -105,8 +105,8 @@ typedef enum EmLogInsStatus {
      */
     EMLOG_INS_ERROR_NOT_FINITE = 4,
     /**
-     * A gyro or accelerometer component is beyond `imu_max_gyro` or `imu_max_accel`; the
-     * filter is unchanged.
+     * A gyro or accelerometer component or the log speed is beyond `imu_max_gyro`,
+     * `imu_max_accel` or `log_max_speed`; the filter is unchanged.
      */
     EMLOG_INS_ERROR_OUT_OF_RANGE = 5,
     /**
@@ -133,6 +133,11 @@ typedef enum EmLogInsStatus {
      * An internal error (a Rust panic) was caught; the handle is unchanged.
      */
     EMLOG_INS_ERROR_PANIC = 10,
+    /**
+     * The step would take the solution out of its valid domain (a non-finite value, or a
+     * latitude beyond ±89.5°); it was refused and the filter is unchanged.
+     */
+    EMLOG_INS_ERROR_DIVERGED = 11,
 } EmLogInsStatus;
 
 /**
@@ -292,6 +297,11 @@ typedef struct EmLogInsConfig {
      * sample is rejected by `emlog_ins_step()` [m/s^2].
      */
     double imu_max_accel;
+    /**
+     * `log.max_speed`: largest plausible magnitude of the log reading; a larger one is
+     * rejected by `emlog_ins_step()` [m/s].
+     */
+    double log_max_speed;
 } EmLogInsConfig;
 
 /**

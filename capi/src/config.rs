@@ -93,6 +93,9 @@ pub struct EmLogInsConfig {
     /// `imu.max_accel`: largest plausible magnitude of each accelerometer component; a larger
     /// sample is rejected by `emlog_ins_step()` [m/s^2].
     pub imu_max_accel: f64,
+    /// `log.max_speed`: largest plausible magnitude of the log reading; a larger one is
+    /// rejected by `emlog_ins_step()` [m/s].
+    pub log_max_speed: f64,
 }
 
 /// `sizeof(EmLogInsConfig)` as stored in [`EmLogInsConfig::struct_size`].
@@ -168,6 +171,7 @@ pub const CONFIG_FIELDS: &[ConfigField] = &[
     field!("imu.max_step", imu_max_step),
     field!("imu.max_gyro", imu_max_gyro),
     field!("imu.max_accel", imu_max_accel),
+    field!("log.max_speed", log_max_speed),
 ];
 
 /// Finds a field by its dotted parameter name (`init.latitude`) or its C field name
@@ -214,6 +218,7 @@ impl EmLogInsConfig {
             log_smoothing_time,
             imu_max_gyro,
             imu_max_accel,
+            log_max_speed,
             quaternion_block: _,
         } = *c;
         EmLogInsConfig {
@@ -248,6 +253,7 @@ impl EmLogInsConfig {
             log_smoothing_time,
             imu_max_gyro,
             imu_max_accel,
+            log_max_speed,
         }
     }
 
@@ -285,6 +291,7 @@ impl EmLogInsConfig {
             log_smoothing_time: c.log_smoothing_time,
             imu_max_gyro: c.imu_max_gyro,
             imu_max_accel: c.imu_max_accel,
+            log_max_speed: c.log_max_speed,
             quaternion_block: QuaternionBlock::Derived,
         }
     }

@@ -21,8 +21,8 @@ pub enum EmLogInsStatus {
     EMLOG_INS_ERROR_UNKNOWN_PARAMETER = 3,
     /// An input (gyro, accel or log_speed) is NaN or infinite; the filter is unchanged.
     EMLOG_INS_ERROR_NOT_FINITE = 4,
-    /// A gyro or accelerometer component is beyond `imu_max_gyro` or `imu_max_accel`; the
-    /// filter is unchanged.
+    /// A gyro or accelerometer component or the log speed is beyond `imu_max_gyro`,
+    /// `imu_max_accel` or `log_max_speed`; the filter is unchanged.
     EMLOG_INS_ERROR_OUT_OF_RANGE = 5,
     /// The step size dt is not in (0, 3600] s (not finite, not positive, or longer than the
     /// one-hour limit of a single call); the filter is unchanged.
@@ -38,12 +38,15 @@ pub enum EmLogInsStatus {
     EMLOG_INS_ERROR_BAD_STATE = 9,
     /// An internal error (a Rust panic) was caught; the handle is unchanged.
     EMLOG_INS_ERROR_PANIC = 10,
+    /// The step would take the solution out of its valid domain (a non-finite value, or a
+    /// latitude beyond ±89.5°); it was refused and the filter is unchanged.
+    EMLOG_INS_ERROR_DIVERGED = 11,
 }
 
 use EmLogInsStatus::*;
 
 /// Every status, in code order.
-pub const ALL_STATUSES: [EmLogInsStatus; 11] = [
+pub const ALL_STATUSES: [EmLogInsStatus; 12] = [
     EMLOG_INS_OK,
     EMLOG_INS_ERROR_NULL_POINTER,
     EMLOG_INS_ERROR_INVALID_CONFIG,
@@ -55,6 +58,7 @@ pub const ALL_STATUSES: [EmLogInsStatus; 11] = [
     EMLOG_INS_ERROR_BUFFER_TOO_SMALL,
     EMLOG_INS_ERROR_BAD_STATE,
     EMLOG_INS_ERROR_PANIC,
+    EMLOG_INS_ERROR_DIVERGED,
 ];
 
 /// The message of an unknown status code.
@@ -79,7 +83,7 @@ impl EmLogInsStatus {
                 c"an input is NaN or infinite; the filter is unchanged"
             }
             EMLOG_INS_ERROR_OUT_OF_RANGE => {
-                c"an IMU sample is beyond imu.max_gyro or imu.max_accel; the filter is unchanged"
+                c"an input is beyond imu.max_gyro, imu.max_accel or log.max_speed; the filter is unchanged"
             }
             EMLOG_INS_ERROR_BAD_STEP => {
                 c"the step size dt is not in (0, 3600] s; the filter is unchanged"
@@ -94,6 +98,9 @@ impl EmLogInsStatus {
                 c"not a filter state of this library (truncated, corrupt or another format version); the handle is unchanged"
             }
             EMLOG_INS_ERROR_PANIC => c"internal error (a panic was caught); the handle is unchanged",
+            EMLOG_INS_ERROR_DIVERGED => {
+                c"the step would take the solution out of its valid domain (non-finite, or latitude beyond 89.5 deg); the filter is unchanged"
+            }
         }
     }
 
@@ -145,6 +152,7 @@ impl From<InputError> for Failure {
             InputError::BadStep(_) => EMLOG_INS_ERROR_BAD_STEP,
             InputError::NotFinite { .. } => EMLOG_INS_ERROR_NOT_FINITE,
             InputError::OutOfRange { .. } => EMLOG_INS_ERROR_OUT_OF_RANGE,
+            InputError::Diverged { .. } => EMLOG_INS_ERROR_DIVERGED,
         };
         Failure::new(status, e.to_string())
     }
