@@ -134,5 +134,149 @@ fn benches(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(filter, benches);
+// ---------------------------------------------------------------------------------------
+// Benchmarks of `tools/bench` (its report reads target/criterion/*/new/estimates.json).
+
+/// Runs the whole filter over `s` from a fresh filter; returns the final solution.
+fn run_all(cfg: &Config, s: &[Sample]) -> emlog_ins::Solution {
+    let mut f = Filter::new(cfg).unwrap();
+    for s in s {
+        f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
+            .unwrap();
+    }
+    f.solution()
+}
+
+/// The paper's scenario at 50 Hz and at 4 × 1500 s (the paper's trajectory continues straight),
+/// the scaling of the time with the simulated duration, and the pieces of the optimised path
+/// in a form with no per-iteration setup.
+fn bench_matrix(c: &mut Criterion) {
+    use criterion::SamplingMode;
+    use std::time::Duration;
+
+    // The pieces, without the per-iteration setup of `iter_batched_ref`.
+    let cfg = Config::default();
+    let (truth, _) = paper_truth(&cfg, 400.0);
+    let t = truth.state(220.0);
+    let (w, f) = truth.imu(220.0);
+    let nav = NavState {
+        lat: t.lat,
+        lon: t.lon,
+        h: t.h,
+        v_n: t.v_n,
+        q_bn: t.q_bn,
+    };
+    c.bench_function("strapdown_step_x1000", |b| {
+        b.iter(|| {
+            let mut n = nav;
+            for _ in 0..1000 {
+                strapdown::step(&mut n, black_box(0.01), &w, &f);
+            }
+            n
+        })
+    });
+    let nom = Nominal {
+        v_n: t.v_n,
+        q_bn: t.q_bn,
+        f_b: f,
+        omega_ib_b: w,
+        lat: t.lat,
+        h: t.h,
+        tau: 4374.0,
+    };
+    let p0 = *Filter::new(&cfg).unwrap().covariance();
+    c.bench_function("covariance_propagation_blocked_1s", |b| {
+        b.iter_batched_ref(
+            || p0,
+            |p| {
+                let fm = system_matrix(black_box(&nom), QuaternionBlock::Derived);
+                let q = process_noise_density(
+                    &nom,
+                    cfg.noise_accel,
+                    cfg.noise_gyro,
+                    cfg.sigma0_current,
+                );
+                emlog_ins::error_model::propagate_blocked(
+                    p,
+                    &fm,
+                    &q,
+                    1.0,
+                    nom.tau,
+                    cfg.sigma0_current,
+                );
+            },
+            BatchSize::SmallInput,
+        )
+    });
+
+    let mut group = c.benchmark_group("scenario");
+    group
+        .sample_size(10)
+        .sampling_mode(SamplingMode::Flat)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(2));
+    for (rate, seconds, name) in [
+        (50.0, 1500.0, "paper_scenario_1500s_50hz"),
+        (100.0, 6000.0, "paper_scenario_4x1500s_100hz"),
+        (50.0, 6000.0, "paper_scenario_4x1500s_50hz"),
+    ] {
+        let (cfg_r, s) = samples(rate, seconds);
+        group.bench_function(name, |b| b.iter(|| run_all(&cfg_r, &s)));
+    }
+    group.finish();
+
+    // Time against simulated duration at 100 Hz: prefixes of one 6000 s draw.
+    let (cfg100, s100) = samples(100.0, 6000.0);
+    let mut group = c.benchmark_group("scaling");
+    group
+        .sample_size(10)
+        .sampling_mode(SamplingMode::Flat)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(2));
+    for seconds in [375usize, 750, 1500, 3000, 6000] {
+        let prefix = &s100[..seconds * 100];
+        group.bench_function(format!("duration_{seconds}s_100hz"), |b| {
+            b.iter(|| run_all(&cfg100, prefix))
+        });
+    }
+    group.finish();
+}
+
+/// Runs of the Monte Carlo campaign in `tools/bench` (each one a draw of the paper's scenario,
+/// its simulated sensors and the filter; at the default 50 Hz IMU).
+const MC_RUNS: usize = 8;
+/// Simulated duration of each Monte Carlo run [s].
+const MC_DURATION: f64 = 300.0;
+
+/// A Monte Carlo campaign of independent runs on 1 and on 2 worker threads.
+fn bench_monte_carlo(c: &mut Criterion) {
+    use criterion::SamplingMode;
+    use emlog_ins::analysis::{monte_carlo, McSettings, ScenarioOptions};
+    use std::time::Duration;
+
+    let cfg = Config::default();
+    let mut group = c.benchmark_group("monte_carlo");
+    group
+        .sample_size(10)
+        .sampling_mode(SamplingMode::Flat)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(3));
+    for threads in [1usize, 2] {
+        let settings = McSettings {
+            runs: MC_RUNS,
+            seed: 1,
+            duration: MC_DURATION,
+            record_every: 10.0,
+            threads,
+            options: ScenarioOptions::default(),
+        };
+        group.bench_function(
+            format!("runs_{MC_RUNS}x{MC_DURATION}s_threads_{threads}"),
+            |b| b.iter(|| monte_carlo(&cfg, black_box(&settings)).unwrap()),
+        );
+    }
+    group.finish();
+}
+
+criterion_group!(filter, benches, bench_matrix, bench_monte_carlo);
 criterion_main!(filter);
