@@ -26,16 +26,23 @@ pub fn quat_mul(a: &Quat, b: &Quat) -> Quat {
 #[inline]
 pub fn quat_from_rotation_vector(phi: &Vector3<f64>) -> Quat {
     let a2 = phi.norm_squared();
-    let a = a2.sqrt();
-    let (c, s_over_a) = if a < 1e-2 {
-        // cos(a/2) and sin(a/2)/a by their series to O(a¹⁰): the first omitted terms are
-        // a¹⁰/3.7e9 and a¹⁰/4.0e10, below 3e-30 for a < 1e-2.
-        let a4 = a2 * a2;
+    let (c, s_over_a) = if a2 < 1e-4 {
+        // |φ| < 1e-2: cos(a/2) and sin(a/2)/a by their series to O(a¹⁰) in Horner form; the
+        // first omitted terms are a¹⁰/3.7e9 and a¹⁰/4.0e10, below 3e-30.
+        const C1: f64 = 1.0 / 8.0;
+        const C2: f64 = 1.0 / 384.0;
+        const C3: f64 = 1.0 / 46_080.0;
+        const C4: f64 = 1.0 / 10_321_920.0;
+        const S1: f64 = 1.0 / 48.0;
+        const S2: f64 = 1.0 / 3840.0;
+        const S3: f64 = 1.0 / 645_120.0;
+        const S4: f64 = 1.0 / 185_794_560.0;
         (
-            1.0 - a2 / 8.0 + a4 / 384.0 - a4 * a2 / 46_080.0 + a4 * a4 / 10_321_920.0,
-            0.5 - a2 / 48.0 + a4 / 3840.0 - a4 * a2 / 645_120.0 + a4 * a4 / 185_794_560.0,
+            1.0 - a2 * (C1 - a2 * (C2 - a2 * (C3 - a2 * C4))),
+            0.5 - a2 * (S1 - a2 * (S2 - a2 * (S3 - a2 * S4))),
         )
     } else {
+        let a = a2.sqrt();
         ((0.5 * a).cos(), (0.5 * a).sin() / a)
     };
     Vector4::new(c, phi[0] * s_over_a, phi[1] * s_over_a, phi[2] * s_over_a)

@@ -87,6 +87,10 @@ pub struct EarthPoint {
     pub rm_h: f64,
     /// R_t + h [m].
     pub rt_h: f64,
+    /// 1/(R_m + h) [1/m].
+    pub inv_rm_h: f64,
+    /// 1/(R_t + h) [1/m].
+    pub inv_rt_h: f64,
     /// Normal gravity [m/s²].
     pub g: f64,
 }
@@ -103,12 +107,15 @@ impl EarthPoint {
         let g0 = GAMMA_E * (1.0 + SOMIGLIANA_K * s2) / sqrt_d;
         let g =
             g0 * (1.0 - 2.0 / A * (1.0 + F + GRAVITY_M - 2.0 * F * s2) * h + 3.0 * h * h / (A * A));
+        let (rm_h, rt_h) = (rm + h, rt + h);
         EarthPoint {
             sin_lat,
             cos_lat,
             tan_lat: sin_lat / cos_lat,
-            rm_h: rm + h,
-            rt_h: rt + h,
+            rm_h,
+            rt_h,
+            inv_rm_h: 1.0 / rm_h,
+            inv_rt_h: 1.0 / rt_h,
             g,
         }
     }
@@ -140,11 +147,8 @@ impl EarthPoint {
     /// ω_en^n [rad/s] for the NED velocity `v_n`.
     #[inline]
     pub fn omega_en_n(&self, v_n: &Vector3<f64>) -> Vector3<f64> {
-        Vector3::new(
-            v_n[1] / self.rt_h,
-            -v_n[0] / self.rm_h,
-            -v_n[1] * self.tan_lat / self.rt_h,
-        )
+        let e = v_n[1] * self.inv_rt_h;
+        Vector3::new(e, -v_n[0] * self.inv_rm_h, -e * self.tan_lat)
     }
 }
 

@@ -65,15 +65,15 @@ pub fn step(nav: &mut NavState, dt: f64, omega_ib_b: &Vector3<f64>, f_b: &Vector
     let coriolis0 = (2.0 * omega_ie_n + omega_en_n).cross(&v0);
     let mut v_mid = v0 + 0.5 * (dv_f + (g_n - coriolis0) * dt);
     v_mid[2] = 0.0;
-    let d_lat = 0.5 * dt * v_mid[0] / e0.rm_h;
+    let d_lat = 0.5 * dt * v_mid[0] * e0.inv_rm_h;
     let e1 = e0.offset(d_lat, h);
     let coriolis_mid = (2.0 * e1.omega_ie_n() + e1.omega_en_n(&v_mid)).cross(&v_mid);
     let mut v1 = v0 + dv_f + (Vector3::new(0.0, 0.0, e1.g) - coriolis_mid) * dt;
     v1[2] = 0.0;
     nav.v_n = v1;
 
-    nav.lat += 0.5 * (v0[0] + v1[0]) * dt / e1.rm_h;
-    nav.lon = earth::wrap_pi(nav.lon + 0.5 * (v0[1] + v1[1]) * dt / (e1.rt_h * e1.cos_lat));
+    nav.lat += 0.5 * (v0[0] + v1[0]) * dt * e1.inv_rm_h;
+    nav.lon = earth::wrap_pi(nav.lon + 0.5 * (v0[1] + v1[1]) * dt * e1.inv_rt_h / e1.cos_lat);
 }
 
 /// The straightforward mechanization (every earth quantity from its free function, every

@@ -296,7 +296,7 @@ pub unsafe extern "C" fn fmi2GetReal(
     call(c, "fmi2GetReal", mask::GET, |inst| {
         let vrs = slice(vr, nvr, "vr[]")?;
         let out = slice_mut(value, nvr, "value[]")?;
-        out.copy_from_slice(&inst.sim.get_real(vrs)?);
+        inst.sim.get_real_into(vrs, out)?;
         Ok(())
     })
 }
@@ -315,7 +315,7 @@ pub unsafe extern "C" fn fmi2GetInteger(
     call(c, "fmi2GetInteger", mask::GET, |inst| {
         let vrs = slice(vr, nvr, "vr[]")?;
         let out = slice_mut(value, nvr, "value[]")?;
-        out.copy_from_slice(&inst.sim.get_integer(vrs)?);
+        inst.sim.get_integer_into(vrs, out)?;
         Ok(())
     })
 }

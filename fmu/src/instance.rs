@@ -202,40 +202,54 @@ impl Sim {
         }
     }
 
-    /// Reads Real variables.
-    pub(crate) fn get_real(&self, vrs: &[fmi2ValueReference]) -> Outcome<Vec<f64>> {
-        let vars = resolve(VarType::Real, vrs)?;
-        let solution = if vars.iter().any(|v| matches!(v.role, Role::Output(_))) {
+    /// Reads Real variables into `out` (all or nothing: every reference is resolved before
+    /// anything is written; no allocation, the solution computed at most once).
+    pub(crate) fn get_real_into(&self, vrs: &[fmi2ValueReference], out: &mut [f64]) -> Outcome<()> {
+        let mut needs_solution = false;
+        for &vr in vrs {
+            let v = lookup(VarType::Real, vr).map_err(|e| Refusal::error(e.to_string()))?;
+            needs_solution |= matches!(v.role, Role::Output(_));
+        }
+        let solution = if needs_solution {
             Some(self.solution()?)
         } else {
             None
         };
-        Ok(vars
-            .iter()
-            .map(|v| match (v.role, &solution) {
+        for (o, &vr) in out.iter_mut().zip(vrs) {
+            let v = lookup(VarType::Real, vr).map_err(|e| Refusal::error(e.to_string()))?;
+            *o = match (v.role, &solution) {
                 (Role::Input(k), _) => self.inputs[k],
                 (Role::Parameter(i), _) => (PARAMETERS[i].get)(&self.config),
                 (Role::Output(i), Some(s)) => (OUTPUTS[i].get)(s),
                 _ => unreachable!("resolved as Real"),
-            })
-            .collect())
+            };
+        }
+        Ok(())
     }
 
-    /// Reads Integer variables (the integer outputs; exact in the f64 accessor).
-    pub(crate) fn get_integer(&self, vrs: &[fmi2ValueReference]) -> Outcome<Vec<fmi2Integer>> {
-        let vars = resolve(VarType::Integer, vrs)?;
-        if vars.is_empty() {
-            return Ok(Vec::new());
+    /// Reads Integer variables (the integer outputs; exact in the f64 accessor) into `out`
+    /// (all or nothing, no allocation).
+    pub(crate) fn get_integer_into(
+        &self,
+        vrs: &[fmi2ValueReference],
+        out: &mut [fmi2Integer],
+    ) -> Outcome<()> {
+        for &vr in vrs {
+            lookup(VarType::Integer, vr).map_err(|e| Refusal::error(e.to_string()))?;
+        }
+        if vrs.is_empty() {
+            return Ok(());
         }
         let s = self.solution()?;
-        Ok(vars
-            .iter()
-            .map(|v| match v.role {
+        for (o, &vr) in out.iter_mut().zip(vrs) {
+            let v = lookup(VarType::Integer, vr).map_err(|e| Refusal::error(e.to_string()))?;
+            *o = match v.role {
                 // Saturating conversion (a counter past 2^31 would need 200 years of updates).
                 Role::Output(i) => (OUTPUTS[i].get)(&s) as fmi2Integer,
                 _ => unreachable!("the only Integer variables are outputs"),
-            })
-            .collect())
+            };
+        }
+        Ok(())
     }
 
     /// Reads Boolean variables.
