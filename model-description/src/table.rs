@@ -419,8 +419,9 @@ fn build() -> Vec<Variable> {
 
 struct Table {
     vars: Vec<Variable>,
-    /// (value reference, index into `vars`), sorted by value reference.
-    by_vr: Vec<(u32, usize)>,
+    /// `dense[vr]` = index into `vars`, or `usize::MAX` (value references are small: O(1)
+    /// lookups on the getters' and setters' hot path).
+    dense: Vec<usize>,
 }
 
 fn table() -> &'static Table {
@@ -433,7 +434,12 @@ fn table() -> &'static Table {
             .map(|(i, v)| (v.value_reference, i))
             .collect();
         by_vr.sort_unstable();
-        Table { vars, by_vr }
+        let max_vr = by_vr.last().map_or(0, |&(r, _)| r as usize);
+        let mut dense = vec![usize::MAX; max_vr + 1];
+        for &(r, i) in &by_vr {
+            dense[r as usize] = i;
+        }
+        Table { vars, dense }
     })
 }
 
@@ -494,10 +500,11 @@ impl std::error::Error for LookupError {}
 pub fn lookup(wanted: VarType, vr: u32) -> Result<&'static Variable, LookupError> {
     let t = table();
     let v = t
-        .by_vr
-        .binary_search_by_key(&vr, |&(r, _)| r)
-        .map(|k| &t.vars[t.by_vr[k].1])
-        .map_err(|_| LookupError::Unknown { vr, wanted })?;
+        .dense
+        .get(vr as usize)
+        .filter(|&&i| i != usize::MAX)
+        .map(|&i| &t.vars[i])
+        .ok_or(LookupError::Unknown { vr, wanted })?;
     if v.var_type != wanted {
         return Err(LookupError::WrongType {
             vr,
