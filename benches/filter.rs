@@ -9,7 +9,7 @@ use emlog_ins::analysis::{draw_scenario, paper_truth};
 use emlog_ins::config::{Config, QuaternionBlock};
 use emlog_ins::error_model::{discretize, process_noise_density, system_matrix, Nominal};
 use emlog_ins::kalman;
-use emlog_ins::sim::{Sample, SensorSim};
+use emlog_ins::sim::{Sample, SensorSim, TruthState};
 use emlog_ins::strapdown::{self, NavState};
 use emlog_ins::Filter;
 use nalgebra::{Vector2, Vector3};
@@ -26,9 +26,10 @@ fn samples(rate: f64, seconds: f64) -> (Config, Vec<Sample>) {
     (sc.filter_cfg, s)
 }
 
-fn benches(c: &mut Criterion) {
-    let cfg = Config::default();
-    let (truth, _) = paper_truth(&cfg, 400.0);
+/// A point inside the paper trajectory's first turn: the truth, the INS state on it, and the
+/// true body rate and specific force.
+fn turn_point() -> (TruthState, NavState, Vector3<f64>, Vector3<f64>) {
+    let (truth, _) = paper_truth(&Config::default(), 400.0);
     let t = truth.state(220.0);
     let (w, f) = truth.imu(220.0);
     let nav = NavState {
@@ -38,6 +39,12 @@ fn benches(c: &mut Criterion) {
         v_n: t.v_n,
         q_bn: t.q_bn,
     };
+    (t, nav, w, f)
+}
+
+fn benches(c: &mut Criterion) {
+    let cfg = Config::default();
+    let (t, nav, w, f) = turn_point();
 
     c.bench_function("strapdown_step", |b| {
         b.iter_batched_ref(
@@ -156,16 +163,7 @@ fn bench_matrix(c: &mut Criterion) {
 
     // The pieces, without the per-iteration setup of `iter_batched_ref`.
     let cfg = Config::default();
-    let (truth, _) = paper_truth(&cfg, 400.0);
-    let t = truth.state(220.0);
-    let (w, f) = truth.imu(220.0);
-    let nav = NavState {
-        lat: t.lat,
-        lon: t.lon,
-        h: t.h,
-        v_n: t.v_n,
-        q_bn: t.q_bn,
-    };
+    let (t, nav, w, f) = turn_point();
     c.bench_function("strapdown_step_x1000", |b| {
         b.iter(|| {
             let mut n = nav;
