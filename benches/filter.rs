@@ -42,6 +42,19 @@ fn turn_point() -> (TruthState, NavState, Vector3<f64>, Vector3<f64>) {
     (t, nav, w, f)
 }
 
+/// The error model's nominal point at a truth state.
+fn nominal(t: &TruthState, w: Vector3<f64>, f: Vector3<f64>) -> Nominal {
+    Nominal {
+        v_n: t.v_n,
+        q_bn: t.q_bn,
+        f_b: f,
+        omega_ib_b: w,
+        lat: t.lat,
+        h: t.h,
+        tau: 4374.0,
+    }
+}
+
 fn benches(c: &mut Criterion) {
     let cfg = Config::default();
     let (t, nav, w, f) = turn_point();
@@ -54,15 +67,7 @@ fn benches(c: &mut Criterion) {
         )
     });
 
-    let nom = Nominal {
-        v_n: t.v_n,
-        q_bn: t.q_bn,
-        f_b: f,
-        omega_ib_b: w,
-        lat: t.lat,
-        h: t.h,
-        tau: 4374.0,
-    };
+    let nom = nominal(&t, w, f);
     let filter = Filter::new(&cfg).unwrap();
     let p0 = *filter.covariance();
     c.bench_function("covariance_propagation_1s", |b| {
@@ -173,15 +178,7 @@ fn bench_matrix(c: &mut Criterion) {
             n
         })
     });
-    let nom = Nominal {
-        v_n: t.v_n,
-        q_bn: t.q_bn,
-        f_b: f,
-        omega_ib_b: w,
-        lat: t.lat,
-        h: t.h,
-        tau: 4374.0,
-    };
+    let nom = nominal(&t, w, f);
     let p0 = *Filter::new(&cfg).unwrap().covariance();
     c.bench_function("covariance_propagation_blocked_1s", |b| {
         b.iter_batched_ref(

@@ -462,10 +462,11 @@ pub unsafe extern "C" fn emlog_ins_get_config(
 ///   only if true (otherwise the filter coasts).
 ///
 /// The step is split into sub-steps of at most `imu_max_step`; the Kalman update runs every
-/// `kf_period`. A non-finite or non-positive `dt` (`EMLOG_INS_ERROR_BAD_STEP`), a NaN or
-/// infinite input (`EMLOG_INS_ERROR_NOT_FINITE`), or a gyro/accel component beyond
-/// `imu_max_gyro`/`imu_max_accel` (`EMLOG_INS_ERROR_OUT_OF_RANGE`) is rejected and leaves
-/// the filter exactly as before.
+/// `kf_period`. A `dt` outside (0, 3600] s (`EMLOG_INS_ERROR_BAD_STEP`), a NaN or infinite
+/// input (`EMLOG_INS_ERROR_NOT_FINITE`), a gyro/accel component or log speed beyond
+/// `imu_max_gyro`/`imu_max_accel`/`log_max_speed` (`EMLOG_INS_ERROR_OUT_OF_RANGE`), or a step
+/// whose result would leave the valid domain (`EMLOG_INS_ERROR_DIVERGED`) is rejected and
+/// leaves the filter exactly as before.
 ///
 /// # Safety
 /// `ins` is NULL or a live handle not used concurrently; `gyro` and `accel` are NULL or point
