@@ -10,7 +10,7 @@ use emlog_ins::config::{Config, QuaternionBlock};
 use emlog_ins::error_model::{discretize, process_noise_density, system_matrix, Nominal};
 use emlog_ins::kalman;
 use emlog_ins::sim::{Sample, SensorSim, TruthState};
-use emlog_ins::strapdown::{self, NavState};
+use emlog_ins::strapdown::{self, LatitudeMemo, NavState};
 use emlog_ins::Filter;
 use nalgebra::{Vector2, Vector3};
 
@@ -60,9 +60,11 @@ fn benches(c: &mut Criterion) {
     let (t, nav, w, f) = turn_point();
 
     c.bench_function("strapdown_step", |b| {
+        // A warm latitude memo, as in the filter (`strapdown::step` alone would refill it).
+        let mut memo = LatitudeMemo::default();
         b.iter_batched_ref(
             || nav,
-            |n| strapdown::step(n, black_box(0.01), &w, &f),
+            |n| strapdown::step_cached(n, &mut memo, black_box(0.01), &w, &f),
             BatchSize::SmallInput,
         )
     });
@@ -171,9 +173,9 @@ fn bench_matrix(c: &mut Criterion) {
     let (t, nav, w, f) = turn_point();
     c.bench_function("strapdown_step_x1000", |b| {
         b.iter(|| {
-            let mut n = nav;
+            let (mut n, mut memo) = (nav, LatitudeMemo::default());
             for _ in 0..1000 {
-                strapdown::step(&mut n, black_box(0.01), &w, &f);
+                strapdown::step_cached(&mut n, &mut memo, black_box(0.01), &w, &f);
             }
             n
         })

@@ -23,9 +23,10 @@ use crate::config::{Config, ConfigError, QuaternionBlock, PARAMETERS};
 use crate::error_model::{self, Mat15, Nominal};
 use crate::kalman;
 use crate::state::{BAX, BAY, BGX, BGY, BGZ, CE, CN, LB, N, Q0, SF, VE, VN};
-use crate::strapdown::{self, NavState};
+use crate::strapdown::{self, LatitudeMemo, NavState};
 use nalgebra::{Matrix4, Vector2, Vector3, Vector4};
 use std::fmt;
+use std::panic::{catch_unwind, resume_unwind, AssertUnwindSafe};
 
 /// The filter's running estimates of the sensor errors and the current (measured = true +
 /// error; for the log, measured = (1 + scale factor)·true + bias).
@@ -277,6 +278,8 @@ pub struct Filter {
     /// Valid-log time in the current update interval [s].
     log_time: f64,
     kf: KfSolution,
+    /// sin/cos memo of the mechanization (a pure cache, not serialised).
+    memo: LatitudeMemo,
     /// Use the straightforward reference computations (tests of the optimised path).
     reference: bool,
 }
@@ -350,6 +353,7 @@ impl Filter {
             log_sum: 0.0,
             log_time: 0.0,
             kf: KfSolution::default(),
+            memo: LatitudeMemo::default(),
             reference: false,
         })
     }
@@ -382,8 +386,13 @@ impl Filter {
     /// Advances the filter by `dt` [s] with the body rate `gyro` = ω_ib^b [rad/s] and specific
     /// force `accel` = f^b [m/s²] held over the step, and the log reading `log_speed` [m/s]
     /// (forward speed through water), used by a Kalman update that falls in the step when
-    /// `log_valid`. A non-finite or non-positive `dt` or a non-finite sample is rejected and
-    /// the filter is left unchanged.
+    /// `log_valid`.
+    ///
+    /// A step is a transaction: a `dt` outside (0, [`MAX_CALL_STEP`]], a non-finite or
+    /// implausible sample ([`check_inputs`]), or a result outside the valid domain
+    /// ([`InputError::Diverged`]) is rejected and leaves the filter exactly as it was; so does
+    /// a panic inside the step (restored, then resumed), so a caller that catches it keeps
+    /// a usable filter.
     pub fn step(
         &mut self,
         dt: f64,
@@ -392,11 +401,23 @@ impl Filter {
         log_speed: f64,
         log_valid: bool,
     ) -> Result<(), InputError> {
-        check_inputs(dt, gyro, accel, log_speed, &self.cfg)?;
-        // A step is a transaction: if its result leaves the valid domain the filter is put
-        // back as it was. Only the mechanization's part changes between grid points, so a full
-        // copy is needed only when the step reaches one (every ~1 s).
+        if !inputs_plausible(dt, gyro, accel, log_speed, &self.cfg) {
+            check_inputs(dt, gyro, accel, log_speed, &self.cfg)?;
+        }
         let reaches_grid = self.acc_dt + dt >= self.grid_dt * (1.0 - 1e-9);
+        // The common case: one mechanization step inside the grid interval (exactly what
+        // `advance` does for it), with only the navigation state to commit.
+        let tol = 1e-9 * self.grid_dt.min(self.cfg.imu_max_step);
+        if !reaches_grid
+            && dt > tol
+            && dt <= self.cfg.imu_max_step
+            && dt < (self.grid_dt - self.acc_dt) - tol
+        {
+            return self.step_inside_interval(dt, gyro, accel, log_speed, log_valid);
+        }
+        // A step is a transaction: if its result leaves the valid domain, or if it panics, the
+        // filter is put back as it was. Only the mechanization's part changes between grid
+        // points, so a full copy is needed only when the step reaches one (every ~1 s).
         let full_backup = reaches_grid.then(|| self.clone());
         let nav_backup = (
             self.nav,
@@ -406,8 +427,11 @@ impl Filter {
             self.log_sum,
             self.log_time,
         );
-        self.advance(dt, gyro, accel, log_speed, log_valid);
-        if let Err(e) = self.check_domain(reaches_grid) {
+        let outcome = catch_unwind(AssertUnwindSafe(|| {
+            self.advance(dt, gyro, accel, log_speed, log_valid);
+            self.check_domain(reaches_grid)
+        }));
+        if !matches!(outcome, Ok(Ok(()))) {
             match full_backup {
                 Some(b) => *self = b,
                 None => {
@@ -421,7 +445,41 @@ impl Filter {
                     ) = nav_backup
                 }
             }
-            return Err(e);
+        }
+        match outcome {
+            Ok(r) => r,
+            Err(panic) => resume_unwind(panic),
+        }
+    }
+
+    /// [`Filter::step`] for a step of at most `imu.max_step` that ends before the next grid
+    /// point: one mechanization step, committed only if its result is in the valid domain.
+    #[inline]
+    fn step_inside_interval(
+        &mut self,
+        dt: f64,
+        gyro: &[f64; 3],
+        accel: &[f64; 3],
+        log_speed: f64,
+        log_valid: bool,
+    ) -> Result<(), InputError> {
+        let (bg, ba) = (&self.est.gyro_bias, &self.est.accel_bias);
+        let w = Vector3::new(gyro[0] - bg[0], gyro[1] - bg[1], gyro[2] - bg[2]);
+        let f = Vector3::new(accel[0] - ba[0], accel[1] - ba[1], accel[2] - 0.0);
+        let mut nav = self.nav;
+        strapdown::step_cached(&mut nav, &mut self.memo, dt, &w, &f);
+        if !nav_in_domain(&nav) {
+            return Err(InputError::Diverged {
+                what: "navigation solution",
+            });
+        }
+        self.nav = nav;
+        self.acc_dt += dt;
+        self.acc_f += f * dt;
+        self.acc_w += w * dt;
+        if log_valid {
+            self.log_sum += log_speed * dt;
+            self.log_time += dt;
         }
         Ok(())
     }
@@ -429,12 +487,7 @@ impl Filter {
     /// Whether the state after a step is inside the valid domain (the covariance and the
     /// estimates are checked only when a grid point was passed: they change only there).
     fn check_domain(&self, grid_passed: bool) -> Result<(), InputError> {
-        let n = &self.nav;
-        let nav_ok = n.lat.abs() <= MAX_LATITUDE
-            && n.lon.is_finite()
-            && n.v_n.iter().all(|v| v.is_finite())
-            && n.q_bn.iter().all(|v| v.is_finite());
-        if !nav_ok {
+        if !nav_in_domain(&self.nav) {
             return Err(InputError::Diverged {
                 what: "navigation solution",
             });
@@ -489,7 +542,7 @@ impl Filter {
             if self.reference {
                 strapdown::step_reference(&mut self.nav, h, &w, &f);
             } else {
-                strapdown::step(&mut self.nav, h, &w, &f);
+                strapdown::step_cached(&mut self.nav, &mut self.memo, h, &w, &f);
             }
             self.acc_dt += h;
             self.acc_f += f * h;
@@ -762,6 +815,45 @@ pub fn check_inputs(
         }
     }
     Ok(())
+}
+
+/// Whether a navigation state is in the valid domain: latitude within ±[`MAX_LATITUDE`],
+/// everything finite (one sum checked first; the components only if that sum is not finite).
+#[inline]
+fn nav_in_domain(n: &NavState) -> bool {
+    let (v, q) = (&n.v_n, &n.q_bn);
+    let sum = n.lon + v[0] + v[1] + v[2] + q[0] + q[1] + q[2] + q[3];
+    n.lat.abs() <= MAX_LATITUDE
+        && (sum.is_finite()
+            || (n.lon.is_finite()
+                && v.iter().all(|x| x.is_finite())
+                && q.iter().all(|x| x.is_finite())))
+}
+
+/// The common case of [`check_inputs`] in a few comparisons: `true` if every check passes
+/// (a NaN fails `<=`; an infinite value fails against a finite limit). On `false`,
+/// [`check_inputs`] says which check failed.
+#[inline]
+fn inputs_plausible(
+    dt: f64,
+    gyro: &[f64; 3],
+    accel: &[f64; 3],
+    log_speed: f64,
+    cfg: &Config,
+) -> bool {
+    let (lg, la, ll) = (
+        cfg.imu_max_gyro.min(f64::MAX),
+        cfg.imu_max_accel.min(f64::MAX),
+        cfg.log_max_speed.min(f64::MAX),
+    );
+    (dt > 0.0 && dt <= MAX_CALL_STEP)
+        & (gyro[0].abs() <= lg)
+        & (gyro[1].abs() <= lg)
+        & (gyro[2].abs() <= lg)
+        & (accel[0].abs() <= la)
+        & (accel[1].abs() <= la)
+        & (accel[2].abs() <= la)
+        & (log_speed.abs() <= ll)
 }
 
 /// Whether the symmetric `p` is positive semi-definite, judged on its correlation matrix
@@ -1057,5 +1149,39 @@ impl Filter {
             return Err(DecodeError::Invalid("Kalman counters"));
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_panic_inside_a_step_leaves_the_filter_unchanged() {
+        let step = |f: &mut Filter| f.step(0.02, &[0.0; 3], &[0.0, 0.0, -9.8], 5.0, true);
+        let mut f = Filter::new(&Config::default()).unwrap();
+        for _ in 0..40 {
+            step(&mut f).unwrap();
+        }
+        // An impossible internal state: the grid point's `grid_index % grid_per_update`
+        // panics. The step that reaches it must restore the filter before the panic goes on.
+        f.grid_per_update = 0;
+        let before = f.clone();
+        let mut steps = 0;
+        let caught = std::panic::catch_unwind(AssertUnwindSafe(|| loop {
+            step(&mut f).unwrap();
+            steps += 1;
+        }));
+        assert!(caught.is_err());
+        assert!(steps > 0 && steps < 100, "{steps}");
+        // Everything before the panicking step was committed; that step left no trace.
+        let mut replay = before.clone();
+        for _ in 0..steps {
+            step(&mut replay).unwrap();
+        }
+        assert_eq!(f.to_bytes(), replay.to_bytes());
+        assert_eq!(f.grid_per_update, 0);
+        assert_eq!(f.acc_dt, replay.acc_dt);
+        assert_eq!(f.nav, replay.nav);
     }
 }

@@ -15,7 +15,7 @@
 //!   nothing vertical can diverge.
 
 use crate::attitude::{dcm, quat_from_rotation_vector, quat_mul, Quat};
-use crate::earth::{self, EarthPoint};
+use crate::earth;
 use nalgebra::Vector3;
 
 /// The navigation solution of the INS.
@@ -33,47 +33,246 @@ pub struct NavState {
     pub q_bn: Quat,
 }
 
+/// A memo of `sin` and `cos` at an anchor latitude, so that the mechanization's earth
+/// quantities need no transcendental call per step.
+///
+/// The anchor is a pure function of the latitude (`L` truncated to a multiple of 2⁻¹⁶ rad,
+/// about 100 m), and `sin L`, `cos L` follow from the anchor's by a Taylor offset
+/// (|δ| < 2⁻¹⁶, truncation error δ⁴/24 < 3e-21): what [`step_cached`] computes does not
+/// depend on what the memo held before, so a restored or fresh memo gives the same bits. It
+/// takes part in no comparison (`==` is always true).
+#[derive(Clone, Copy, Debug)]
+pub struct LatitudeMemo {
+    /// The anchor's key `⌊L·2¹⁶⌋` (towards zero), or `i64::MIN` when empty.
+    key: i64,
+    /// The anchor latitude [rad].
+    lat: f64,
+    /// sin and cos of the anchor.
+    sin: f64,
+    cos: f64,
+}
+
+impl Default for LatitudeMemo {
+    fn default() -> Self {
+        LatitudeMemo {
+            key: i64::MIN,
+            lat: 0.0,
+            sin: 0.0,
+            cos: 1.0,
+        }
+    }
+}
+
+impl PartialEq for LatitudeMemo {
+    /// A cache: never a difference between two filters.
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl LatitudeMemo {
+    /// Anchor spacing: 2¹⁶ anchors per radian.
+    const SCALE: f64 = 65_536.0;
+
+    /// `(sin L, cos L)` of the latitude `lat` [rad].
+    #[inline]
+    pub fn sin_cos(&mut self, lat: f64) -> (f64, f64) {
+        // Saturating conversion; a NaN latitude gives key 0 and NaN results.
+        let key = (lat * Self::SCALE) as i64;
+        if key != self.key {
+            self.refill(key);
+        }
+        offset_sin_cos(self.sin, self.cos, lat - self.lat)
+    }
+
+    #[cold]
+    fn refill(&mut self, key: i64) {
+        let lat = key as f64 / Self::SCALE;
+        let (sin, cos) = lat.sin_cos();
+        *self = LatitudeMemo { key, lat, sin, cos };
+    }
+}
+
+/// `(sin(a + d), cos(a + d))` from `sin a`, `cos a` for a small `d` [rad], with sin and cos
+/// of `d` by their series to third order (as [`earth::EarthPoint::offset`]).
+#[inline]
+fn offset_sin_cos(sin_a: f64, cos_a: f64, d: f64) -> (f64, f64) {
+    let d2 = 0.5 * d * d;
+    let sd = d * (1.0 - d * d * (1.0 / 6.0));
+    (
+        sin_a * (1.0 - d2) + cos_a * sd,
+        cos_a * (1.0 - d2) - sin_a * sd,
+    )
+}
+
+/// The earth quantities the mechanization uses at one point (no gravity: with `V_D` held,
+/// it does not enter the horizontal channels).
+#[derive(Clone, Copy)]
+struct HotEarth {
+    sin_lat: f64,
+    cos_lat: f64,
+    tan_lat: f64,
+    inv_cos_lat: f64,
+    inv_rm_h: f64,
+    inv_rt_h: f64,
+}
+
+impl HotEarth {
+    /// From `sin L`, `cos L` and `h`: one square root and three independent divisions.
+    /// With `D = 1 − e² sin²L`, `R_t = a/√D` and `R_m = a(1 − e²)/D^{3/2}`, so
+    /// `1/(R_t + h) = √D/(a + h√D)` and `1/(R_m + h) = D^{3/2}/(a(1 − e²) + h D^{3/2})`.
+    #[inline]
+    fn new(sin_lat: f64, cos_lat: f64, h: f64) -> Self {
+        let d = 1.0 - earth::E2 * (sin_lat * sin_lat);
+        let sqrt_d = d.sqrt();
+        let d_3_2 = d * sqrt_d;
+        let inv_cos_lat = 1.0 / cos_lat;
+        HotEarth {
+            sin_lat,
+            cos_lat,
+            tan_lat: sin_lat * inv_cos_lat,
+            inv_cos_lat,
+            inv_rm_h: d_3_2 / (earth::A * (1.0 - earth::E2) + h * d_3_2),
+            inv_rt_h: sqrt_d / (earth::A + h * sqrt_d),
+        }
+    }
+
+    /// 2ω_ie^n + ω_en^n and ω_in^n = ω_ie^n + ω_en^n for the velocity `(v_n, v_e)`.
+    #[inline]
+    fn rates(&self, v_n: f64, v_e: f64) -> ([f64; 3], [f64; 3]) {
+        let ie = [
+            earth::OMEGA_IE * self.cos_lat,
+            -earth::OMEGA_IE * self.sin_lat,
+        ];
+        let e = v_e * self.inv_rt_h;
+        let en = [e, -v_n * self.inv_rm_h, -e * self.tan_lat];
+        (
+            [2.0 * ie[0] + en[0], en[1], 2.0 * ie[1] + en[2]],
+            [ie[0] + en[0], en[1], ie[1] + en[2]],
+        )
+    }
+}
+
+/// The quaternion of the rotation vector `phi` with `|phi|² = a2` (as
+/// [`quat_from_rotation_vector`], to which it defers away from zero).
+#[inline]
+fn rotation_quat(phi: [f64; 3], a2: f64) -> Quat {
+    if a2 < 1e-4 {
+        // The series of `quat_from_rotation_vector`, in the same order.
+        const C1: f64 = 1.0 / 8.0;
+        const C2: f64 = 1.0 / 384.0;
+        const C3: f64 = 1.0 / 46_080.0;
+        const C4: f64 = 1.0 / 10_321_920.0;
+        const S1: f64 = 1.0 / 48.0;
+        const S2: f64 = 1.0 / 3840.0;
+        const S3: f64 = 1.0 / 645_120.0;
+        const S4: f64 = 1.0 / 185_794_560.0;
+        if a2 < 1e-8 {
+            // The navigation frame's rotation (|φ| ~ 1e-6): the dropped terms, below
+            // a2³/46080 < 3e-29, are far under half an ulp of the result.
+            let c = 1.0 - a2 * (C1 - a2 * C2);
+            let s = 0.5 - a2 * (S1 - a2 * S2);
+            return Quat::new(c, phi[0] * s, phi[1] * s, phi[2] * s);
+        }
+        let c = 1.0 - a2 * (C1 - a2 * (C2 - a2 * (C3 - a2 * C4)));
+        let s = 0.5 - a2 * (S1 - a2 * (S2 - a2 * (S3 - a2 * S4)));
+        Quat::new(c, phi[0] * s, phi[1] * s, phi[2] * s)
+    } else {
+        quat_from_rotation_vector(&Vector3::from(phi))
+    }
+}
+
+/// `|x|²` summed in the order nalgebra's `norm_squared` uses.
+#[inline]
+fn norm2(x: [f64; 3]) -> f64 {
+    x[0] * x[0] + x[1] * x[1] + x[2] * x[2]
+}
+
 /// Advances `nav` by `dt` [s] with held body rate `omega_ib_b` [rad/s] and specific force
 /// `f_b` [m/s²] (both already compensated for the estimated sensor biases).
 ///
-/// The same scheme as [`step_reference`], computed without repeating work: the earth
-/// quantities come from one `sin_cos` of the latitude (mid-step values by a Taylor offset)
-/// instead of a dozen transcendental calls. `tests/optimised.rs` checks that both agree to
-/// 1e-12 over the paper's scenario. (Composing the full-step rotations from the half-step
-/// ones would save two more series evaluations, but its round-off, amplified by the weakly
-/// observable accelerometer bias, exceeds that bound.)
+/// The scheme of [`step_reference`], computed without repeating work (see [`step_cached`]);
+/// this entry point uses a fresh [`LatitudeMemo`] (one `sin_cos`). A caller stepping one
+/// state repeatedly should keep a memo and call [`step_cached`].
 #[inline]
 pub fn step(nav: &mut NavState, dt: f64, omega_ib_b: &Vector3<f64>, f_b: &Vector3<f64>) {
-    let h = nav.h;
-    let v0 = nav.v_n;
-    let e0 = EarthPoint::at(nav.lat, h);
-    let omega_ie_n = e0.omega_ie_n();
-    let omega_en_n = e0.omega_en_n(&v0);
-    let omega_in_n = omega_ie_n + omega_en_n;
+    step_cached(nav, &mut LatitudeMemo::default(), dt, omega_ib_b, f_b);
+}
 
-    let q_b_half = quat_from_rotation_vector(&(0.5 * dt * omega_ib_b));
-    let q_n_half = quat_from_rotation_vector(&(-0.5 * dt * omega_in_n));
+/// [`step`] with a latitude memo kept by the caller: the same scheme as [`step_reference`],
+/// without its repeated work. `sin L`, `cos L` come from the memo (no transcendental call);
+/// the mid-step earth quantities from a Taylor offset of them; the half-step rotation vectors
+/// are the full-step ones scaled by ½ (exactly, so their squared norms are too); reciprocals
+/// replace repeated divisions; the vertical components that the held `V_D = 0` discards (and
+/// with them gravity) are not computed. `tests/optimised.rs` checks that this and
+/// [`step_reference`] agree to 1e-12 over the paper's scenario. (Composing the full-step
+/// rotations from the half-step ones would save two series evaluations, but its round-off,
+/// amplified by the weakly observable accelerometer bias, exceeds that bound.)
+#[inline]
+pub fn step_cached(
+    nav: &mut NavState,
+    memo: &mut LatitudeMemo,
+    dt: f64,
+    omega_ib_b: &Vector3<f64>,
+    f_b: &Vector3<f64>,
+) {
+    let h = nav.h;
+    let (vn, ve, vd) = (nav.v_n[0], nav.v_n[1], nav.v_n[2]);
+    let (s0, c0) = memo.sin_cos(nav.lat);
+    let e0 = HotEarth::new(s0, c0, h);
+    let (a0, omega_in) = e0.rates(vn, ve);
+
+    // Attitude: Q(n) = q(−ω_in^n dt) ⊗ Q(n−1) ⊗ q(ω_ib^b dt), and the same with dt/2 for the
+    // mid-step attitude.
+    let phi_b = [dt * omega_ib_b[0], dt * omega_ib_b[1], dt * omega_ib_b[2]];
+    let phi_n = [-dt * omega_in[0], -dt * omega_in[1], -dt * omega_in[2]];
+    let (a2_b, a2_n) = (norm2(phi_b), norm2(phi_n));
+    let half = |x: [f64; 3]| [0.5 * x[0], 0.5 * x[1], 0.5 * x[2]];
+    let q_b_half = rotation_quat(half(phi_b), 0.25 * a2_b);
+    let q_n_half = rotation_quat(half(phi_n), 0.25 * a2_n);
     let q_mid = quat_mul(&quat_mul(&q_n_half, &nav.q_bn), &q_b_half);
     let q_new = quat_mul(
-        &quat_mul(&quat_from_rotation_vector(&(-dt * omega_in_n)), &nav.q_bn),
-        &quat_from_rotation_vector(&(dt * omega_ib_b)),
+        &quat_mul(&rotation_quat(phi_n, a2_n), &nav.q_bn),
+        &rotation_quat(phi_b, a2_b),
     );
+    // Divided by the norm, as the reference does: multiplying by its reciprocal instead
+    // rounds differently, and the attitude's round-off, fed back through the filter, moves
+    // the accelerometer-bias estimate by 2e-12 of its scale over the paper's run.
     nav.q_bn = q_new / q_new.norm();
 
-    let dv_f = dcm(&q_mid) * f_b * dt;
-    let g_n = Vector3::new(0.0, 0.0, e0.g);
-    let coriolis0 = (2.0 * omega_ie_n + omega_en_n).cross(&v0);
-    let mut v_mid = v0 + 0.5 * (dv_f + (g_n - coriolis0) * dt);
-    v_mid[2] = 0.0;
-    let d_lat = 0.5 * dt * v_mid[0] * e0.inv_rm_h;
-    let e1 = e0.offset(d_lat, h);
-    let coriolis_mid = (2.0 * e1.omega_ie_n() + e1.omega_en_n(&v_mid)).cross(&v_mid);
-    let mut v1 = v0 + dv_f + (Vector3::new(0.0, 0.0, e1.g) - coriolis_mid) * dt;
-    v1[2] = 0.0;
-    nav.v_n = v1;
+    // Velocity: the horizontal rows of C_b^n(mid) f^b dt; predictor with start-of-step rates,
+    // corrector with mid-step rates.
+    let (q0, q1, q2, q3) = (q_mid[0], q_mid[1], q_mid[2], q_mid[3]);
+    let inv_n = 1.0 / q_mid.norm_squared();
+    let (f0, f1, f2) = (f_b[0], f_b[1], f_b[2]);
+    // M(q) f first, scaled by dt/|q|² after: the division runs beside the products.
+    let m00 = q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3;
+    let m01 = 2.0 * (q1 * q2 - q0 * q3);
+    let m02 = 2.0 * (q1 * q3 + q0 * q2);
+    let m10 = 2.0 * (q1 * q2 + q0 * q3);
+    let m11 = q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3;
+    let m12 = 2.0 * (q2 * q3 - q0 * q1);
+    let scale = inv_n * dt;
+    let dv_n = (m00 * f0 + m01 * f1 + m02 * f2) * scale;
+    let dv_e = (m10 * f0 + m11 * f1 + m12 * f2) * scale;
+    // (2ω_ie + ω_en) × V, horizontal components.
+    let cor0_n = a0[1] * vd - a0[2] * ve;
+    let cor0_e = a0[2] * vn - a0[0] * vd;
+    let vm_n = vn + 0.5 * (dv_n + (-cor0_n) * dt);
+    let vm_e = ve + 0.5 * (dv_e + (-cor0_e) * dt);
+    let d_lat = 0.5 * dt * vm_n * e0.inv_rm_h;
+    let (s1, c1) = offset_sin_cos(e0.sin_lat, e0.cos_lat, d_lat);
+    let e1 = HotEarth::new(s1, c1, h);
+    let (a1, _) = e1.rates(vm_n, vm_e);
+    let cor1_n = -(a1[2] * vm_e);
+    let cor1_e = a1[2] * vm_n;
+    let v1_n = (vn + dv_n) + (-cor1_n) * dt;
+    let v1_e = (ve + dv_e) + (-cor1_e) * dt;
+    nav.v_n = Vector3::new(v1_n, v1_e, 0.0);
 
-    nav.lat += 0.5 * (v0[0] + v1[0]) * dt * e1.inv_rm_h;
-    nav.lon = earth::wrap_pi(nav.lon + 0.5 * (v0[1] + v1[1]) * dt * e1.inv_rt_h / e1.cos_lat);
+    // Position: trapezoidal, radii at mid-step.
+    nav.lat += 0.5 * (vn + v1_n) * dt * e1.inv_rm_h;
+    nav.lon = earth::wrap_pi(nav.lon + 0.5 * (ve + v1_e) * dt * e1.inv_rt_h * e1.inv_cos_lat);
 }
 
 /// The straightforward mechanization (every earth quantity from its free function, every

@@ -33,12 +33,16 @@ fn optimised_path_matches_the_reference_on_the_paper_scenario() {
             }
         }
     }
+    let mut worst = (0.0f64, "");
     for (k, o) in OUTPUTS.iter().enumerate() {
         let rel = if max_abs[k] > 0.0 {
             max_diff[k] / max_abs[k]
         } else {
             0.0
         };
+        if rel > worst.0 {
+            worst = (rel, o.name);
+        }
         assert!(
             rel <= 1e-12,
             "{}: largest difference {:e}, relative {rel:e}",
@@ -46,5 +50,10 @@ fn optimised_path_matches_the_reference_on_the_paper_scenario() {
             max_diff[k]
         );
     }
+    // Shown with --nocapture (the margin to the bound).
+    eprintln!(
+        "largest relative difference: {:.2e} ({}), bound 1e-12",
+        worst.0, worst.1
+    );
     assert_eq!(fast.solution().kf.updates, slow.solution().kf.updates);
 }

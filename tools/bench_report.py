@@ -33,27 +33,27 @@ from datetime import datetime, timezone
 # rotation-vector series). Cholesky of n×n counts n³/3.
 FLOPS = {
     "mechanization": {
-        "what": "strapdown::step, one call (dt = one IMU sample)",
+        "what": "strapdown::step_cached, one call (dt = one IMU sample, warm latitude memo)",
         "parts": {
-            "EarthPoint::at + new (radii, gravity, tan)": 24,
-            "omega_ie, omega_en, omega_in": 9,
-            "4 rotation-vector quaternions (series, incl. scaled arguments)": 126,
+            "latitude memo: key, offset, sin/cos by Taylor offset": 15,
+            "HotEarth::new (D, sqrt, 1/cos, tan, 1/(R_m+h), 1/(R_t+h))": 13,
+            "2 omega_ie + omega_en, omega_in": 11,
+            "rotation vectors, |phi|^2, halves": 24,
+            "4 rotation-vector quaternions (2 full series, 2 two-term series)": 60,
             "4 quaternion products (28 each)": 112,
             "normalise q (norm + 4 divisions)": 12,
-            "C(q_mid): quadratic form, |q|^2, 9 divisions": 53,
-            "C(q_mid) f dt": 18,
-            "Coriolis at start, v_mid, d_lat": 33,
-            "EarthPoint::offset + new at mid-step": 37,
-            "Coriolis at mid-step": 21,
-            "v1": 12,
+            "horizontal rows of M(q_mid) f dt / |q_mid|^2": 45,
+            "Coriolis at start, v_mid, d_lat": 17,
+            "Taylor offset + HotEarth + rates at mid-step": 35,
+            "Coriolis at mid-step, v1": 8,
             "latitude, longitude": 11,
         },
-        "calls": {"sin_cos": 1},
+        "calls": {},
     },
     "step_overhead": {
         "what": "Filter::step bookkeeping per sample (bias compensation, accumulators, "
-        "schedule, log sums)",
-        "parts": {"per sample": 26},
+        "schedule tests, log sums, domain sum)",
+        "parts": {"per sample": 34},
         "calls": {},
     },
     "propagation": {
@@ -278,7 +278,7 @@ def main():
 
     # ---- native core: pieces
     pieces = [
-        ("strapdown_step", "one mechanization step (strapdown::step), independent steps",
+        ("strapdown_step", "one mechanization step (strapdown::step_cached), independent steps",
          1.0, "criterion `strapdown_step` (iter_batched_ref: a fresh state each iteration, "
          "so consecutive steps overlap in the CPU)"),
         ("strapdown_step_x1000", "one mechanization step, dependent chain (as in the filter)",
@@ -394,7 +394,8 @@ def main():
     fl_prop = flop_total("propagation")
     fl_upd = flop_total("update")
     add("Limit", "flops_mechanization", "flops of one mechanization step", fl_mech, "flop",
-        "counted by hand from src/strapdown.rs (method in tools/bench_report.py) + 1 sin_cos")
+        "counted by hand from src/strapdown.rs (method in tools/bench_report.py); no sin_cos "
+        "(the latitude memo refills once per 2^-16 rad, about 100 m)")
     add("Limit", "flops_propagation", "flops of one covariance propagation step (grid point)",
         fl_prop, "flop", "by hand: system_matrix, noise, propagate_blocked, projection, "
         "PSD check")

@@ -496,11 +496,9 @@ pub unsafe extern "C" fn emlog_ins_step(
             ]
         };
         let (g, a) = (read3(gyro), read3(accel));
-        // Step a copy and commit it on success: the handle is unchanged by any failure,
-        // including a panic.
-        let mut next = h.filter.clone();
-        next.step(dt, &g, &a, log_speed, log_valid)?;
-        h.filter = next;
+        // In place: the core's step is a transaction (a rejected step, or a panic inside it,
+        // leaves the filter as it was), so the handle is unchanged by any failure.
+        h.filter.step(dt, &g, &a, log_speed, log_valid)?;
         Ok(())
     };
     // SAFETY: forwarded contract.
