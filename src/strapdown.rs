@@ -338,3 +338,38 @@ pub fn derivatives(
         0.5 * quat_mul(q, &pure(omega_ib_b)) - 0.5 * quat_mul(&pure(&(omega_ie_n + omega_en_n)), q);
     (v_dot, q_dot)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_latitude_memo_is_accurate_and_independent_of_what_it_held() {
+        let mut warm = LatitudeMemo::default();
+        let mut lat = -1.4;
+        while lat < 1.4 {
+            let (s, c) = warm.sin_cos(lat);
+            let fresh = LatitudeMemo::default().sin_cos(lat);
+            assert_eq!(
+                (s.to_bits(), c.to_bits()),
+                (fresh.0.to_bits(), fresh.1.to_bits())
+            );
+            let (rs, rc) = lat.sin_cos();
+            assert!((s - rs).abs() <= 4e-16 && (c - rc).abs() <= 4e-16, "{lat}");
+            lat += 3.3e-6;
+        }
+        assert!(LatitudeMemo::default().sin_cos(f64::NAN).0.is_nan());
+    }
+
+    #[test]
+    fn hot_earth_matches_the_free_functions() {
+        for (lat, h) in [(0.0, 0.0), (0.6458, -150.0), (-1.2, 3000.0), (1.56, -20.0)] {
+            let (s, c) = f64::sin_cos(lat);
+            let e = HotEarth::new(s, c, h);
+            let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1e-300);
+            assert!(rel(e.inv_rm_h, 1.0 / (earth::meridian_radius(lat) + h)) < 1e-15);
+            assert!(rel(e.inv_rt_h, 1.0 / (earth::transverse_radius(lat) + h)) < 1e-15);
+            assert!(rel(e.tan_lat, lat.tan()) < 1e-14 || lat == 0.0);
+        }
+    }
+}
