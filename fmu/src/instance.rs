@@ -13,6 +13,8 @@ use emlog_ins_model_description::{
     self as md, lookup, Causality, Role, VarType, Variable, LOG_ALL, LOG_CATEGORIES, LOG_EVENTS,
     LOG_STATUS_DISCARD, LOG_STATUS_ERROR, LOG_STATUS_WARNING,
 };
+use std::borrow::Cow;
+use std::cell::OnceCell;
 use std::ffi::{c_int, CStr, CString};
 use std::fmt;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -146,6 +148,50 @@ impl Refusal {
 /// Result of a model-specific operation.
 pub(crate) type Outcome<T = ()> = Result<T, Refusal>;
 
+/// The value of every output ([`OUTPUTS`] order).
+pub(crate) type OutputValues = [f64; OUTPUTS.len()];
+
+/// The values of every output of a solution.
+fn output_values(s: &Solution) -> OutputValues {
+    std::array::from_fn(|i| (OUTPUTS[i].get)(s))
+}
+
+/// The filter of an instance and its output values, computed at most once per filter state
+/// (a host reads Reals and Integers after each step). Any mutable access to the filter clears
+/// the cache.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct FilterSlot {
+    filter: Option<Filter>,
+    outputs: OnceCell<OutputValues>,
+}
+
+impl FilterSlot {
+    /// A slot holding `filter`, nothing cached.
+    pub(crate) fn new(filter: Option<Filter>) -> Self {
+        FilterSlot {
+            filter,
+            outputs: OnceCell::new(),
+        }
+    }
+
+    /// The filter.
+    pub(crate) fn get(&self) -> Option<&Filter> {
+        self.filter.as_ref()
+    }
+
+    /// The filter, for a change: the cached solution is dropped.
+    pub(crate) fn get_mut(&mut self) -> Option<&mut Filter> {
+        self.outputs.take();
+        self.filter.as_mut()
+    }
+
+    /// The filter's output values (cached), or `None` without a filter.
+    pub(crate) fn outputs(&self) -> Option<&OutputValues> {
+        let f = self.filter.as_ref()?;
+        Some(self.outputs.get_or_init(|| output_values(&f.solution())))
+    }
+}
+
 /// The complete simulation state of an instance: what `fmi2GetFMUstate` saves and
 /// `fmi2Reset` restores to its start.
 #[derive(Clone, Debug)]
@@ -158,8 +204,8 @@ pub(crate) struct Sim {
     pub inputs: [f64; N_INPUTS],
     /// Held `log.valid`.
     pub log_valid: bool,
-    /// The filter, built at `fmi2ExitInitializationMode`.
-    pub filter: Option<Filter>,
+    /// The filter, built at `fmi2ExitInitializationMode`, with its solution cached.
+    pub filter: FilterSlot,
     /// Start time of the experiment (s).
     pub start_time: f64,
     /// Stop time, if the host defined one (s).
@@ -178,7 +224,7 @@ impl Sim {
             config: Config::default(),
             inputs: input_starts(),
             log_valid: log_valid_start(),
-            filter: None,
+            filter: FilterSlot::default(),
             start_time: 0.0,
             stop_time: None,
             tolerance: None,
@@ -186,13 +232,13 @@ impl Sim {
         }
     }
 
-    /// The current solution: the filter's, or (before `fmi2ExitInitializationMode`) that of
+    /// The current output values: the filter's, or (before `fmi2ExitInitializationMode`) that of
     /// a filter built from the current parameters.
-    pub(crate) fn solution(&self) -> Outcome<Solution> {
-        match &self.filter {
-            Some(f) => Ok(f.solution()),
+    pub(crate) fn outputs(&self) -> Outcome<Cow<'_, OutputValues>> {
+        match self.filter.outputs() {
+            Some(v) => Ok(Cow::Borrowed(v)),
             None => Filter::new(&self.config)
-                .map(|f| f.solution())
+                .map(|f| Cow::Owned(output_values(&f.solution())))
                 .map_err(|e| {
                     Refusal::error(format!(
                         "outputs cannot be computed in state {}: {e}",
@@ -207,20 +253,20 @@ impl Sim {
     pub(crate) fn get_real_into(&self, vrs: &[fmi2ValueReference], out: &mut [f64]) -> Outcome<()> {
         let mut needs_solution = false;
         for &vr in vrs {
-            let v = lookup(VarType::Real, vr).map_err(|e| Refusal::error(e.to_string()))?;
+            let v = var(VarType::Real, vr)?;
             needs_solution |= matches!(v.role, Role::Output(_));
         }
-        let solution = if needs_solution {
-            Some(self.solution()?)
+        let outputs = if needs_solution {
+            Some(self.outputs()?)
         } else {
             None
         };
         for (o, &vr) in out.iter_mut().zip(vrs) {
-            let v = lookup(VarType::Real, vr).map_err(|e| Refusal::error(e.to_string()))?;
-            *o = match (v.role, &solution) {
+            let v = var(VarType::Real, vr)?;
+            *o = match (v.role, &outputs) {
                 (Role::Input(k), _) => self.inputs[k],
                 (Role::Parameter(i), _) => (PARAMETERS[i].get)(&self.config),
-                (Role::Output(i), Some(s)) => (OUTPUTS[i].get)(s),
+                (Role::Output(i), Some(values)) => values[i],
                 _ => unreachable!("resolved as Real"),
             };
         }
@@ -235,17 +281,17 @@ impl Sim {
         out: &mut [fmi2Integer],
     ) -> Outcome<()> {
         for &vr in vrs {
-            lookup(VarType::Integer, vr).map_err(|e| Refusal::error(e.to_string()))?;
+            var(VarType::Integer, vr)?;
         }
         if vrs.is_empty() {
             return Ok(());
         }
-        let s = self.solution()?;
+        let values = self.outputs()?;
         for (o, &vr) in out.iter_mut().zip(vrs) {
-            let v = lookup(VarType::Integer, vr).map_err(|e| Refusal::error(e.to_string()))?;
+            let v = var(VarType::Integer, vr)?;
             *o = match v.role {
                 // Saturating conversion (a counter past 2^31 would need 200 years of updates).
-                Role::Output(i) => (OUTPUTS[i].get)(&s) as fmi2Integer,
+                Role::Output(i) => values[i] as fmi2Integer,
                 _ => unreachable!("the only Integer variables are outputs"),
             };
         }
@@ -275,11 +321,11 @@ impl Sim {
     /// finite and may be set only before `fmi2ExitInitializationMode` (their ranges are checked
     /// there); outputs cannot be set.
     pub(crate) fn set_real(&mut self, vrs: &[fmi2ValueReference], values: &[f64]) -> Outcome {
-        let vars = resolve(VarType::Real, vrs)?;
+        let vars = resolved(VarType::Real, vrs)?;
         let mut config = self.config;
         let mut inputs = self.inputs;
         let mut set_inputs = [false; N_INPUTS];
-        for (v, &x) in vars.iter().zip(values) {
+        for (v, &x) in vars.zip(values) {
             match v.role {
                 Role::Input(k) => {
                     inputs[k] = x;
@@ -314,9 +360,8 @@ impl Sim {
         set_inputs: &[bool; N_INPUTS],
         config: &Config,
     ) -> Outcome {
-        let masked: Vec<f64> = (0..N_INPUTS)
-            .map(|k| if set_inputs[k] { inputs[k] } else { 0.0 })
-            .collect();
+        let masked: [f64; N_INPUTS] =
+            std::array::from_fn(|k| if set_inputs[k] { inputs[k] } else { 0.0 });
         check_inputs(
             1.0,
             &[masked[0], masked[1], masked[2]],
@@ -341,9 +386,9 @@ impl Sim {
         vrs: &[fmi2ValueReference],
         values: &[fmi2Boolean],
     ) -> Outcome {
-        let vars = resolve(VarType::Boolean, vrs)?;
+        let vars = resolved(VarType::Boolean, vrs)?;
         let mut log_valid = self.log_valid;
-        for (v, &b) in vars.iter().zip(values) {
+        for (v, &b) in vars.zip(values) {
             match v.role {
                 Role::LogValid => log_valid = b != fmi2False,
                 _ => return Err(not_settable(v)),
@@ -384,7 +429,7 @@ impl Sim {
                 "held {e}; the FMU stays in Initialization Mode so that it can be corrected"
             ))
         })?;
-        self.filter = Some(filter);
+        self.filter = FilterSlot::new(Some(filter));
         self.time = self.start_time;
         self.state = FmiState::StepComplete;
         Ok(())
@@ -415,7 +460,7 @@ impl Sim {
         let i = self.inputs;
         let filter = self
             .filter
-            .as_mut()
+            .get_mut()
             .ok_or_else(|| Refusal::error("no filter (internal error)"))?;
         filter
             .step(
@@ -443,12 +488,39 @@ fn not_settable(v: &Variable) -> Refusal {
     ))
 }
 
+/// The variable of type `t` with reference `vr`, or the refusal that says why there is none.
+#[inline]
+fn var(t: VarType, vr: fmi2ValueReference) -> Outcome<&'static Variable> {
+    match md::find(t, vr) {
+        Some(v) => Ok(v),
+        None => Err(why_not(t, vr)),
+    }
+}
+
+#[cold]
+fn why_not(t: VarType, vr: fmi2ValueReference) -> Refusal {
+    match lookup(t, vr) {
+        Err(e) => Refusal::error(e.to_string()),
+        Ok(v) => Refusal::error(format!("{} could not be resolved (internal error)", v.name)),
+    }
+}
+
 /// The variables of `vrs`, all of type `t`; the first unknown or mistyped reference refuses
 /// the whole call.
 fn resolve(t: VarType, vrs: &[fmi2ValueReference]) -> Outcome<Vec<&'static Variable>> {
-    vrs.iter()
-        .map(|&vr| lookup(t, vr).map_err(|e| Refusal::error(e.to_string())))
-        .collect()
+    resolved(t, vrs).map(Iterator::collect)
+}
+
+/// [`resolve`] without allocating: every reference is checked first (the first unknown or
+/// mistyped one refuses the call), then the variables are looked up again as they are used.
+fn resolved(
+    t: VarType,
+    vrs: &[fmi2ValueReference],
+) -> Outcome<impl Iterator<Item = &'static Variable> + '_> {
+    for &vr in vrs {
+        var(t, vr)?;
+    }
+    Ok(vrs.iter().filter_map(move |&vr| md::find(t, vr)))
 }
 
 /// Tag of a living [`Instance`] (cleared when it is freed): a best-effort check that a

@@ -95,7 +95,7 @@ pub(crate) fn serialize(sim: &Sim, guid: &str) -> Vec<u8> {
     for p in PARAMETERS {
         f(&mut w, (p.get)(&sim.config));
     }
-    match &sim.filter {
+    match sim.filter.get() {
         None => w.push(0),
         Some(filter) => {
             w.push(1);
@@ -253,7 +253,7 @@ pub(crate) fn deserialize(bytes: &[u8], guid: &str) -> Result<Sim, String> {
         config,
         inputs,
         log_valid,
-        filter,
+        filter: crate::instance::FilterSlot::new(filter),
         start_time,
         stop_time: stop_defined.then_some(stop),
         tolerance: tol_defined.then_some(tol),

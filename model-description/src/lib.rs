@@ -34,9 +34,9 @@ mod xml;
 
 pub use html::documentation_html;
 pub use table::{
-    display_unit_factor, lookup, unit_definitions, variables, Causality, DisplayUnit, Initial,
-    LookupError, Role, Start, UnitDefinition, VarType, Variability, Variable, LOG_VALID_VR,
-    OUTPUT_VR_BASE, PARAMETER_VR_BASE,
+    display_unit_factor, find, lookup, unit_definitions, variables, Causality, DisplayUnit,
+    Initial, LookupError, Role, Start, UnitDefinition, VarType, Variability, Variable,
+    LOG_VALID_VR, OUTPUT_VR_BASE, PARAMETER_VR_BASE,
 };
 pub use xml::{guid_for, model_description_xml, model_description_xml_for};
 

@@ -424,6 +424,7 @@ struct Table {
     dense: Vec<usize>,
 }
 
+#[inline]
 fn table() -> &'static Table {
     static TABLE: OnceLock<Table> = OnceLock::new();
     TABLE.get_or_init(|| {
@@ -495,6 +496,16 @@ impl fmt::Display for LookupError {
 }
 
 impl std::error::Error for LookupError {}
+
+/// The variable of type `wanted` with value reference `vr`, if there is one: [`lookup`]
+/// without the reason (`Some` exactly when [`lookup`] is `Ok`), for hot paths.
+#[inline]
+pub fn find(wanted: VarType, vr: u32) -> Option<&'static Variable> {
+    let t = table();
+    let &i = t.dense.get(vr as usize)?;
+    let v = t.vars.get(i)?;
+    (v.var_type == wanted).then_some(v)
+}
 
 /// The variable of type `wanted` with value reference `vr`.
 pub fn lookup(wanted: VarType, vr: u32) -> Result<&'static Variable, LookupError> {
