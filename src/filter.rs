@@ -407,12 +407,11 @@ impl Filter {
         let reaches_grid = self.acc_dt + dt >= self.grid_dt * (1.0 - 1e-9);
         // The common case: one mechanization step inside the grid interval (exactly what
         // `advance` does for it), with only the navigation state to commit.
+        // (The conditions under which `advance` makes exactly one sub-step, of `dt`, that
+        // does not reach the grid point.)
         let tol = 1e-9 * self.grid_dt.min(self.cfg.imu_max_step);
-        if !reaches_grid
-            && dt > tol
-            && dt <= self.cfg.imu_max_step
-            && dt < (self.grid_dt - self.acc_dt) - tol
-        {
+        let h = dt.min(self.cfg.imu_max_step);
+        if !reaches_grid && dt > tol && dt - h <= tol && h < (self.grid_dt - self.acc_dt) - tol {
             return self.step_inside_interval(dt, gyro, accel, log_speed, log_valid);
         }
         // A step is a transaction: if its result leaves the valid domain, or if it panics, the
@@ -467,7 +466,11 @@ impl Filter {
         let w = Vector3::new(gyro[0] - bg[0], gyro[1] - bg[1], gyro[2] - bg[2]);
         let f = Vector3::new(accel[0] - ba[0], accel[1] - ba[1], accel[2] - 0.0);
         let mut nav = self.nav;
-        strapdown::step_cached(&mut nav, &mut self.memo, dt, &w, &f);
+        if self.reference {
+            strapdown::step_reference(&mut nav, dt, &w, &f);
+        } else {
+            strapdown::step_cached(&mut nav, &mut self.memo, dt, &w, &f);
+        }
         if !nav_in_domain(&nav) {
             return Err(InputError::Diverged {
                 what: "navigation solution",
