@@ -55,5 +55,8 @@ fn optimised_path_matches_the_reference_on_the_paper_scenario() {
         "largest relative difference: {:.2e} ({}), bound 1e-12",
         worst.0, worst.1
     );
+    // The two paths round differently; identical bits would mean the reference path is not
+    // in use (the comparison would then prove nothing).
+    assert!(worst.0 > 0.0, "the optimised and reference paths gave identical outputs");
     assert_eq!(fast.solution().kf.updates, slow.solution().kf.updates);
 }
