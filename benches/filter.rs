@@ -242,7 +242,7 @@ fn bench_matrix(c: &mut Criterion) {
 /// Runs of the Monte Carlo campaign in `tools/bench` (each one a draw of the paper's scenario,
 /// its simulated sensors and the filter; at the default 50 Hz IMU).
 const MC_RUNS: usize = 8;
-/// Simulated duration of each Monte Carlo run [s].
+/// Simulated duration of each Monte Carlo run \[s\].
 const MC_DURATION: f64 = 300.0;
 
 /// A Monte Carlo campaign of independent runs on 1 and on 2 worker threads.

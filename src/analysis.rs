@@ -47,7 +47,7 @@ pub fn sigma_by_key(s: &SigmaSolution, key: &str) -> Option<f64> {
     })
 }
 
-/// The paper's figures, `(key, time [s], percent)`; its text gives "accelerometer bias",
+/// The paper's figures, `(key, time \[s\], percent)`; its text gives "accelerometer bias",
 /// "gyro x, y", "sea current" without an axis, so both axes carry the same figure.
 pub const PAPER_PERCENT: [(&str, u32, f64); 8] = [
     ("gyro_bias_x", 500, 90.0),
@@ -68,7 +68,7 @@ pub fn estimation_percent(sigma0: f64, sigma_t: f64) -> f64 {
 /// One row of a sigma time series.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SigmaRecord {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
     /// The filter's sigmas at `t`.
     pub sigma: SigmaSolution,
@@ -161,9 +161,9 @@ pub struct McSettings {
     pub runs: usize,
     /// Seed of run 0 (run i uses a seed derived from `seed` and i).
     pub seed: u64,
-    /// Simulated duration [s].
+    /// Simulated duration \[s\].
     pub duration: f64,
-    /// Record interval [s].
+    /// Record interval \[s\].
     pub record_every: f64,
     /// Worker threads.
     pub threads: usize,
@@ -176,7 +176,7 @@ pub struct McSettings {
 /// group's full covariance.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct McRecord {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
     /// Errors.
     pub error: [f64; 14],
@@ -401,7 +401,7 @@ pub fn monte_carlo(cfg: &Config, settings: &McSettings) -> Result<Vec<Vec<McReco
 pub struct Consistency {
     /// Number of runs.
     pub runs: usize,
-    /// Time the statistics start [s].
+    /// Time the statistics start \[s\].
     pub t_from: f64,
     /// rms(error/σ) per group ([`MC_GROUPS`] order), over runs, times and components.
     pub rms_normalized: Vec<(String, f64)>,
@@ -420,7 +420,7 @@ pub struct GroupNees {
     pub dof: usize,
     /// Two-sided 95 % band of the mean NEES over the campaign's runs.
     pub band: (f64, f64),
-    /// (time [s], mean NEES).
+    /// (time \[s\], mean NEES).
     pub mean: Vec<(f64, f64)>,
 }
 
@@ -439,7 +439,7 @@ pub fn chi2_quantile(k: f64, z: f64) -> f64 {
     k * (1.0 - a + z * a.sqrt()).powi(3)
 }
 
-/// Consistency statistics of a campaign from `t_from` [s] on; the NEES is checked at
+/// Consistency statistics of a campaign from `t_from` \[s\] on; the NEES is checked at
 /// `nees_times`.
 pub fn consistency(runs: &[Vec<McRecord>], t_from: f64, nees_times: &[f64]) -> Consistency {
     let mut comp = vec![(0.0, 0usize); 14];

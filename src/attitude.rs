@@ -21,7 +21,7 @@ pub fn quat_mul(a: &Quat, b: &Quat) -> Quat {
     )
 }
 
-/// Quaternion of the rotation vector `phi` [rad]: `[cos(|φ|/2), φ/|φ|·sin(|φ|/2)]` (eq. 5),
+/// Quaternion of the rotation vector `phi` \[rad\]: `[cos(|φ|/2), φ/|φ|·sin(|φ|/2)]` (eq. 5),
 /// evaluated with a series near zero.
 #[inline]
 pub fn quat_from_rotation_vector(phi: &Vector3<f64>) -> Quat {
@@ -140,7 +140,7 @@ pub fn pure_times_quat_matrix(q: &Quat) -> Matrix4x3<f64> {
     )
 }
 
-/// Roll, pitch, heading [rad] (ZYX Euler angles) of a body-to-NED DCM; heading in (−π, π].
+/// Roll, pitch, heading \[rad\] (ZYX Euler angles) of a body-to-NED DCM; heading in (−π, π].
 pub fn euler_from_dcm(c: &Matrix3<f64>) -> Vector3<f64> {
     let roll = c[(2, 1)].atan2(c[(2, 2)]);
     let pitch = (-c[(2, 0)]).clamp(-1.0, 1.0).asin();
@@ -148,12 +148,12 @@ pub fn euler_from_dcm(c: &Matrix3<f64>) -> Vector3<f64> {
     Vector3::new(roll, pitch, heading)
 }
 
-/// Roll, pitch, heading [rad] of the attitude quaternion `q`.
+/// Roll, pitch, heading \[rad\] of the attitude quaternion `q`.
 pub fn euler_from_quat(q: &Quat) -> Vector3<f64> {
     euler_from_dcm(&dcm(q))
 }
 
-/// Body-to-NED quaternion of roll `euler[0]`, pitch `euler[1]`, heading `euler[2]` [rad]:
+/// Body-to-NED quaternion of roll `euler[0]`, pitch `euler[1]`, heading `euler[2]` \[rad\]:
 /// `q_z(heading) ⊗ q_y(pitch) ⊗ q_x(roll)`, with `q0 ≥ 0`.
 pub fn quat_from_euler(euler: &Vector3<f64>) -> Quat {
     let (sr, cr) = (0.5 * euler[0]).sin_cos();

@@ -23,29 +23,29 @@ pub enum QuaternionBlock {
 /// All filter parameters, SI units. Field names are the parameter names with `_` for `.`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Config {
-    /// Initial geodetic latitude [rad].
+    /// Initial geodetic latitude \[rad\].
     pub init_latitude: f64,
-    /// Initial longitude [rad].
+    /// Initial longitude \[rad\].
     pub init_longitude: f64,
-    /// Initial (and held) height above the ellipsoid [m]; negative below the surface.
+    /// Initial (and held) height above the ellipsoid \[m\]; negative below the surface.
     pub init_height: f64,
     /// Initial north velocity [m/s].
     pub init_v_north: f64,
     /// Initial east velocity [m/s].
     pub init_v_east: f64,
-    /// Initial roll of the INS solution [rad].
+    /// Initial roll of the INS solution \[rad\].
     pub init_roll: f64,
-    /// Initial pitch of the INS solution [rad].
+    /// Initial pitch of the INS solution \[rad\].
     pub init_pitch: f64,
-    /// Initial heading of the INS solution [rad].
+    /// Initial heading of the INS solution \[rad\].
     pub init_heading: f64,
     /// Initial 1σ of the north and east velocity errors [m/s].
     pub sigma0_velocity: f64,
-    /// Initial 1σ of the roll error [rad].
+    /// Initial 1σ of the roll error \[rad\].
     pub sigma0_roll: f64,
-    /// Initial 1σ of the pitch error [rad].
+    /// Initial 1σ of the pitch error \[rad\].
     pub sigma0_pitch: f64,
-    /// Initial 1σ of the heading error [rad].
+    /// Initial 1σ of the heading error \[rad\].
     pub sigma0_heading: f64,
     /// Initial 1σ of the accelerometer bias, body x and y [m/s²].
     pub sigma0_accel_bias: f64,
@@ -63,13 +63,13 @@ pub struct Config {
     pub noise_gyro: f64,
     /// Log white noise, 1σ per update per body axis (forward and lateral) [m/s].
     pub noise_log: f64,
-    /// Correlation distance d of the sea current, τ = d/v [m].
+    /// Correlation distance d of the sea current, τ = d/v \[m\].
     pub current_correlation_distance: f64,
     /// Speed floor for τ = d/max(v, floor) as the log speed goes to zero [m/s].
     pub current_min_speed: f64,
-    /// Kalman update period [s].
+    /// Kalman update period \[s\].
     pub kf_period: f64,
-    /// Largest mechanization sub-step [s].
+    /// Largest mechanization sub-step \[s\].
     pub imu_max_step: f64,
     /// Innovation gate: an update whose NIS exceeds it is rejected [-] (χ², 2 dof).
     pub kf_gate: f64,
@@ -80,7 +80,7 @@ pub struct Config {
     /// their initial values and the update is retried (the recovery rule) [-].
     pub kf_max_rejections: f64,
     /// Time constant of the low-pass filter on the log reading whose output linearises H and
-    /// sets τ = d/v [s].
+    /// sets τ = d/v \[s\].
     pub log_smoothing_time: f64,
     /// Largest plausible |ω_ib^b| component; a larger sample is rejected [rad/s].
     pub imu_max_gyro: f64,
@@ -134,9 +134,9 @@ impl Default for Config {
 /// What kind of quantity a parameter is (drives FMI units and display units).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Quantity {
-    /// Angle [rad] (display deg).
+    /// Angle \[rad\] (display deg).
     Angle,
-    /// Length [m].
+    /// Length \[m\].
     Length,
     /// Velocity [m/s].
     Velocity,
@@ -150,7 +150,7 @@ pub enum Quantity {
     RateDensity,
     /// Dimensionless.
     Ratio,
-    /// Time [s].
+    /// Time \[s\].
     Time,
 }
 
@@ -347,7 +347,7 @@ impl Config {
         find_parameter(name).map(|p| (p.get)(self))
     }
 
-    /// Sea-current correlation time τ = d / max(|v|, floor) [s] for the speed `v` [m/s].
+    /// Sea-current correlation time τ = d / max(|v|, floor) \[s\] for the speed `v` [m/s].
     pub fn current_tau(&self, v: f64) -> f64 {
         self.current_correlation_distance / v.abs().max(self.current_min_speed)
     }

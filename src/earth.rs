@@ -1,12 +1,12 @@
 //! WGS-84 earth model: radii of curvature, earth rate, normal gravity and transport rate.
 //!
-//! Positions are geodetic latitude `lat` [rad], longitude `lon` [rad] and height `h` [m] above
+//! Positions are geodetic latitude `lat` \[rad\], longitude `lon` \[rad\] and height `h` \[m\] above
 //! the ellipsoid (negative under the sea surface). Vectors are in the local-level NED
 //! navigation frame `n`.
 
 use nalgebra::{Matrix3x2, Vector3};
 
-/// WGS-84 semi-major axis [m].
+/// WGS-84 semi-major axis \[m\].
 pub const A: f64 = 6_378_137.0;
 /// WGS-84 flattening [-].
 pub const F: f64 = 1.0 / 298.257_223_563;
@@ -21,7 +21,7 @@ pub const SOMIGLIANA_K: f64 = 0.001_931_852_652_41;
 /// m = Ω²a²b/GM (WGS-84), used by the height term of normal gravity.
 pub const GRAVITY_M: f64 = 0.003_449_786_506_84;
 
-/// Meridian radius of curvature R_m [m] at latitude `lat` [rad].
+/// Meridian radius of curvature R_m \[m\] at latitude `lat` \[rad\].
 #[inline]
 pub fn meridian_radius(lat: f64) -> f64 {
     let s = lat.sin();
@@ -29,14 +29,14 @@ pub fn meridian_radius(lat: f64) -> f64 {
     A * (1.0 - E2) / (d * d.sqrt())
 }
 
-/// Transverse (prime-vertical) radius of curvature R_t [m] at latitude `lat` [rad].
+/// Transverse (prime-vertical) radius of curvature R_t \[m\] at latitude `lat` \[rad\].
 #[inline]
 pub fn transverse_radius(lat: f64) -> f64 {
     let s = lat.sin();
     A / (1.0 - E2 * s * s).sqrt()
 }
 
-/// Normal gravity magnitude g [m/s²] at latitude `lat` [rad] and height `h` [m]
+/// Normal gravity magnitude g [m/s²] at latitude `lat` \[rad\] and height `h` \[m\]
 /// (Somigliana's formula with the WGS-84 second-order height term).
 #[inline]
 pub fn gravity(lat: f64, h: f64) -> f64 {
@@ -83,9 +83,9 @@ pub struct EarthPoint {
     pub cos_lat: f64,
     /// tan L.
     pub tan_lat: f64,
-    /// R_m + h [m].
+    /// R_m + h \[m\].
     pub rm_h: f64,
-    /// R_t + h [m].
+    /// R_t + h \[m\].
     pub rt_h: f64,
     /// 1/(R_m + h) [1/m].
     pub inv_rm_h: f64,
@@ -120,14 +120,14 @@ impl EarthPoint {
         }
     }
 
-    /// The quantities at latitude `lat` [rad], height `h` [m].
+    /// The quantities at latitude `lat` \[rad\], height `h` \[m\].
     #[inline]
     pub fn at(lat: f64, h: f64) -> Self {
         let (s, c) = lat.sin_cos();
         Self::new(s, c, h)
     }
 
-    /// The quantities at `lat + d` for a small `d` [rad] (|d| ≲ 1e-4: a step's latitude
+    /// The quantities at `lat + d` for a small `d` \[rad\] (|d| ≲ 1e-4: a step's latitude
     /// change), with sin and cos by Taylor series to third order (relative error ≲ d⁴/24).
     #[inline]
     pub fn offset(&self, d: f64, h: f64) -> Self {
@@ -152,7 +152,7 @@ impl EarthPoint {
     }
 }
 
-/// Wraps an angle [rad] into (−π, π].
+/// Wraps an angle \[rad\] into (−π, π].
 #[inline]
 pub fn wrap_pi(a: f64) -> f64 {
     if a > -std::f64::consts::PI && a <= std::f64::consts::PI {

@@ -53,11 +53,11 @@ pub struct Nominal {
     pub f_b: Vector3<f64>,
     /// Compensated body rate ω_ib^b [rad/s] (mean over the propagation interval).
     pub omega_ib_b: Vector3<f64>,
-    /// Latitude [rad].
+    /// Latitude \[rad\].
     pub lat: f64,
-    /// Height [m].
+    /// Height \[m\].
     pub h: f64,
-    /// Sea-current correlation time τ [s].
+    /// Sea-current correlation time τ \[s\].
     pub tau: f64,
 }
 
@@ -163,7 +163,7 @@ pub fn process_noise_density(
     q
 }
 
-/// Discretises `(F, GQGᵀ)` over `dt` [s] to second order (Φ = I + F dt + F²dt²/2,
+/// Discretises `(F, GQGᵀ)` over `dt` \[s\] to second order (Φ = I + F dt + F²dt²/2,
 /// Q_d = Q dt + (FQ + QFᵀ)dt²/2 + FQFᵀ dt³/3), with the decoupled current block replaced by
 /// its exact discretisation (`e^{−dt/τ}`, `σ_c²(1 − e^{−2dt/τ})`).
 pub fn discretize(f: &Mat15, q: &Mat15, dt: f64, tau: f64, sigma_current: f64) -> (Mat15, Mat15) {

@@ -47,11 +47,11 @@ pub struct SensorEstimates {
 /// Navigation outputs.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct NavSolution {
-    /// Latitude [rad].
+    /// Latitude \[rad\].
     pub latitude: f64,
-    /// Longitude [rad].
+    /// Longitude \[rad\].
     pub longitude: f64,
-    /// Height [m].
+    /// Height \[m\].
     pub height: f64,
     /// North velocity [m/s].
     pub v_north: f64,
@@ -59,11 +59,11 @@ pub struct NavSolution {
     pub v_east: f64,
     /// Down velocity [m/s].
     pub v_down: f64,
-    /// Roll [rad].
+    /// Roll \[rad\].
     pub roll: f64,
-    /// Pitch [rad].
+    /// Pitch \[rad\].
     pub pitch: f64,
-    /// Heading [rad], in (−π, π].
+    /// Heading \[rad\], in (−π, π].
     pub heading: f64,
     /// Body-to-NED quaternion `[q0, q1, q2, q3]`.
     pub q: [f64; 4],
@@ -99,11 +99,11 @@ pub struct SigmaSolution {
     pub v_north: f64,
     /// East velocity error [m/s].
     pub v_east: f64,
-    /// Roll error [rad].
+    /// Roll error \[rad\].
     pub roll: f64,
-    /// Pitch error [rad].
+    /// Pitch error \[rad\].
     pub pitch: f64,
-    /// Heading error [rad].
+    /// Heading error \[rad\].
     pub heading: f64,
     /// Accelerometer bias x [m/s²].
     pub accel_bias_x: f64,
@@ -163,7 +163,7 @@ pub struct KfSolution {
 /// Everything the filter reports.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Solution {
-    /// Time since the filter started [s].
+    /// Time since the filter started \[s\].
     pub time: f64,
     /// Navigation solution.
     pub nav: NavSolution,
@@ -231,12 +231,12 @@ impl fmt::Display for InputError {
 
 impl std::error::Error for InputError {}
 
-/// The longest step one call of [`Filter::step`] accepts [s]: one hour (180,000 sub-steps at
+/// The longest step one call of [`Filter::step`] accepts \[s\]: one hour (180,000 sub-steps at
 /// 50 Hz). A longer `dt` is almost surely a unit or time-base error, and would keep the caller
 /// busy for a long time.
 pub const MAX_CALL_STEP: f64 = 3600.0;
 
-/// The largest latitude magnitude the mechanization accepts [rad] (89.5°): beyond it the
+/// The largest latitude magnitude the mechanization accepts \[rad\] (89.5°): beyond it the
 /// transport rate's tan L and 1/cos L blow up.
 pub const MAX_LATITUDE: f64 = 89.5 * std::f64::consts::PI / 180.0;
 
@@ -262,20 +262,20 @@ pub struct Filter {
     grid_index: u64,
     /// Grid points per Kalman update.
     grid_per_update: u64,
-    /// Grid step [s].
+    /// Grid step \[s\].
     grid_dt: f64,
-    /// Time since the last grid point [s].
+    /// Time since the last grid point \[s\].
     acc_dt: f64,
     /// ∫ compensated f^b dt since the last grid point [m/s].
     acc_f: Vector3<f64>,
-    /// ∫ compensated ω_ib^b dt since the last grid point [rad].
+    /// ∫ compensated ω_ib^b dt since the last grid point \[rad\].
     acc_w: Vector3<f64>,
     /// Low-pass-filtered raw log reading [m/s] (time constant `log.smoothing_time`), fed with
     /// the mean reading of each update interval whose update was accepted; NaN until then.
     log_smoothed: f64,
-    /// ∫ log reading dt over the valid samples of the current update interval [m].
+    /// ∫ log reading dt over the valid samples of the current update interval \[m\].
     log_sum: f64,
-    /// Valid-log time in the current update interval [s].
+    /// Valid-log time in the current update interval \[s\].
     log_time: f64,
     kf: KfSolution,
     /// sin/cos memo of the mechanization (a pure cache, not serialised).
@@ -363,7 +363,7 @@ impl Filter {
         &self.cfg
     }
 
-    /// Time since start [s].
+    /// Time since start \[s\].
     pub fn time(&self) -> f64 {
         self.grid_index as f64 * self.grid_dt + self.acc_dt
     }
@@ -383,7 +383,7 @@ impl Filter {
         &self.p
     }
 
-    /// Advances the filter by `dt` [s] with the body rate `gyro` = ω_ib^b [rad/s] and specific
+    /// Advances the filter by `dt` \[s\] with the body rate `gyro` = ω_ib^b [rad/s] and specific
     /// force `accel` = f^b [m/s²] held over the step, and the log reading `log_speed` [m/s]
     /// (forward speed through water), used by a Kalman update that falls in the step when
     /// `log_valid`.

@@ -20,12 +20,12 @@ use crate::earth;
 use crate::rng::Rng;
 use nalgebra::{Vector2, Vector3};
 
-/// A turn: from `start` [s] for `duration` [s] at `rate` [rad/s] (positive: to starboard).
+/// A turn: from `start` \[s\] for `duration` \[s\] at `rate` [rad/s] (positive: to starboard).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Turn {
-    /// Start time [s].
+    /// Start time \[s\].
     pub start: f64,
-    /// Duration [s].
+    /// Duration \[s\].
     pub duration: f64,
     /// Heading rate [rad/s].
     pub rate: f64,
@@ -35,7 +35,7 @@ pub struct Turn {
 /// (smoothstep, so value and rate are continuous and the values at the knots are exact).
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct KnotSeries {
-    /// Knot spacing [s].
+    /// Knot spacing \[s\].
     pub spacing: f64,
     /// Values at the knots.
     pub values: Vec<f64>,
@@ -61,7 +61,7 @@ impl KnotSeries {
         Some((a, b, (x - k as f64).clamp(0.0, 1.0)))
     }
 
-    /// Value at time `t` [s].
+    /// Value at time `t` \[s\].
     pub fn value(&self, t: f64) -> f64 {
         self.locate(t)
             .map_or(0.0, |(a, b, x)| a + (b - a) * x * x * (3.0 - 2.0 * x))
@@ -78,13 +78,13 @@ impl KnotSeries {
 /// Everything that defines a truth trajectory.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrajectorySpec {
-    /// Start latitude [rad].
+    /// Start latitude \[rad\].
     pub lat0: f64,
-    /// Start longitude [rad].
+    /// Start longitude \[rad\].
     pub lon0: f64,
-    /// Height (held) [m].
+    /// Height (held) \[m\].
     pub h: f64,
-    /// Initial heading [rad].
+    /// Initial heading \[rad\].
     pub heading0: f64,
     /// Forward speed through the water [m/s].
     pub speed: f64,
@@ -96,7 +96,7 @@ pub struct TrajectorySpec {
     pub current_east: KnotSeries,
     /// Lateral speed through the water (sideslip) [m/s].
     pub sideslip: KnotSeries,
-    /// Duration the truth is built for [s].
+    /// Duration the truth is built for \[s\].
     pub duration: f64,
 }
 
@@ -168,15 +168,15 @@ impl TrajectorySpec {
 /// The true state at one time.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TruthState {
-    /// Latitude [rad].
+    /// Latitude \[rad\].
     pub lat: f64,
-    /// Longitude [rad].
+    /// Longitude \[rad\].
     pub lon: f64,
-    /// Height [m].
+    /// Height \[m\].
     pub h: f64,
     /// NED velocity [m/s].
     pub v_n: Vector3<f64>,
-    /// Roll, pitch, heading [rad].
+    /// Roll, pitch, heading \[rad\].
     pub euler: Vector3<f64>,
     /// Body-to-NED quaternion.
     pub q_bn: Quat,
@@ -287,7 +287,7 @@ impl Truth {
         )
     }
 
-    /// Latitude and longitude [rad] at `t` [s] (cubic Hermite between the 1 s knots).
+    /// Latitude and longitude \[rad\] at `t` \[s\] (cubic Hermite between the 1 s knots).
     pub fn position(&self, t: f64) -> (f64, f64) {
         let k = (t.max(0.0).floor() as usize).min(self.knots.len() - 2);
         let x = t - k as f64;
@@ -304,7 +304,7 @@ impl Truth {
         )
     }
 
-    /// The full true state at `t` [s].
+    /// The full true state at `t` \[s\].
     pub fn state(&self, t: f64) -> TruthState {
         let (lat, lon) = self.position(t);
         let (v_n, _) = self.velocity_and_accel(t);
@@ -410,9 +410,9 @@ impl SensorErrors {
 /// One simulated input sample, held over `[t, t + dt]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sample {
-    /// Start of the hold interval [s].
+    /// Start of the hold interval \[s\].
     pub t: f64,
-    /// Hold interval [s].
+    /// Hold interval \[s\].
     pub dt: f64,
     /// Measured ω_ib^b [rad/s].
     pub gyro: [f64; 3],
@@ -435,7 +435,7 @@ pub struct SensorSim<'a> {
 }
 
 impl<'a> SensorSim<'a> {
-    /// A simulator sampling at `rate` [Hz] with noise seeded by `seed`.
+    /// A simulator sampling at `rate` \[Hz\] with noise seeded by `seed`.
     pub fn new(truth: &'a Truth, errors: SensorErrors, rate: f64, seed: u64) -> Self {
         SensorSim {
             truth,

@@ -21,11 +21,11 @@ use nalgebra::Vector3;
 /// The navigation solution of the INS.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NavState {
-    /// Geodetic latitude [rad].
+    /// Geodetic latitude \[rad\].
     pub lat: f64,
-    /// Longitude [rad], in (−π, π].
+    /// Longitude \[rad\], in (−π, π].
     pub lon: f64,
-    /// Height above the ellipsoid [m] (held).
+    /// Height above the ellipsoid \[m\] (held).
     pub h: f64,
     /// NED velocity V^n [m/s] (V_D held at 0).
     pub v_n: Vector3<f64>,
@@ -45,7 +45,7 @@ pub struct NavState {
 pub struct LatitudeMemo {
     /// The anchor's key `⌊L·2¹⁶⌋` (towards zero), or `i64::MIN` when empty.
     key: i64,
-    /// The anchor latitude [rad].
+    /// The anchor latitude \[rad\].
     lat: f64,
     /// sin and cos of the anchor.
     sin: f64,
@@ -74,7 +74,7 @@ impl LatitudeMemo {
     /// Anchor spacing: 2¹⁶ anchors per radian.
     const SCALE: f64 = 65_536.0;
 
-    /// `(sin L, cos L)` of the latitude `lat` [rad].
+    /// `(sin L, cos L)` of the latitude `lat` \[rad\].
     #[inline]
     pub fn sin_cos(&mut self, lat: f64) -> (f64, f64) {
         // Saturating conversion; a NaN latitude gives key 0 and NaN results.
@@ -93,7 +93,7 @@ impl LatitudeMemo {
     }
 }
 
-/// `(sin(a + d), cos(a + d))` from `sin a`, `cos a` for a small `d` [rad], with sin and cos
+/// `(sin(a + d), cos(a + d))` from `sin a`, `cos a` for a small `d` \[rad\], with sin and cos
 /// of `d` by their series to third order (as [`earth::EarthPoint::offset`]).
 #[inline]
 fn offset_sin_cos(sin_a: f64, cos_a: f64, d: f64) -> (f64, f64) {
@@ -134,6 +134,47 @@ impl HotEarth {
             inv_cos_lat,
             inv_rm_h: d_3_2 / (earth::A * (1.0 - earth::E2) + h * d_3_2),
             inv_rt_h: sqrt_d / (earth::A + h * sqrt_d),
+        }
+    }
+
+    /// The first-order sensitivities `(∂ ln(1/(R_m+h))/∂L, ∂ ln(1/(R_t+h))/∂L)` [1/rad]:
+    /// with `k = e² sin L cos L / D`, `R_m' = 3k R_m` and `R_t' = k R_t`, so
+    /// `∂ ln(1/(R+h))/∂L = −R'/(R+h) = −(R'/R)(1 − h/(R+h))`. One division, independent of
+    /// the offset (it runs beside the step's other work).
+    #[inline]
+    fn radius_sensitivities(&self, h: f64) -> (f64, f64) {
+        let s2 = self.sin_lat * self.sin_lat;
+        let k = earth::E2 * self.sin_lat * self.cos_lat / (1.0 - earth::E2 * s2);
+        (
+            -3.0 * k * (1.0 - h * self.inv_rm_h),
+            -k * (1.0 - h * self.inv_rt_h),
+        )
+    }
+
+    /// The quantities at `L + δ` for the small latitude offset `δ` \[rad\] of one half step.
+    /// `sin`, `cos` by [`offset_sin_cos`]; for |δ| < 3e-8 rad and |δ tan L| < 1e-6 (a half
+    /// step at up to 38 m/s at 50 Hz, away from the poles) the reciprocals follow without a
+    /// square root or division: `1/cos(L+δ) = (1/cos L)/(1 − x)`, `x = (1 − cos δ) + tan L
+    /// sin δ`, as `1 + x + x²` (error x³ < 1e-18), and `1/(R+h)` to first order with the
+    /// sensitivities `sens` of [`HotEarth::radius_sensitivities`] (error ≈ e²δ² < 1e-17).
+    /// Otherwise they are computed afresh ([`HotEarth::new`]).
+    #[inline]
+    fn offset(&self, delta: f64, h: f64, sens: (f64, f64)) -> Self {
+        let (s1, c1) = offset_sin_cos(self.sin_lat, self.cos_lat, delta);
+        if !(delta.abs() < 3e-8 && (self.tan_lat * delta).abs() < 1e-6) {
+            return HotEarth::new(s1, c1, h);
+        }
+        let half_d2 = 0.5 * delta * delta;
+        let sin_d = delta * (1.0 - delta * delta * (1.0 / 6.0));
+        let x = half_d2 + self.tan_lat * sin_d;
+        let inv_cos_lat = self.inv_cos_lat + self.inv_cos_lat * (x * (1.0 + x));
+        HotEarth {
+            sin_lat: s1,
+            cos_lat: c1,
+            tan_lat: s1 * inv_cos_lat,
+            inv_cos_lat,
+            inv_rm_h: self.inv_rm_h + (self.inv_rm_h * sens.0) * delta,
+            inv_rt_h: self.inv_rt_h + (self.inv_rt_h * sens.1) * delta,
         }
     }
 
@@ -188,7 +229,7 @@ fn norm2(x: [f64; 3]) -> f64 {
     x[0] * x[0] + x[1] * x[1] + x[2] * x[2]
 }
 
-/// Advances `nav` by `dt` [s] with held body rate `omega_ib_b` [rad/s] and specific force
+/// Advances `nav` by `dt` \[s\] with held body rate `omega_ib_b` [rad/s] and specific force
 /// `f_b` [m/s²] (both already compensated for the estimated sensor biases).
 ///
 /// The scheme of [`step_reference`], computed without repeating work (see [`step_cached`]);
@@ -201,7 +242,8 @@ pub fn step(nav: &mut NavState, dt: f64, omega_ib_b: &Vector3<f64>, f_b: &Vector
 
 /// [`step`] with a latitude memo kept by the caller: the same scheme as [`step_reference`],
 /// without its repeated work. `sin L`, `cos L` come from the memo (no transcendental call);
-/// the mid-step earth quantities from a Taylor offset of them; the half-step rotation vectors
+/// the mid-step earth quantities from a Taylor offset of the start's (no square root or
+/// division on the step's critical path); the half-step rotation vectors
 /// are the full-step ones scaled by ½ (exactly, so their squared norms are too); reciprocals
 /// replace repeated divisions; the vertical components that the held `V_D = 0` discards (and
 /// with them gravity) are not computed. `tests/optimised.rs` checks that this and
@@ -220,6 +262,7 @@ pub fn step_cached(
     let (vn, ve, vd) = (nav.v_n[0], nav.v_n[1], nav.v_n[2]);
     let (s0, c0) = memo.sin_cos(nav.lat);
     let e0 = HotEarth::new(s0, c0, h);
+    let sens = e0.radius_sensitivities(h);
     let (a0, omega_in) = e0.rates(vn, ve);
 
     // Attitude: Q(n) = q(−ω_in^n dt) ⊗ Q(n−1) ⊗ q(ω_ib^b dt), and the same with dt/2 for the
@@ -261,8 +304,7 @@ pub fn step_cached(
     let vm_n = vn + 0.5 * (dv_n + (-cor0_n) * dt);
     let vm_e = ve + 0.5 * (dv_e + (-cor0_e) * dt);
     let d_lat = 0.5 * dt * vm_n * e0.inv_rm_h;
-    let (s1, c1) = offset_sin_cos(e0.sin_lat, e0.cos_lat, d_lat);
-    let e1 = HotEarth::new(s1, c1, h);
+    let e1 = e0.offset(d_lat, h, sens);
     let (a1, _) = e1.rates(vm_n, vm_e);
     let cor1_n = -(a1[2] * vm_e);
     let cor1_e = a1[2] * vm_n;
@@ -359,6 +401,34 @@ mod tests {
             lat += 3.3e-6;
         }
         assert!(LatitudeMemo::default().sin_cos(f64::NAN).0.is_nan());
+    }
+
+    #[test]
+    fn the_half_step_offset_matches_a_fresh_computation() {
+        let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+        for lat in [0.0, 0.3, 0.6458, -1.2, 1.5] {
+            for h in [0.0, -300.0, 2000.0] {
+                let (s, c) = f64::sin_cos(lat);
+                let e0 = HotEarth::new(s, c, h);
+                let sens = e0.radius_sensitivities(h);
+                for delta in [1e-12, -4e-9, 8e-9, 2.9e-8, -2.9e-8, 5e-8, 1e-5] {
+                    // The offset that `lat + delta` really is (so that both sides describe
+                    // the same point).
+                    let delta = (lat + delta) - lat;
+                    let a = e0.offset(delta, h, sens);
+                    let (s1, c1) = f64::sin_cos(lat + delta);
+                    let b = HotEarth::new(s1, c1, h);
+                    for (x, y) in [
+                        (a.inv_rm_h, b.inv_rm_h),
+                        (a.inv_rt_h, b.inv_rt_h),
+                        (a.inv_cos_lat, b.inv_cos_lat),
+                    ] {
+                        assert!(rel(x, y) < 1e-15, "{lat} {h} {delta}: {x} {y}");
+                    }
+                    assert!((a.tan_lat - b.tan_lat).abs() <= 1e-15 * b.tan_lat.abs().max(1.0));
+                }
+            }
+        }
     }
 
     #[test]

@@ -57,6 +57,9 @@ fn optimised_path_matches_the_reference_on_the_paper_scenario() {
     );
     // The two paths round differently; identical bits would mean the reference path is not
     // in use (the comparison would then prove nothing).
-    assert!(worst.0 > 0.0, "the optimised and reference paths gave identical outputs");
+    assert!(
+        worst.0 > 0.0,
+        "the optimised and reference paths gave identical outputs"
+    );
     assert_eq!(fast.solution().kf.updates, slow.solution().kf.updates);
 }

@@ -44,7 +44,7 @@ FLOPS = {
             "normalise q (norm + 4 divisions)": 12,
             "horizontal rows of M(q_mid) f dt / |q_mid|^2": 45,
             "Coriolis at start, v_mid, d_lat": 17,
-            "Taylor offset + HotEarth + rates at mid-step": 35,
+            "mid-step: Taylor offset of sin/cos and of the reciprocals, sensitivities, rates": 48,
             "Coriolis at mid-step, v1": 8,
             "latitude, longitude": 11,
         },

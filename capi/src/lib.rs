@@ -14,6 +14,9 @@
 //! may be used concurrently from different threads.
 
 #![deny(missing_docs, unsafe_op_in_unsafe_fn)]
+// The documentation is also the C header's (cbindgen), where units are written in brackets
+// ("[s]", "[rad]"): they are not links.
+#![allow(rustdoc::broken_intra_doc_links)]
 
 use emlog_ins_core::config::Config;
 use emlog_ins_core::Filter;
