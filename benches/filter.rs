@@ -95,16 +95,28 @@ fn benches(c: &mut Criterion) {
         bias: 0.1,
         current: Vector2::new(0.2, -0.1),
     };
+    let measure = || {
+        log_measurement(
+            &(t.v_n + Vector3::new(0.05, -0.02, 0.0)),
+            &t.q_bn,
+            4.7,
+            4.6,
+            &est,
+            cfg.noise_log,
+        )
+    };
+    // The filter's update: the gain, then the low-rank Joseph form.
     c.bench_function("kalman_update", |b| {
         b.iter(|| {
-            let m = log_measurement(
-                &(t.v_n + Vector3::new(0.05, -0.02, 0.0)),
-                &t.q_bn,
-                4.7,
-                4.6,
-                &est,
-                cfg.noise_log,
-            );
+            let m = measure();
+            let g = kalman::gain(black_box(&p0), &m.z, &m.h, &m.r).unwrap();
+            (g.dx, g.joseph_low_rank(&p0))
+        })
+    });
+    // The reference: dense Joseph products.
+    c.bench_function("kalman_update_dense", |b| {
+        b.iter(|| {
+            let m = measure();
             kalman::update(black_box(&p0), &m.z, &m.h, &m.r)
         })
     });

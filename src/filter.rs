@@ -678,7 +678,8 @@ impl Filter {
             &est,
             self.cfg.noise_log,
         );
-        let Some(mut u) = kalman::update(&self.p, &m.z, &m.h, &m.r) else {
+        // The gain first: the posterior covariance is formed only for an accepted innovation.
+        let Some(mut u) = kalman::gain(&self.p, &m.z, &m.h, &m.r) else {
             self.kf.rejected += 1;
             return KF_STATUS_REJECTED;
         };
@@ -706,7 +707,7 @@ impl Filter {
             self.p[(LB, LB)] += self.cfg.sigma0_log_bias.powi(2);
             self.p[(CN, CN)] += self.cfg.sigma0_current.powi(2);
             self.p[(CE, CE)] += self.cfg.sigma0_current.powi(2);
-            match kalman::update(&self.p, &m.z, &m.h, &m.r) {
+            match kalman::gain(&self.p, &m.z, &m.h, &m.r) {
                 Some(v) if v.nis <= self.cfg.kf_gate => {
                     self.kf.nis = v.nis;
                     u = v;
@@ -730,7 +731,11 @@ impl Filter {
         self.est.log_scale_factor += dx[SF];
         self.est.log_bias += dx[LB];
         self.est.current += Vector2::new(dx[CN], dx[CE]);
-        self.p = u.p;
+        self.p = if self.reference {
+            u.joseph(&self.p, &m.h, &m.r)
+        } else {
+            u.joseph_low_rank(&self.p)
+        };
         project_norm_direction(&mut self.p, &self.nav.q_bn);
         self.kf.updates += 1;
         outcome

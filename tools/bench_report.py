@@ -70,13 +70,12 @@ FLOPS = {
         "calls": {"sin/cos/tan": 8, "exp": 2},
     },
     "update": {
-        "what": "one Kalman update (Filter::log_update, accepted)",
+        "what": "one Kalman update (Filter::log_update, accepted; low-rank Joseph form)",
         "parts": {
             "log_measurement (DCM, Jacobian, z, H, R)": 367,
-            "kalman::update: P H^T, S, K, dx": 1147,
-            "kalman::update: I - K H (15x15)": 900,
-            "kalman::update: Joseph (I-KH) P (I-KH)^T dense 15x15": 13050,
-            "kalman::update: K R K^T, sum, symmetrise, NIS": 1211,
+            "kalman::gain: P H^T, S, K, dx, NIS": 1157,
+            "Gain::joseph_low_rank: K S (90), P - K U^T - U K^T + K S K^T on the upper "
+            "triangle (120 entries x 12)": 1530,
             "feedback (velocity, quaternion, estimates)": 30,
             "project_norm_direction": 1082,
             "log smoothing": 5,
@@ -228,6 +227,7 @@ def main():
         "covariance_propagation_1s",
         "covariance_propagation_blocked_1s",
         "kalman_update",
+        "kalman_update_dense",
         "filter_300_samples_100hz",
         "scenario/paper_scenario_1500s_100hz",
         "scenario/paper_scenario_1500s_50hz",
@@ -289,8 +289,10 @@ def main():
         ("covariance_propagation_1s",
          "one covariance propagation step, dense reference (F, GQG^T, discretize, propagate)",
          1.0, "criterion `covariance_propagation_1s`"),
-        ("kalman_update", "one Kalman update (log_measurement + kalman::update)", 1.0,
-         "criterion `kalman_update`"),
+        ("kalman_update", "one Kalman update, the filter's (log_measurement, kalman::gain, "
+         "Gain::joseph_low_rank)", 1.0, "criterion `kalman_update`"),
+        ("kalman_update_dense", "one Kalman update, dense reference (log_measurement, "
+         "kalman::update: dense Joseph products)", 1.0, "criterion `kalman_update_dense`"),
         ("filter_300_samples_100hz",
          "whole filter per IMU sample, steady state (300 samples = 1 update period)", 1 / 300,
          "criterion `filter_300_samples_100hz` / 300 (warmed-up filter cloned per iteration)"),
