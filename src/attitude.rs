@@ -10,14 +10,28 @@ use nalgebra::{Matrix3, Matrix3x4, Matrix4, Matrix4x3, Vector3, Vector4};
 /// A quaternion `[q0, q1, q2, q3]` (scalar first).
 pub type Quat = Vector4<f64>;
 
-/// Hamilton product `a ⊗ b`.
+/// Hamilton product `a ⊗ b`:
+///
+/// ```text
+/// r0 = a0 b0 − a1 b1 − a2 b2 − a3 b3      r1 = a0 b1 + a1 b0 + a2 b3 − a3 b2
+/// r2 = a0 b2 − a1 b3 + a2 b0 + a3 b1      r3 = a0 b3 + a1 b2 − a2 b1 + a3 b0
+/// ```
+///
+/// evaluated left to right, as `a0·b + a1·(…) + a2·(…) + a3·(…)` with the signs moved onto
+/// the permuted `b` (`x − y·z` is `x + y·(−z)` exactly), so that each term is one
+/// lane-parallel product (the same bits as the written form; `tests` check it).
 #[inline]
 pub fn quat_mul(a: &Quat, b: &Quat) -> Quat {
+    let (b0, b1, b2, b3) = (b[0], b[1], b[2], b[3]);
+    let t0 = [a[0] * b0, a[0] * b1, a[0] * b2, a[0] * b3];
+    let t1 = [a[1] * -b1, a[1] * b0, a[1] * -b3, a[1] * b2];
+    let t2 = [a[2] * -b2, a[2] * b3, a[2] * b0, a[2] * -b1];
+    let t3 = [a[3] * -b3, a[3] * -b2, a[3] * b1, a[3] * b0];
     Vector4::new(
-        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
-        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
-        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
+        t0[0] + t1[0] + t2[0] + t3[0],
+        t0[1] + t1[1] + t2[1] + t3[1],
+        t0[2] + t1[2] + t2[2] + t3[2],
+        t0[3] + t1[3] + t2[3] + t3[3],
     )
 }
 
@@ -220,6 +234,31 @@ pub fn quat_from_euler_jacobian(euler: &Vector3<f64>) -> Matrix4x3<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn quat_mul_has_the_bits_of_the_written_formula() {
+        let mut seed = 11u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 2.0
+        };
+        for _ in 0..100_000 {
+            let a = Quat::new(rnd(), rnd(), rnd(), rnd());
+            let b = Quat::new(rnd(), rnd(), rnd(), 1e-7 * rnd());
+            let r = Vector4::new(
+                a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+                a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+                a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+                a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
+            );
+            let q = quat_mul(&a, &b);
+            for k in 0..4 {
+                assert_eq!(q[k].to_bits(), r[k].to_bits(), "{a:?} {b:?}");
+            }
+        }
+    }
 
     fn sample_quat() -> Quat {
         quat_from_euler(&Vector3::new(0.1, -0.2, 2.5))

@@ -33,32 +33,45 @@ pub struct NavState {
     pub q_bn: Quat,
 }
 
-/// A memo of `sin` and `cos` at an anchor latitude, so that the mechanization's earth
-/// quantities need no transcendental call per step.
+/// A memo of the earth quantities around an anchor latitude, so that the mechanization
+/// needs no transcendental call, square root or division to get them at the start of a step.
 ///
 /// The anchor is a pure function of the latitude (`L` truncated to a multiple of 2⁻¹⁶ rad,
-/// about 100 m), and `sin L`, `cos L` follow from the anchor's by a Taylor offset
-/// (|δ| < 2⁻¹⁶, truncation error δ⁴/24 < 3e-21): what [`step_cached`] computes does not
-/// depend on what the memo held before, so a restored or fresh memo gives the same bits. It
-/// takes part in no comparison (`==` is always true).
+/// about 100 m). At `L = anchor + δ` (|δ| < 2⁻¹⁶): `sin L`, `cos L` follow from the anchor's
+/// by a Taylor offset (truncation error δ⁴/24 < 3e-21), and `1/(R_m + h)`, `1/(R_t + h)`
+/// from cubics in `u = δ·2¹⁶ ∈ (−1, 1)` that interpolate them at the four Chebyshev nodes of
+/// that interval (interpolation error below 1e-21 relative: their fourth derivatives are of
+/// order e²; with the rounding of the node values, within 2e-15 of a direct computation).
+/// What the memo gives does not depend on what it held before (a refill is a pure
+/// function of the anchor and `h`), so a restored or fresh memo gives the same bits. It takes
+/// part in no comparison (`==` is always true).
 #[derive(Clone, Copy, Debug)]
 pub struct LatitudeMemo {
     /// The anchor's key `⌊L·2¹⁶⌋` (towards zero), or `i64::MIN` when empty.
     key: i64,
+    /// The height the radii were filled for (its bits).
+    h_bits: u64,
     /// The anchor latitude \[rad\].
     lat: f64,
     /// sin and cos of the anchor.
     sin: f64,
     cos: f64,
+    /// Monomial coefficients in `u` of the interpolating cubics of 1/(R_m + h) and
+    /// 1/(R_t + h) \[1/m\].
+    inv_rm_h: [f64; 4],
+    inv_rt_h: [f64; 4],
 }
 
 impl Default for LatitudeMemo {
     fn default() -> Self {
         LatitudeMemo {
             key: i64::MIN,
+            h_bits: 0,
             lat: 0.0,
             sin: 0.0,
             cos: 1.0,
+            inv_rm_h: [0.0; 4],
+            inv_rt_h: [0.0; 4],
         }
     }
 }
@@ -74,22 +87,73 @@ impl LatitudeMemo {
     /// Anchor spacing: 2¹⁶ anchors per radian.
     const SCALE: f64 = 65_536.0;
 
+    /// Refills the memo if `lat` is outside its anchor cell or `h` changed; returns the
+    /// offset `δ = L − anchor` \[rad\].
+    #[inline]
+    fn anchor(&mut self, lat: f64, h: f64) -> f64 {
+        // Saturating conversion; a NaN latitude gives key 0 and NaN results.
+        let key = (lat * Self::SCALE) as i64;
+        if key != self.key || h.to_bits() != self.h_bits {
+            self.refill(key, h);
+        }
+        lat - self.lat
+    }
+
     /// `(sin L, cos L)` of the latitude `lat` \[rad\].
     #[inline]
     pub fn sin_cos(&mut self, lat: f64) -> (f64, f64) {
-        // Saturating conversion; a NaN latitude gives key 0 and NaN results.
-        let key = (lat * Self::SCALE) as i64;
-        if key != self.key {
-            self.refill(key);
+        let h = f64::from_bits(self.h_bits);
+        let d = self.anchor(lat, h);
+        offset_sin_cos(self.sin, self.cos, d)
+    }
+
+    /// The earth quantities at latitude `lat` \[rad\] and height `h` \[m\].
+    #[inline]
+    fn earth(&mut self, lat: f64, h: f64) -> HotEarth {
+        let d = self.anchor(lat, h);
+        let (sin_lat, cos_lat) = offset_sin_cos(self.sin, self.cos, d);
+        let u = d * Self::SCALE;
+        let cubic = |c: &[f64; 4]| c[0] + u * (c[1] + u * (c[2] + u * c[3]));
+        let inv_cos_lat = 1.0 / cos_lat;
+        HotEarth {
+            sin_lat,
+            cos_lat,
+            tan_lat: sin_lat * inv_cos_lat,
+            inv_cos_lat,
+            inv_rm_h: cubic(&self.inv_rm_h),
+            inv_rt_h: cubic(&self.inv_rt_h),
         }
-        offset_sin_cos(self.sin, self.cos, lat - self.lat)
     }
 
     #[cold]
-    fn refill(&mut self, key: i64) {
+    fn refill(&mut self, key: i64, h: f64) {
         let lat = key as f64 / Self::SCALE;
         let (sin, cos) = lat.sin_cos();
-        *self = LatitudeMemo { key, lat, sin, cos };
+        // Chebyshev interpolation at u_i = cos θ_i, θ_i = (2i + 1)π/8: with f_i the values,
+        // a_k = (2/4) Σ f_i cos(kθ_i) (a_0 with 1/4), p = Σ a_k T_k(u); then in monomials
+        // (T_2 = 2u² − 1, T_3 = 4u³ − 3u).
+        let mut a_rm = [0.0; 4];
+        let mut a_rt = [0.0; 4];
+        for i in 0..4 {
+            let theta = (2 * i + 1) as f64 * std::f64::consts::PI / 8.0;
+            let (s_i, c_i) = (lat + theta.cos() / Self::SCALE).sin_cos();
+            let e = HotEarth::new(s_i, c_i, h);
+            for k in 0..4 {
+                let w = if k == 0 { 0.25 } else { 0.5 } * (k as f64 * theta).cos();
+                a_rm[k] += w * e.inv_rm_h;
+                a_rt[k] += w * e.inv_rt_h;
+            }
+        }
+        let monomial = |a: [f64; 4]| [a[0] - a[2], a[1] - 3.0 * a[3], 2.0 * a[2], 4.0 * a[3]];
+        *self = LatitudeMemo {
+            key,
+            h_bits: h.to_bits(),
+            lat,
+            sin,
+            cos,
+            inv_rm_h: monomial(a_rm),
+            inv_rt_h: monomial(a_rt),
+        };
     }
 }
 
@@ -241,7 +305,8 @@ pub fn step(nav: &mut NavState, dt: f64, omega_ib_b: &Vector3<f64>, f_b: &Vector
 }
 
 /// [`step`] with a latitude memo kept by the caller: the same scheme as [`step_reference`],
-/// without its repeated work. `sin L`, `cos L` come from the memo (no transcendental call);
+/// without its repeated work. `sin L`, `cos L` and the reciprocal radii come from the memo (no
+/// transcendental call, square root or division but `1/cos L`);
 /// the mid-step earth quantities from a Taylor offset of the start's (no square root or
 /// division on the step's critical path); the half-step rotation vectors
 /// are the full-step ones scaled by ½ (exactly, so their squared norms are too); reciprocals
@@ -250,7 +315,7 @@ pub fn step(nav: &mut NavState, dt: f64, omega_ib_b: &Vector3<f64>, f_b: &Vector
 /// [`step_reference`] agree to 1e-12 over the paper's scenario. (Composing the full-step
 /// rotations from the half-step ones would save two series evaluations, but its round-off,
 /// amplified by the weakly observable accelerometer bias, exceeds that bound.)
-#[inline]
+#[inline(always)]
 pub fn step_cached(
     nav: &mut NavState,
     memo: &mut LatitudeMemo,
@@ -260,8 +325,7 @@ pub fn step_cached(
 ) {
     let h = nav.h;
     let (vn, ve, vd) = (nav.v_n[0], nav.v_n[1], nav.v_n[2]);
-    let (s0, c0) = memo.sin_cos(nav.lat);
-    let e0 = HotEarth::new(s0, c0, h);
+    let e0 = memo.earth(nav.lat, h);
     let sens = e0.radius_sensitivities(h);
     let (a0, omega_in) = e0.rates(vn, ve);
 
@@ -429,6 +493,29 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn the_memo_radii_match_a_fresh_computation() {
+        let mut memo = LatitudeMemo::default();
+        let mut worst = 0.0f64;
+        for h in [0.0, -150.0, 3000.0] {
+            let mut lat = -1.55;
+            while lat < 1.55 {
+                let a = memo.earth(lat, h);
+                let fresh = LatitudeMemo::default().earth(lat, h);
+                assert_eq!(a.inv_rm_h.to_bits(), fresh.inv_rm_h.to_bits());
+                let (s, c) = lat.sin_cos();
+                let b = HotEarth::new(s, c, h);
+                for (x, y) in [(a.inv_rm_h, b.inv_rm_h), (a.inv_rt_h, b.inv_rt_h)] {
+                    worst = worst.max((x - y).abs() / y);
+                }
+                lat += 1.7e-6;
+            }
+        }
+        // A few ulps: the rounding of the four node values, carried by the interpolant
+        // (1e-15 of the radius is 6 nm).
+        assert!(worst < 2e-15, "{worst:e}");
     }
 
     #[test]

@@ -35,8 +35,7 @@ FLOPS = {
     "mechanization": {
         "what": "strapdown::step_cached, one call (dt = one IMU sample, warm latitude memo)",
         "parts": {
-            "latitude memo: key, offset, sin/cos by Taylor offset": 15,
-            "HotEarth::new (D, sqrt, 1/cos, tan, 1/(R_m+h), 1/(R_t+h))": 13,
+            "latitude memo: sin/cos by Taylor offset, 1/(R+h) by two cubics, 1/cos, tan": 30,
             "2 omega_ie + omega_en, omega_in": 11,
             "rotation vectors, |phi|^2, halves": 24,
             "4 rotation-vector quaternions (2 full series, 2 two-term series)": 60,
