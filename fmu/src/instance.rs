@@ -13,7 +13,6 @@ use emlog_ins_model_description::{
     self as md, lookup, Causality, Role, VarType, Variable, LOG_ALL, LOG_CATEGORIES, LOG_EVENTS,
     LOG_STATUS_DISCARD, LOG_STATUS_ERROR, LOG_STATUS_WARNING,
 };
-use std::borrow::Cow;
 use std::cell::OnceCell;
 use std::ffi::{c_int, CStr, CString};
 use std::fmt;
@@ -156,6 +155,23 @@ fn output_values(s: &Solution) -> OutputValues {
     std::array::from_fn(|i| (OUTPUTS[i].get)(s))
 }
 
+/// Output values: the cached ones of the filter, or (before there is a filter) computed for
+/// one call (boxed: the common, cached case stays a pointer).
+pub(crate) enum Values<'a> {
+    Cached(&'a OutputValues),
+    Fresh(Box<OutputValues>),
+}
+
+impl std::ops::Deref for Values<'_> {
+    type Target = OutputValues;
+    fn deref(&self) -> &OutputValues {
+        match self {
+            Values::Cached(v) => v,
+            Values::Fresh(v) => v,
+        }
+    }
+}
+
 /// The filter of an instance and its output values, computed at most once per filter state
 /// (a host reads Reals and Integers after each step). Any mutable access to the filter clears
 /// the cache.
@@ -234,11 +250,11 @@ impl Sim {
 
     /// The current output values: the filter's, or (before `fmi2ExitInitializationMode`) that of
     /// a filter built from the current parameters.
-    pub(crate) fn outputs(&self) -> Outcome<Cow<'_, OutputValues>> {
+    pub(crate) fn outputs(&self) -> Outcome<Values<'_>> {
         match self.filter.outputs() {
-            Some(v) => Ok(Cow::Borrowed(v)),
+            Some(v) => Ok(Values::Cached(v)),
             None => Filter::new(&self.config)
-                .map(|f| Cow::Owned(output_values(&f.solution())))
+                .map(|f| Values::Fresh(Box::new(output_values(&f.solution()))))
                 .map_err(|e| {
                     Refusal::error(format!(
                         "outputs cannot be computed in state {}: {e}",
@@ -251,10 +267,14 @@ impl Sim {
     /// Reads Real variables into `out` (all or nothing: every reference is resolved before
     /// anything is written; no allocation, the solution computed at most once).
     pub(crate) fn get_real_into(&self, vrs: &[fmi2ValueReference], out: &mut [f64]) -> Outcome<()> {
+        let roles = md::roles(VarType::Real);
         let mut needs_solution = false;
         for &vr in vrs {
-            let v = var(VarType::Real, vr)?;
-            needs_solution |= matches!(v.role, Role::Output(_));
+            match role_in(roles, vr) {
+                Some(Role::Output(_)) => needs_solution = true,
+                Some(_) => {}
+                None => return Err(why_not(VarType::Real, vr)),
+            }
         }
         let outputs = if needs_solution {
             Some(self.outputs()?)
@@ -262,12 +282,12 @@ impl Sim {
             None
         };
         for (o, &vr) in out.iter_mut().zip(vrs) {
-            let v = var(VarType::Real, vr)?;
-            *o = match (v.role, &outputs) {
-                (Role::Input(k), _) => self.inputs[k],
-                (Role::Parameter(i), _) => (PARAMETERS[i].get)(&self.config),
-                (Role::Output(i), Some(values)) => values[i],
-                _ => unreachable!("resolved as Real"),
+            *o = match (role_in(roles, vr), &outputs) {
+                (Some(Role::Input(k)), _) => self.inputs[k],
+                (Some(Role::Parameter(i)), _) => (PARAMETERS[i].get)(&self.config),
+                (Some(Role::Output(i)), Some(values)) => values[i],
+                // Not reached: every reference was resolved as Real above.
+                _ => f64::NAN,
             };
         }
         Ok(())
@@ -280,19 +300,22 @@ impl Sim {
         vrs: &[fmi2ValueReference],
         out: &mut [fmi2Integer],
     ) -> Outcome<()> {
+        let roles = md::roles(VarType::Integer);
         for &vr in vrs {
-            var(VarType::Integer, vr)?;
+            if role_in(roles, vr).is_none() {
+                return Err(why_not(VarType::Integer, vr));
+            }
         }
         if vrs.is_empty() {
             return Ok(());
         }
         let values = self.outputs()?;
         for (o, &vr) in out.iter_mut().zip(vrs) {
-            let v = var(VarType::Integer, vr)?;
-            *o = match v.role {
+            *o = match role_in(roles, vr) {
                 // Saturating conversion (a counter past 2^31 would need 200 years of updates).
-                Role::Output(i) => values[i] as fmi2Integer,
-                _ => unreachable!("the only Integer variables are outputs"),
+                Some(Role::Output(i)) => values[i] as fmi2Integer,
+                // Not reached: the only Integer variables are outputs.
+                _ => 0,
             };
         }
         Ok(())
@@ -321,17 +344,23 @@ impl Sim {
     /// finite and may be set only before `fmi2ExitInitializationMode` (their ranges are checked
     /// there); outputs cannot be set.
     pub(crate) fn set_real(&mut self, vrs: &[fmi2ValueReference], values: &[f64]) -> Outcome {
-        let vars = resolved(VarType::Real, vrs)?;
+        let roles = md::roles(VarType::Real);
+        for &vr in vrs {
+            if role_in(roles, vr).is_none() {
+                return Err(why_not(VarType::Real, vr));
+            }
+        }
         let mut config = self.config;
         let mut inputs = self.inputs;
         let mut set_inputs = [false; N_INPUTS];
-        for (v, &x) in vars.zip(values) {
-            match v.role {
-                Role::Input(k) => {
+        for (&vr, &x) in vrs.iter().zip(values) {
+            match role_in(roles, vr) {
+                Some(Role::Input(k)) => {
                     inputs[k] = x;
                     set_inputs[k] = true;
                 }
-                Role::Parameter(i) => {
+                Some(Role::Parameter(i)) => {
+                    let v = var(VarType::Real, vr)?;
                     self.check_parameter_settable(v)?;
                     if !x.is_finite() {
                         return Err(Refusal::error(format!(
@@ -341,7 +370,7 @@ impl Sim {
                     }
                     (PARAMETERS[i].set)(&mut config, x);
                 }
-                _ => return Err(not_settable(v)),
+                _ => return Err(not_settable(var(VarType::Real, vr)?)),
             }
         }
         // Check the inputs set by this call against the parameters as they will be (the ones
@@ -386,12 +415,17 @@ impl Sim {
         vrs: &[fmi2ValueReference],
         values: &[fmi2Boolean],
     ) -> Outcome {
-        let vars = resolved(VarType::Boolean, vrs)?;
+        let roles = md::roles(VarType::Boolean);
+        for &vr in vrs {
+            if role_in(roles, vr).is_none() {
+                return Err(why_not(VarType::Boolean, vr));
+            }
+        }
         let mut log_valid = self.log_valid;
-        for (v, &b) in vars.zip(values) {
-            match v.role {
-                Role::LogValid => log_valid = b != fmi2False,
-                _ => return Err(not_settable(v)),
+        for (&vr, &b) in vrs.iter().zip(values) {
+            match role_in(roles, vr) {
+                Some(Role::LogValid) => log_valid = b != fmi2False,
+                _ => return Err(not_settable(var(VarType::Boolean, vr)?)),
             }
         }
         self.log_valid = log_valid;
@@ -488,6 +522,12 @@ fn not_settable(v: &Variable) -> Refusal {
     ))
 }
 
+/// The role of `vr` in the role table `roles` of its type.
+#[inline]
+fn role_in(roles: &[Option<Role>], vr: fmi2ValueReference) -> Option<Role> {
+    roles.get(vr as usize).copied().flatten()
+}
+
 /// The variable of type `t` with reference `vr`, or the refusal that says why there is none.
 #[inline]
 fn var(t: VarType, vr: fmi2ValueReference) -> Outcome<&'static Variable> {
@@ -508,19 +548,7 @@ fn why_not(t: VarType, vr: fmi2ValueReference) -> Refusal {
 /// The variables of `vrs`, all of type `t`; the first unknown or mistyped reference refuses
 /// the whole call.
 fn resolve(t: VarType, vrs: &[fmi2ValueReference]) -> Outcome<Vec<&'static Variable>> {
-    resolved(t, vrs).map(Iterator::collect)
-}
-
-/// [`resolve`] without allocating: every reference is checked first (the first unknown or
-/// mistyped one refuses the call), then the variables are looked up again as they are used.
-fn resolved(
-    t: VarType,
-    vrs: &[fmi2ValueReference],
-) -> Outcome<impl Iterator<Item = &'static Variable> + '_> {
-    for &vr in vrs {
-        var(t, vr)?;
-    }
-    Ok(vrs.iter().filter_map(move |&vr| md::find(t, vr)))
+    vrs.iter().map(|&vr| var(t, vr)).collect()
 }
 
 /// Tag of a living [`Instance`] (cleared when it is freed): a best-effort check that a

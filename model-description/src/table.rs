@@ -422,6 +422,19 @@ struct Table {
     /// `dense[vr]` = index into `vars`, or `usize::MAX` (value references are small: O(1)
     /// lookups on the getters' and setters' hot path).
     dense: Vec<usize>,
+    /// `roles[type][vr]`: the role of the variable of that type with reference `vr` (the
+    /// getters' and setters' dispatch, without touching the variable records).
+    roles: [Vec<Option<Role>>; 3],
+}
+
+/// Index of a type in `Table::roles`.
+#[inline]
+fn type_index(t: VarType) -> usize {
+    match t {
+        VarType::Real => 0,
+        VarType::Integer => 1,
+        VarType::Boolean => 2,
+    }
 }
 
 #[inline]
@@ -437,10 +450,12 @@ fn table() -> &'static Table {
         by_vr.sort_unstable();
         let max_vr = by_vr.last().map_or(0, |&(r, _)| r as usize);
         let mut dense = vec![usize::MAX; max_vr + 1];
+        let mut roles: [Vec<Option<Role>>; 3] = std::array::from_fn(|_| vec![None; max_vr + 1]);
         for &(r, i) in &by_vr {
             dense[r as usize] = i;
+            roles[type_index(vars[i].var_type)][r as usize] = Some(vars[i].role);
         }
-        Table { vars, dense }
+        Table { vars, dense, roles }
     })
 }
 
@@ -505,6 +520,24 @@ pub fn find(wanted: VarType, vr: u32) -> Option<&'static Variable> {
     let &i = t.dense.get(vr as usize)?;
     let v = t.vars.get(i)?;
     (v.var_type == wanted).then_some(v)
+}
+
+/// The roles of the variables of type `t`, indexed by value reference (`None`: no variable
+/// of that type): [`role`] for a whole call at once.
+#[inline]
+pub fn roles(t: VarType) -> &'static [Option<Role>] {
+    &table().roles[type_index(t)]
+}
+
+/// The role of the variable of type `wanted` with value reference `vr`, if there is one:
+/// `Some` exactly when [`lookup`] is `Ok` (then it is that variable's role). The getters'
+/// and setters' hot path.
+#[inline]
+pub fn role(wanted: VarType, vr: u32) -> Option<Role> {
+    table().roles[type_index(wanted)]
+        .get(vr as usize)
+        .copied()
+        .flatten()
 }
 
 /// The variable of type `wanted` with value reference `vr`.

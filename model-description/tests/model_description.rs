@@ -307,6 +307,12 @@ fn value_references_are_unique_and_lookup_checks_the_type() {
     for t in [VarType::Real, VarType::Integer, VarType::Boolean] {
         for vr in (0..5000).chain([u32::MAX - 1, u32::MAX]) {
             assert_eq!(find(t, vr), lookup(t, vr).ok(), "{t:?} {vr}");
+            assert_eq!(
+                role(t, vr),
+                lookup(t, vr).ok().map(|v| v.role),
+                "{t:?} {vr}"
+            );
+            assert_eq!(roles(t).get(vr as usize).copied().flatten(), role(t, vr));
         }
     }
 }
