@@ -39,8 +39,8 @@ pub struct NavState {
 /// The anchor is a pure function of the latitude (`L` truncated to a multiple of 2⁻¹⁶ rad,
 /// about 100 m). At `L = anchor + δ` (|δ| < 2⁻¹⁶): `sin L`, `cos L` follow from the anchor's
 /// by a Taylor offset (truncation error δ⁴/24 < 3e-21), and `1/(R_m + h)`, `1/(R_t + h)`
-/// from cubics in `u = δ·2¹⁶ ∈ (−1, 1)` that interpolate them at the four Chebyshev nodes of
-/// that interval (interpolation error below 1e-21 relative: their fourth derivatives are of
+/// (and, within ±74.5°, `1/cos L` and `tan L`) from cubics in `u = δ·2¹⁶ ∈ (−1, 1)` that
+/// interpolate them at the four Chebyshev nodes of that interval (interpolation error below 1e-21 relative: their fourth derivatives are of
 /// order e²; with the rounding of the node values, within 2e-15 of a direct computation).
 /// What the memo gives does not depend on what it held before (a refill is a pure
 /// function of the anchor and `h`), so a restored or fresh memo gives the same bits. It takes
@@ -60,6 +60,11 @@ pub struct LatitudeMemo {
     /// 1/(R_t + h) \[1/m\].
     inv_rm_h: [f64; 4],
     inv_rt_h: [f64; 4],
+    /// The same for 1/cos L and tan L, when the cell is within ±[`LatitudeMemo::CUBIC_COS`]
+    /// (`cos_cubic`); nearer the poles they are computed directly.
+    inv_cos: [f64; 4],
+    tan: [f64; 4],
+    cos_cubic: bool,
 }
 
 impl Default for LatitudeMemo {
@@ -72,6 +77,9 @@ impl Default for LatitudeMemo {
             cos: 1.0,
             inv_rm_h: [0.0; 4],
             inv_rt_h: [0.0; 4],
+            inv_cos: [0.0; 4],
+            tan: [0.0; 4],
+            cos_cubic: false,
         }
     }
 }
@@ -86,6 +94,9 @@ impl PartialEq for LatitudeMemo {
 impl LatitudeMemo {
     /// Anchor spacing: 2¹⁶ anchors per radian.
     const SCALE: f64 = 65_536.0;
+    /// Largest |anchor| \[rad\] (74.5°) for which 1/cos L and tan L are interpolated too: there
+    /// their fourth derivatives keep the cubics' error below 1e-21 relative.
+    const CUBIC_COS: f64 = 1.3;
 
     /// Refills the memo if `lat` is outside its anchor cell or `h` changed; returns the
     /// offset `δ = L − anchor` \[rad\].
@@ -114,11 +125,16 @@ impl LatitudeMemo {
         let (sin_lat, cos_lat) = offset_sin_cos(self.sin, self.cos, d);
         let u = d * Self::SCALE;
         let cubic = |c: &[f64; 4]| c[0] + u * (c[1] + u * (c[2] + u * c[3]));
-        let inv_cos_lat = 1.0 / cos_lat;
+        let (tan_lat, inv_cos_lat) = if self.cos_cubic {
+            (cubic(&self.tan), cubic(&self.inv_cos))
+        } else {
+            let inv_cos_lat = 1.0 / cos_lat;
+            (sin_lat * inv_cos_lat, inv_cos_lat)
+        };
         HotEarth {
             sin_lat,
             cos_lat,
-            tan_lat: sin_lat * inv_cos_lat,
+            tan_lat,
             inv_cos_lat,
             inv_rm_h: cubic(&self.inv_rm_h),
             inv_rt_h: cubic(&self.inv_rt_h),
@@ -132,16 +148,17 @@ impl LatitudeMemo {
         // Chebyshev interpolation at u_i = cos θ_i, θ_i = (2i + 1)π/8: with f_i the values,
         // a_k = (2/4) Σ f_i cos(kθ_i) (a_0 with 1/4), p = Σ a_k T_k(u); then in monomials
         // (T_2 = 2u² − 1, T_3 = 4u³ − 3u).
-        let mut a_rm = [0.0; 4];
-        let mut a_rt = [0.0; 4];
+        let mut a = [[0.0; 4]; 4]; // 1/(R_m+h), 1/(R_t+h), 1/cos L, tan L
         for i in 0..4 {
             let theta = (2 * i + 1) as f64 * std::f64::consts::PI / 8.0;
             let (s_i, c_i) = (lat + theta.cos() / Self::SCALE).sin_cos();
             let e = HotEarth::new(s_i, c_i, h);
+            let f = [e.inv_rm_h, e.inv_rt_h, 1.0 / c_i, s_i / c_i];
             for k in 0..4 {
                 let w = if k == 0 { 0.25 } else { 0.5 } * (k as f64 * theta).cos();
-                a_rm[k] += w * e.inv_rm_h;
-                a_rt[k] += w * e.inv_rt_h;
+                for (a_j, f_j) in a.iter_mut().zip(f) {
+                    a_j[k] += w * f_j;
+                }
             }
         }
         let monomial = |a: [f64; 4]| [a[0] - a[2], a[1] - 3.0 * a[3], 2.0 * a[2], 4.0 * a[3]];
@@ -151,8 +168,11 @@ impl LatitudeMemo {
             lat,
             sin,
             cos,
-            inv_rm_h: monomial(a_rm),
-            inv_rt_h: monomial(a_rt),
+            inv_rm_h: monomial(a[0]),
+            inv_rt_h: monomial(a[1]),
+            inv_cos: monomial(a[2]),
+            tan: monomial(a[3]),
+            cos_cubic: lat.abs() <= Self::CUBIC_COS,
         };
     }
 }
@@ -305,8 +325,8 @@ pub fn step(nav: &mut NavState, dt: f64, omega_ib_b: &Vector3<f64>, f_b: &Vector
 }
 
 /// [`step`] with a latitude memo kept by the caller: the same scheme as [`step_reference`],
-/// without its repeated work. `sin L`, `cos L` and the reciprocal radii come from the memo (no
-/// transcendental call, square root or division but `1/cos L`);
+/// without its repeated work. `sin L`, `cos L`, `tan L` and the reciprocals come from the
+/// memo (no transcendental call, square root or division);
 /// the mid-step earth quantities from a Taylor offset of the start's (no square root or
 /// division on the step's critical path); the half-step rotation vectors
 /// are the full-step ones scaled by ½ (exactly, so their squared norms are too); reciprocals
@@ -507,9 +527,14 @@ mod tests {
                 assert_eq!(a.inv_rm_h.to_bits(), fresh.inv_rm_h.to_bits());
                 let (s, c) = lat.sin_cos();
                 let b = HotEarth::new(s, c, h);
-                for (x, y) in [(a.inv_rm_h, b.inv_rm_h), (a.inv_rt_h, b.inv_rt_h)] {
+                for (x, y) in [
+                    (a.inv_rm_h, b.inv_rm_h),
+                    (a.inv_rt_h, b.inv_rt_h),
+                    (a.inv_cos_lat, b.inv_cos_lat),
+                ] {
                     worst = worst.max((x - y).abs() / y);
                 }
+                worst = worst.max((a.tan_lat - b.tan_lat).abs() / b.tan_lat.abs().max(1.0));
                 lat += 1.7e-6;
             }
         }

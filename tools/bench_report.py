@@ -35,7 +35,8 @@ FLOPS = {
     "mechanization": {
         "what": "strapdown::step_cached, one call (dt = one IMU sample, warm latitude memo)",
         "parts": {
-            "latitude memo: sin/cos by Taylor offset, 1/(R+h) by two cubics, 1/cos, tan": 30,
+            "latitude memo: sin/cos by Taylor offset; 1/(R_m+h), 1/(R_t+h), 1/cos, tan by "
+            "four cubics": 40,
             "2 omega_ie + omega_en, omega_in": 11,
             "rotation vectors, |phi|^2, halves": 24,
             "4 rotation-vector quaternions (2 full series, 2 two-term series)": 60,
