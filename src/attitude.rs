@@ -188,18 +188,37 @@ pub fn quat_from_euler(euler: &Vector3<f64>) -> Quat {
 
 /// Jacobian `∂(roll, pitch, heading)/∂q` (3×4) of [`euler_from_quat`], through the DCM.
 pub fn euler_jacobian(q: &Quat) -> Matrix3x4<f64> {
+    euler_and_jacobian(q).1
+}
+
+/// Roll, pitch, heading \[rad\] of `q` ([`euler_from_quat`]) and their Jacobian
+/// ([`euler_jacobian`]) from one DCM, with only the five DCM entries the angles use and their
+/// partials: `∂C_ab/∂q_i = (∂M_ab/∂q_i − 2 q_i C_ab)/|q|²` ([`dcm_partials`]).
+pub fn euler_and_jacobian(q: &Quat) -> (Vector3<f64>, Matrix3x4<f64>) {
     let c = dcm(q);
-    let d = dcm_partials(q);
+    let n = q.norm_squared();
+    let (q0, q1, q2, q3) = (q[0], q[1], q[2], q[3]);
+    // ∂M_ab/∂q for the entries (0,0), (1,0), (2,0), (2,1), (2,2) of the quadratic form.
+    let dm = [
+        [q0, q1, -q2, -q3],
+        [q3, q2, q1, q0],
+        [-q2, q3, -q0, q1],
+        [q1, q0, q3, q2],
+        [q0, -q1, -q2, q3],
+    ];
+    let ce = [c[(0, 0)], c[(1, 0)], c[(2, 0)], c[(2, 1)], c[(2, 2)]];
+    let d = |e: usize, i: usize| (2.0 * dm[e][i] - 2.0 * q[i] * ce[e]) / n;
+    let [c00, c10, c20, c21, c22] = ce;
+    let rn = c21 * c21 + c22 * c22;
+    let pn = (1.0 - c20 * c20).max(1e-300).sqrt();
+    let hn = c00 * c00 + c10 * c10;
     let mut j = Matrix3x4::zeros();
-    let rn = c[(2, 1)].powi(2) + c[(2, 2)].powi(2);
-    let pn = (1.0 - c[(2, 0)].powi(2)).max(1e-300).sqrt();
-    let hn = c[(0, 0)].powi(2) + c[(1, 0)].powi(2);
-    for (i, di) in d.iter().enumerate() {
-        j[(0, i)] = (c[(2, 2)] * di[(2, 1)] - c[(2, 1)] * di[(2, 2)]) / rn;
-        j[(1, i)] = -di[(2, 0)] / pn;
-        j[(2, i)] = (c[(0, 0)] * di[(1, 0)] - c[(1, 0)] * di[(0, 0)]) / hn;
+    for i in 0..4 {
+        j[(0, i)] = (c22 * d(3, i) - c21 * d(4, i)) / rn;
+        j[(1, i)] = -d(2, i) / pn;
+        j[(2, i)] = (c00 * d(1, i) - c10 * d(0, i)) / hn;
     }
-    j
+    (euler_from_dcm(&c), j)
 }
 
 /// Jacobian `∂q/∂(roll, pitch, heading)` (4×3) of [`quat_from_euler`] (central differences of
@@ -234,6 +253,34 @@ pub fn quat_from_euler_jacobian(euler: &Vector3<f64>) -> Matrix4x3<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_euler_jacobian_matches_the_dcm_partials_form() {
+        for e in [
+            Vector3::new(0.1, -0.2, 2.5),
+            Vector3::new(-1.2, 0.7, -3.0),
+            Vector3::new(0.0, 1.3, 0.4),
+        ] {
+            let q = quat_from_euler(&e) * 1.3;
+            let c = dcm(&q);
+            let d = dcm_partials(&q);
+            let rn = c[(2, 1)].powi(2) + c[(2, 2)].powi(2);
+            let pn = (1.0 - c[(2, 0)].powi(2)).sqrt();
+            let hn = c[(0, 0)].powi(2) + c[(1, 0)].powi(2);
+            let (angles, j) = euler_and_jacobian(&q);
+            assert_eq!(angles, euler_from_quat(&q));
+            for (i, di) in d.iter().enumerate() {
+                let r = [
+                    (c[(2, 2)] * di[(2, 1)] - c[(2, 1)] * di[(2, 2)]) / rn,
+                    -di[(2, 0)] / pn,
+                    (c[(0, 0)] * di[(1, 0)] - c[(1, 0)] * di[(0, 0)]) / hn,
+                ];
+                for k in 0..3 {
+                    assert!((j[(k, i)] - r[k]).abs() < 1e-14, "{e:?} {k} {i}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn quat_mul_has_the_bits_of_the_written_formula() {

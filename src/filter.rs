@@ -18,7 +18,7 @@
 //! quaternion rows and columns projected onto the tangent space of the new `Q`.
 
 use crate::aiding::{log_measurement, LogEstimates};
-use crate::attitude::{euler_from_quat, euler_jacobian, quat_from_euler, quat_from_euler_jacobian};
+use crate::attitude::{euler_and_jacobian, quat_from_euler, quat_from_euler_jacobian};
 use crate::config::{Config, ConfigError, QuaternionBlock, PARAMETERS};
 use crate::error_model::{self, Mat15, Nominal};
 use crate::kalman;
@@ -744,11 +744,14 @@ impl Filter {
     /// The current solution: navigation state, estimates, sigmas and Kalman counters.
     pub fn solution(&self) -> Solution {
         let q = self.nav.q_bn;
-        let e = euler_from_quat(&q);
+        let (e, j) = euler_and_jacobian(&q);
         let sd = |k: usize| self.p[(k, k)].max(0.0).sqrt();
-        let j = euler_jacobian(&q);
-        let patt = j * self.p.fixed_view::<4, 4>(Q0, Q0) * j.transpose();
-        let sa = |k: usize| patt[(k, k)].max(0.0).sqrt();
+        // The diagonal of J P_qq Jᵀ.
+        let p_qq = self.p.fixed_view::<4, 4>(Q0, Q0);
+        let sa = |k: usize| {
+            let jk = j.row(k);
+            (jk * p_qq * jk.transpose())[(0, 0)].max(0.0).sqrt()
+        };
         Solution {
             time: self.time(),
             nav: NavSolution {
