@@ -65,13 +65,13 @@ FLOPS = {
             "propagate_blocked: Phi blocks, Q_d (6x6), M P, P_dd, symmetrise, decay": 4769,
             "project_norm_direction (4x4 x 4x15 twice, symmetrise)": 1082,
             "current decay": 3,
-            "is_positive_semidefinite (scaling 15x15, Cholesky 15^3/3)": 2175,
         },
         "calls": {"sin/cos/tan": 8, "exp": 2},
     },
     "update": {
         "what": "one Kalman update (Filter::log_update, accepted; low-rank Joseph form)",
         "parts": {
+            "is_positive_semidefinite before the update (scaling 15x15, Cholesky 15^3/3)": 2175,
             "log_measurement (DCM, Jacobian, z, H, R)": 367,
             "kalman::gain: P H^T, S, K, dx, NIS": 1157,
             "Gain::joseph_low_rank: K S (90), P - K U^T - U K^T + K S K^T on the upper "
@@ -87,6 +87,59 @@ FLOPS = {
 
 def flop_total(key):
     return sum(FLOPS[key]["parts"].values())
+
+
+def bounds_section(figures):
+    """What bounds the targets not met, from this run's measured figures."""
+    def val(key):
+        f = figures.get(key)
+        return None if f is None else f["value"]
+
+    out = ["## What bounds them (measured in this run)\n"]
+    per_sample = val("paper_scenario_1500s_100hz_ns")
+    dep, ind = val("strapdown_step_x1000_ns"), val("strapdown_step_ns")
+    clock, ipc, instr = val("est_clock"), val("est_ipc"), val("instr_per_sample")
+    moves = val("moves_share")
+    if per_sample and dep and ind:
+        budget = 1e9 / 20e6
+        line = (f"- **Native core.** The target is {budget:.0f} ns per IMU sample; the filter "
+                f"takes {per_sample:.0f} ns. The mechanization step alone takes {dep:.1f} ns as "
+                f"the filter runs it (a dependent chain: each step needs the previous latitude, "
+                f"velocity and attitude) and {ind:.1f} ns when independent steps overlap, so "
+                f"{100 * (dep - ind) / dep:.0f} % of it is the latency of its critical path "
+                f"(latitude → earth quantities → transport rate → frame rotation → two "
+                f"quaternion products → specific-force rotation → mid-step → position). It is "
+                f"{100 * dep / per_sample:.0f} % of the sample's time and already above the "
+                f"target's whole budget.")
+        if instr and ipc and clock:
+            line += (f" Per sample: {instr:,.0f} instructions at {ipc:.1f} per cycle "
+                     f"({clock:.1f} GHz)")
+            line += (f", {moves:.0f} % of the most executed ones register moves and shuffles of "
+                     f"the baseline x86-64 (SSE2) code." if moves else ".")
+        line += (" The rule that the optimised path stay within 1e-12 of the reference pins "
+                 "the attitude arithmetic: re-associating its quaternion products, or "
+                 "normalising by a reciprocal instead of a division, moves the "
+                 "accelerometer-bias estimate by 1.8-1.9e-12 of its scale (tests/optimised.rs "
+                 "on the changed source); fused multiply-adds (x86-64-v3) change the bits too.")
+        out.append(line)
+    full, only = val("fmu_host_us"), val("fmu_host_step_only_us")
+    if full and only:
+        out.append(f"- **FMU from a C host.** The target is {1e6 * 0.01 / 50_000:.2f} us per "
+                   f"step; the step takes {full:.3f} us, of which SetReal + SetBoolean + DoStep "
+                   f"take {only:.3f} us ({0.01e6 / only:,.0f} x real time on their own) and "
+                   f"reading the 42 outputs {full - only:.3f} us: the solution (Euler angles "
+                   f"with two atan2 and an asin, 14 sigmas, the attitude sigmas through the "
+                   f"Euler Jacobian) is computed once per step and cached, then each value is "
+                   f"dispatched by its value reference.")
+    rp = val("ratio_pyins")
+    native = val("paper_scenario_1500s_100hz_rtf")
+    if rp and native:
+        need = native * 10_000 / rp
+        out.append(f"- **emlog-ins / python-ins.** It follows from the native rate: 10,000 x "
+                   f"python-ins needs {need:,.0f} x real time natively in this run, "
+                   f"{need / native:.2f} x the measured {native:,.0f} x.")
+    out.append("")
+    return out
 
 
 def per_sample_flops(rate_hz, grid_s=1.0, update_s=3.0):
@@ -399,10 +452,10 @@ def main():
         "counted by hand from src/strapdown.rs (method in tools/bench_report.py); no sin_cos "
         "(the latitude memo refills once per 2^-16 rad, about 100 m)")
     add("Limit", "flops_propagation", "flops of one covariance propagation step (grid point)",
-        fl_prop, "flop", "by hand: system_matrix, noise, propagate_blocked, projection, "
-        "PSD check")
+        fl_prop, "flop", "by hand: system_matrix, noise, propagate_blocked, projection (the "
+        "PSD check is counted with the update)")
     add("Limit", "flops_update", "flops of one Kalman update", fl_upd, "flop",
-        "by hand: log_measurement, Joseph update, feedback, projection")
+        "by hand: PSD check, log_measurement, gain, low-rank Joseph form, feedback, projection")
     add("Limit", "flops_propagation_update", "flops of one propagation + update",
         fl_prop + fl_upd, "flop", "sum of the two")
     fps100 = per_sample_flops(100)
@@ -569,8 +622,8 @@ def main():
                 "instructions", "callgrind: emlog_ins_step minus Filter::step")
         add("Profile", "capi_instr_per_sample", "instructions per sample, C ABI", ips,
             "instructions", "callgrind, emlog_ins_step")
-        add("Profile", "capi_memcpy_share", "C ABI: share in memcpy (the per-step copy of the "
-            "filter)", 100 * mem / profiles["capi"]["instructions"], "%",
+        add("Profile", "capi_memcpy_share", "C ABI: share in memcpy (the step runs in place; "
+            "the filter is copied only as a backup at grid points)", 100 * mem / profiles["capi"]["instructions"], "%",
             "callgrind self cost of __memcpy_* under emlog_ins_step")
     if "fmu" in profiles:
         add("Profile", "fmu_instr_per_sample", "instructions per step, FMU (5 calls)",
@@ -646,6 +699,7 @@ def main():
             by = f" — {num / v:.2f}x short" if num and v and t.startswith(">=") else ""
             md.append(f"- {f['quantity']}: {fmt(v)} {f['unit']}, target {t}{by}")
         md.append("")
+        md.extend(bounds_section(figures))
     md.append("## Flop counts (by hand)\n")
     md.append("Method: every floating-point +, −, ×, ÷ and √ executed counts 1 (the code has "
               "no fused multiply-adds); comparisons, negations and copies count 0; "
