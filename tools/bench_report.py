@@ -116,11 +116,13 @@ def bounds_section(figures):
                      f"({clock:.1f} GHz)")
             line += (f", {moves:.0f} % of the most executed ones register moves and shuffles of "
                      f"the baseline x86-64 (SSE2) code." if moves else ".")
-        line += (" The rule that the optimised path stay within 1e-12 of the reference pins "
-                 "the attitude arithmetic: re-associating its quaternion products, or "
-                 "normalising by a reciprocal instead of a division, moves the "
-                 "accelerometer-bias estimate by 1.8-1.9e-12 of its scale (tests/optimised.rs "
-                 "on the changed source); fused multiply-adds (x86-64-v3) change the bits too.")
+        line += (" Not from this run, measured once by changing the source and running "
+                 "tests/optimised.rs: the rule that the optimised path stay within 1e-12 of the "
+                 "reference pins the attitude arithmetic: re-associating its quaternion products "
+                 "moves the gyro-z-bias estimate by 1.9e-12 of its scale, normalising by a "
+                 "reciprocal instead of a division the accelerometer-x-bias estimate by 1.8e-12 "
+                 "(the weakly observable biases carry the attitude's round-off); the whole "
+                 "filter built for x86-64-v3 (AVX2, FMA) gives different bits.")
         out.append(line)
     full, only = val("fmu_host_us"), val("fmu_host_step_only_us")
     if full and only:
