@@ -282,6 +282,9 @@ pub struct Filter {
     memo: LatitudeMemo,
     /// Use the straightforward reference computations (tests of the optimised path).
     reference: bool,
+    /// Run the baseline instruction set even where AVX2 is available (tests that the two
+    /// builds of the step give the same bits).
+    portable: bool,
 }
 
 impl Filter {
@@ -293,6 +296,14 @@ impl Filter {
         let mut f = Filter::new(cfg)?;
         f.reference = true;
         Ok(f)
+    }
+
+    /// This filter, made to run its step with the baseline instruction set only, even on a
+    /// CPU with AVX2 (see [`Filter::step`]): the yardstick of the test that both give the
+    /// same bits. Not serialised.
+    pub fn with_portable_code(mut self) -> Self {
+        self.portable = true;
+        self
     }
 
     /// Builds a filter from a configuration, after validating it.
@@ -355,6 +366,7 @@ impl Filter {
             kf: KfSolution::default(),
             memo: LatitudeMemo::default(),
             reference: false,
+            portable: false,
         })
     }
 
@@ -394,6 +406,42 @@ impl Filter {
     /// a panic inside the step (restored, then resumed), so a caller that catches it keeps
     /// a usable filter.
     pub fn step(
+        &mut self,
+        dt: f64,
+        gyro: &[f64; 3],
+        accel: &[f64; 3],
+        log_speed: f64,
+        log_valid: bool,
+    ) -> Result<(), InputError> {
+        #[cfg(target_arch = "x86_64")]
+        if !self.portable && std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { self.step_avx2(dt, gyro, accel, log_speed, log_valid) };
+        }
+        self.step_portable(dt, gyro, accel, log_speed, log_valid)
+    }
+
+    /// [`Filter::step`] compiled for AVX2 (its 3-operand forms and wider registers), without
+    /// FMA: the same IEEE operations in the same order, hence the same bits
+    /// (`tests/optimised.rs`), only fewer instructions.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn step_avx2(
+        &mut self,
+        dt: f64,
+        gyro: &[f64; 3],
+        accel: &[f64; 3],
+        log_speed: f64,
+        log_valid: bool,
+    ) -> Result<(), InputError> {
+        self.step_portable(dt, gyro, accel, log_speed, log_valid)
+    }
+
+    #[inline(always)]
+    fn step_portable(
         &mut self,
         dt: f64,
         gyro: &[f64; 3],
@@ -453,7 +501,7 @@ impl Filter {
 
     /// [`Filter::step`] for a step of at most `imu.max_step` that ends before the next grid
     /// point: one mechanization step, committed only if its result is in the valid domain.
-    #[inline]
+    #[inline(always)]
     fn step_inside_interval(
         &mut self,
         dt: f64,
@@ -830,7 +878,7 @@ pub fn check_inputs(
 
 /// Whether a navigation state is in the valid domain: latitude within ±[`MAX_LATITUDE`],
 /// everything finite (one sum checked first; the components only if that sum is not finite).
-#[inline]
+#[inline(always)]
 fn nav_in_domain(n: &NavState) -> bool {
     let (v, q) = (&n.v_n, &n.q_bn);
     let sum = n.lon + v[0] + v[1] + v[2] + q[0] + q[1] + q[2] + q[3];
@@ -844,7 +892,7 @@ fn nav_in_domain(n: &NavState) -> bool {
 /// The common case of [`check_inputs`] in a few comparisons: `true` if every check passes
 /// (a NaN fails `<=`; an infinite value fails against a finite limit). On `false`,
 /// [`check_inputs`] says which check failed.
-#[inline]
+#[inline(always)]
 fn inputs_plausible(
     dt: f64,
     gyro: &[f64; 3],

@@ -63,3 +63,24 @@ fn optimised_path_matches_the_reference_on_the_paper_scenario() {
     );
     assert_eq!(fast.solution().kf.updates, slow.solution().kf.updates);
 }
+
+/// The step compiled for AVX2 (chosen at run time where the CPU has it) and the portable one
+/// give the same bits: the same IEEE operations in the same order, no fused multiply-adds.
+#[test]
+fn the_avx2_and_portable_steps_give_the_same_bits() {
+    let sc = draw_scenario(&Config::default(), 8, 610.0);
+    let mut wide = Filter::new(&sc.filter_cfg).unwrap();
+    let mut portable = Filter::new(&sc.filter_cfg).unwrap().with_portable_code();
+    for s in SensorSim::new(&sc.truth, sc.errors, 50.0, sc.noise_seed).take(30_000) {
+        wide.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
+            .unwrap();
+        portable
+            .step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
+            .unwrap();
+    }
+    assert_eq!(wide.to_bytes(), portable.to_bytes());
+    let (a, b) = (wide.solution(), portable.solution());
+    for o in OUTPUTS {
+        assert_eq!((o.get)(&a).to_bits(), (o.get)(&b).to_bits(), "{}", o.name);
+    }
+}

@@ -114,15 +114,17 @@ def bounds_section(figures):
         if instr and ipc and clock:
             line += (f" Per sample: {instr:,.0f} instructions at {ipc:.1f} per cycle "
                      f"({clock:.1f} GHz)")
-            line += (f", {moves:.0f} % of the most executed ones register moves and shuffles of "
-                     f"the baseline x86-64 (SSE2) code." if moves else ".")
+            line += (f", {moves:.0f} % of the most executed ones register moves and "
+                     f"shuffles." if moves else ".")
         line += (" Not from this run, measured once by changing the source and running "
                  "tests/optimised.rs: the rule that the optimised path stay within 1e-12 of the "
                  "reference pins the attitude arithmetic: re-associating its quaternion products "
                  "moves the gyro-z-bias estimate by 1.9e-12 of its scale, normalising by a "
                  "reciprocal instead of a division the accelerometer-x-bias estimate by 1.8e-12 "
-                 "(the weakly observable biases carry the attitude's round-off); the whole "
-                 "filter built for x86-64-v3 (AVX2, FMA) gives different bits.")
+                 "(the weakly observable biases carry the attitude's round-off). The step runs "
+                 "an AVX2 build where the CPU has one (the same IEEE operations, the same bits: "
+                 "tests/optimised.rs); fused multiply-adds, which round once instead of twice, "
+                 "are not used because they would change the results.")
         out.append(line)
     full, only = val("fmu_host_us"), val("fmu_host_step_only_us")
     if full and only:
@@ -493,7 +495,7 @@ def main():
         if "scalar_nofma_gflops" in peak:
             add("Limit", "fraction_of_scalar", "fraction of the unfused scalar peak",
                 100 * achieved / peak["scalar_nofma_gflops"], "%",
-                "achieved / scalar mul+add peak (what the default Rust target emits)")
+                "achieved / scalar mul+add peak (the filter's arithmetic: mostly scalar, never fused)")
         need = fps100 * 20e6 / 1e9
         add("Limit", "gflops_needed_for_target",
             "GFLOP/s the 20 M samples/s target needs with today's flop count", need, "GFLOP/s",
