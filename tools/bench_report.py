@@ -612,7 +612,7 @@ def main():
             sum(v for k2, v in other.items() if "libm" in k2), "instructions",
             "tools/bench_mix.py")
         tops = mix["top_mnemonics_per_sample"]
-        moves = sum(v for m, v in tops.items() if re.match(r"(mov|unpck|shuf)", m))
+        moves = sum(v for m, v in tops.items() if re.match(r"v?(mov|unpck|shuf|perm|broadcast|insert|extract)", m))
         add("Profile", "moves_share", "share of moves and shuffles (of the top 25 mnemonics)",
             100 * moves / mix["instructions_per_sample"], "%",
             "mov*, unpck*, shuf* per sample / instructions per sample (emlog-ins code)")
