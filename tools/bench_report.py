@@ -103,9 +103,10 @@ def bounds_section(figures):
     if per_sample and dep and ind:
         budget = 1e9 / 20e6
         line = (f"- **Native core.** The target is {budget:.0f} ns per IMU sample; the filter "
-                f"takes {per_sample:.0f} ns. The mechanization step alone takes {dep:.1f} ns as "
-                f"the filter runs it (a dependent chain: each step needs the previous latitude, "
-                f"velocity and attitude) and {ind:.1f} ns when independent steps overlap, so "
+                f"takes {per_sample:.0f} ns. The mechanization step alone (criterion, its portable "
+                f"build) takes {dep:.1f} ns as the filter runs it (a dependent chain: each step "
+                f"needs the previous latitude, velocity and attitude) and {ind:.1f} ns when "
+                f"independent steps overlap, so "
                 f"{100 * (dep - ind) / dep:.0f} % of it is the latency of its critical path "
                 f"(latitude → earth quantities → transport rate → frame rotation → two "
                 f"quaternion products → specific-force rotation → mid-step → position). It is "
