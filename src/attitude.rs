@@ -35,26 +35,36 @@ pub fn quat_mul(a: &Quat, b: &Quat) -> Quat {
     )
 }
 
+/// Coefficients of the series of cos(a/2) and sin(a/2)/a in a² (reciprocal constants).
+pub(crate) mod series {
+    pub const C1: f64 = 1.0 / 8.0;
+    pub const C2: f64 = 1.0 / 384.0;
+    pub const C3: f64 = 1.0 / 46_080.0;
+    pub const C4: f64 = 1.0 / 10_321_920.0;
+    pub const S1: f64 = 1.0 / 48.0;
+    pub const S2: f64 = 1.0 / 3840.0;
+    pub const S3: f64 = 1.0 / 645_120.0;
+    pub const S4: f64 = 1.0 / 185_794_560.0;
+}
+
+/// `(cos(a/2), sin(a/2)/a)` for `a² = a2 < 1e-4` (|a| < 1e-2), by their series to O(a¹⁰) in
+/// Horner form; the first omitted terms are a¹⁰/3.7e9 and a¹⁰/4.0e10, below 3e-30.
+#[inline]
+pub(crate) fn half_angle_series(a2: f64) -> (f64, f64) {
+    use series::*;
+    (
+        1.0 - a2 * (C1 - a2 * (C2 - a2 * (C3 - a2 * C4))),
+        0.5 - a2 * (S1 - a2 * (S2 - a2 * (S3 - a2 * S4))),
+    )
+}
+
 /// Quaternion of the rotation vector `phi` \[rad\]: `[cos(|φ|/2), φ/|φ|·sin(|φ|/2)]` (eq. 5),
 /// evaluated with a series near zero.
 #[inline]
 pub fn quat_from_rotation_vector(phi: &Vector3<f64>) -> Quat {
     let a2 = phi.norm_squared();
     let (c, s_over_a) = if a2 < 1e-4 {
-        // |φ| < 1e-2: cos(a/2) and sin(a/2)/a by their series to O(a¹⁰) in Horner form; the
-        // first omitted terms are a¹⁰/3.7e9 and a¹⁰/4.0e10, below 3e-30.
-        const C1: f64 = 1.0 / 8.0;
-        const C2: f64 = 1.0 / 384.0;
-        const C3: f64 = 1.0 / 46_080.0;
-        const C4: f64 = 1.0 / 10_321_920.0;
-        const S1: f64 = 1.0 / 48.0;
-        const S2: f64 = 1.0 / 3840.0;
-        const S3: f64 = 1.0 / 645_120.0;
-        const S4: f64 = 1.0 / 185_794_560.0;
-        (
-            1.0 - a2 * (C1 - a2 * (C2 - a2 * (C3 - a2 * C4))),
-            0.5 - a2 * (S1 - a2 * (S2 - a2 * (S3 - a2 * S4))),
-        )
+        half_angle_series(a2)
     } else {
         let a = a2.sqrt();
         ((0.5 * a).cos(), (0.5 * a).sin() / a)
@@ -284,13 +294,8 @@ mod tests {
 
     #[test]
     fn quat_mul_has_the_bits_of_the_written_formula() {
-        let mut seed = 11u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 2.0
-        };
+        let mut rng = crate::rng::Rng::new(11);
+        let mut rnd = || 2.0 * rng.uniform() - 1.0;
         for _ in 0..100_000 {
             let a = Quat::new(rnd(), rnd(), rnd(), rnd());
             let b = Quat::new(rnd(), rnd(), rnd(), 1e-7 * rnd());

@@ -251,6 +251,30 @@ pub const INPUT_NAMES: [&str; 7] = [
     "log.speed",
 ];
 
+/// One call's inputs, as [`Filter::step`] received them, passed between its stages.
+#[derive(Clone, Copy)]
+struct StepInput<'a> {
+    dt: f64,
+    gyro: &'a [f64; 3],
+    accel: &'a [f64; 3],
+    log_speed: f64,
+    log_valid: bool,
+}
+
+impl<'a> StepInput<'a> {
+    /// `(dt, gyro, accel, log_speed, log_valid)`.
+    #[inline(always)]
+    fn parts(self) -> (f64, &'a [f64; 3], &'a [f64; 3], f64, bool) {
+        (
+            self.dt,
+            self.gyro,
+            self.accel,
+            self.log_speed,
+            self.log_valid,
+        )
+    }
+}
+
 /// The E.M.-log-aided strapdown INS with its 15-state Kalman filter.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Filter {
@@ -413,12 +437,19 @@ impl Filter {
         log_speed: f64,
         log_valid: bool,
     ) -> Result<(), InputError> {
+        let x = StepInput {
+            dt,
+            gyro,
+            accel,
+            log_speed,
+            log_valid,
+        };
         #[cfg(target_arch = "x86_64")]
         if !self.portable && std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2 (checked just above).
-            return unsafe { self.step_avx2(dt, gyro, accel, log_speed, log_valid) };
+            return unsafe { self.step_avx2(x) };
         }
-        self.step_portable(dt, gyro, accel, log_speed, log_valid)
+        self.step_portable(x)
     }
 
     /// [`Filter::step`] compiled for AVX2 (its 3-operand forms and wider registers), without
@@ -429,26 +460,14 @@ impl Filter {
     /// The CPU must support AVX2.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn step_avx2(
-        &mut self,
-        dt: f64,
-        gyro: &[f64; 3],
-        accel: &[f64; 3],
-        log_speed: f64,
-        log_valid: bool,
-    ) -> Result<(), InputError> {
-        self.step_portable(dt, gyro, accel, log_speed, log_valid)
+    unsafe fn step_avx2(&mut self, x: StepInput<'_>) -> Result<(), InputError> {
+        self.step_portable(x)
     }
 
+    /// The step, for any instruction set (inlined into [`Filter::step`] and its AVX2 build).
     #[inline(always)]
-    fn step_portable(
-        &mut self,
-        dt: f64,
-        gyro: &[f64; 3],
-        accel: &[f64; 3],
-        log_speed: f64,
-        log_valid: bool,
-    ) -> Result<(), InputError> {
+    fn step_portable(&mut self, x: StepInput<'_>) -> Result<(), InputError> {
+        let (dt, gyro, accel, log_speed, _) = x.parts();
         if !inputs_plausible(dt, gyro, accel, log_speed, &self.cfg) {
             check_inputs(dt, gyro, accel, log_speed, &self.cfg)?;
         }
@@ -460,7 +479,7 @@ impl Filter {
         let tol = 1e-9 * self.grid_dt.min(self.cfg.imu_max_step);
         let h = dt.min(self.cfg.imu_max_step);
         if !reaches_grid && dt > tol && dt - h <= tol && h < (self.grid_dt - self.acc_dt) - tol {
-            return self.step_inside_interval(dt, gyro, accel, log_speed, log_valid);
+            return self.step_inside_interval(x);
         }
         // A step is a transaction: if its result leaves the valid domain, or if it panics, the
         // filter is put back as it was. Only the mechanization's part changes between grid
@@ -475,7 +494,7 @@ impl Filter {
             self.log_time,
         );
         let outcome = catch_unwind(AssertUnwindSafe(|| {
-            self.advance(dt, gyro, accel, log_speed, log_valid);
+            self.advance(x);
             self.check_domain(reaches_grid)
         }));
         if !matches!(outcome, Ok(Ok(()))) {
@@ -502,14 +521,8 @@ impl Filter {
     /// [`Filter::step`] for a step of at most `imu.max_step` that ends before the next grid
     /// point: one mechanization step, committed only if its result is in the valid domain.
     #[inline(always)]
-    fn step_inside_interval(
-        &mut self,
-        dt: f64,
-        gyro: &[f64; 3],
-        accel: &[f64; 3],
-        log_speed: f64,
-        log_valid: bool,
-    ) -> Result<(), InputError> {
+    fn step_inside_interval(&mut self, x: StepInput<'_>) -> Result<(), InputError> {
+        let (dt, gyro, accel, log_speed, log_valid) = x.parts();
         let (bg, ba) = (&self.est.gyro_bias, &self.est.accel_bias);
         let w = Vector3::new(gyro[0] - bg[0], gyro[1] - bg[1], gyro[2] - bg[2]);
         let f = Vector3::new(accel[0] - ba[0], accel[1] - ba[1], accel[2] - 0.0);
@@ -566,14 +579,8 @@ impl Filter {
     }
 
     /// The step itself (inputs already checked).
-    fn advance(
-        &mut self,
-        dt: f64,
-        gyro: &[f64; 3],
-        accel: &[f64; 3],
-        log_speed: f64,
-        log_valid: bool,
-    ) {
+    fn advance(&mut self, x: StepInput<'_>) {
+        let (dt, gyro, accel, log_speed, log_valid) = x.parts();
         let gyro = Vector3::from_row_slice(gyro);
         let accel = Vector3::from_row_slice(accel);
         let max_step = self.cfg.imu_max_step;
@@ -1259,13 +1266,8 @@ mod tests {
             });
             c.cholesky().is_some()
         };
-        let mut seed = 3u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut rng = crate::rng::Rng::new(3);
+        let mut rnd = || rng.uniform() - 0.5;
         let (mut psd, mut not) = (0, 0);
         for case in 0..400 {
             let a = Mat15::from_fn(|_, _| rnd());

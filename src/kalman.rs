@@ -124,13 +124,8 @@ mod tests {
     #[test]
     fn the_low_rank_joseph_form_equals_the_dense_one() {
         // A random symmetric positive definite P, a dense H, and also a non-optimal gain.
-        let mut seed = 7u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut rng = crate::rng::Rng::new(7);
+        let mut rnd = || rng.uniform() - 0.5;
         let a = Mat15::from_fn(|_, _| rnd());
         let p = a * a.transpose() + Mat15::identity() * 0.1;
         let h = MatH::from_fn(|_, _| rnd());

@@ -282,25 +282,16 @@ impl HotEarth {
 /// [`quat_from_rotation_vector`], to which it defers away from zero).
 #[inline]
 fn rotation_quat(phi: [f64; 3], a2: f64) -> Quat {
-    if a2 < 1e-4 {
-        // The series of `quat_from_rotation_vector`, in the same order.
-        const C1: f64 = 1.0 / 8.0;
-        const C2: f64 = 1.0 / 384.0;
-        const C3: f64 = 1.0 / 46_080.0;
-        const C4: f64 = 1.0 / 10_321_920.0;
-        const S1: f64 = 1.0 / 48.0;
-        const S2: f64 = 1.0 / 3840.0;
-        const S3: f64 = 1.0 / 645_120.0;
-        const S4: f64 = 1.0 / 185_794_560.0;
-        if a2 < 1e-8 {
-            // The navigation frame's rotation (|φ| ~ 1e-6): the dropped terms, below
-            // a2³/46080 < 3e-29, are far under half an ulp of the result.
-            let c = 1.0 - a2 * (C1 - a2 * C2);
-            let s = 0.5 - a2 * (S1 - a2 * S2);
-            return Quat::new(c, phi[0] * s, phi[1] * s, phi[2] * s);
-        }
-        let c = 1.0 - a2 * (C1 - a2 * (C2 - a2 * (C3 - a2 * C4)));
-        let s = 0.5 - a2 * (S1 - a2 * (S2 - a2 * (S3 - a2 * S4)));
+    if a2 < 1e-8 {
+        // The navigation frame's rotation (|φ| ~ 1e-6): the series of
+        // `quat_from_rotation_vector` to its second term; the dropped ones, below
+        // a2³/46080 < 3e-29, are far under half an ulp of the result.
+        use crate::attitude::series::*;
+        let c = 1.0 - a2 * (C1 - a2 * C2);
+        let s = 0.5 - a2 * (S1 - a2 * S2);
+        Quat::new(c, phi[0] * s, phi[1] * s, phi[2] * s)
+    } else if a2 < 1e-4 {
+        let (c, s) = crate::attitude::half_angle_series(a2);
         Quat::new(c, phi[0] * s, phi[1] * s, phi[2] * s)
     } else {
         quat_from_rotation_vector(&Vector3::from(phi))
