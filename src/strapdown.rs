@@ -47,8 +47,8 @@ pub struct NavState {
 /// part in no comparison (`==` is always true).
 #[derive(Clone, Copy, Debug)]
 pub struct LatitudeMemo {
-    /// The anchor's key `⌊L·2¹⁶⌋` (towards zero), or `i64::MIN` when empty.
-    key: i64,
+    /// The anchor's key `⌊L·2¹⁶⌋` (towards zero), `None` when empty.
+    key: Option<i64>,
     /// The height the radii were filled for (its bits).
     h_bits: u64,
     /// The anchor latitude \[rad\].
@@ -70,7 +70,7 @@ pub struct LatitudeMemo {
 impl Default for LatitudeMemo {
     fn default() -> Self {
         LatitudeMemo {
-            key: i64::MIN,
+            key: None,
             h_bits: 0,
             lat: 0.0,
             sin: 0.0,
@@ -104,7 +104,7 @@ impl LatitudeMemo {
     fn anchor(&mut self, lat: f64, h: f64) -> f64 {
         // Saturating conversion; a NaN latitude gives key 0 and NaN results.
         let key = (lat * Self::SCALE) as i64;
-        if key != self.key || h.to_bits() != self.h_bits {
+        if Some(key) != self.key || h.to_bits() != self.h_bits {
             self.refill(key, h);
         }
         lat - self.lat
@@ -163,7 +163,7 @@ impl LatitudeMemo {
         }
         let monomial = |a: [f64; 4]| [a[0] - a[2], a[1] - 3.0 * a[3], 2.0 * a[2], 4.0 * a[3]];
         *self = LatitudeMemo {
-            key,
+            key: Some(key),
             h_bits: h.to_bits(),
             lat,
             sin,
@@ -476,6 +476,15 @@ mod tests {
             lat += 3.3e-6;
         }
         assert!(LatitudeMemo::default().sin_cos(f64::NAN).0.is_nan());
+        // Latitudes whose key saturates (never valid states) give no finite nonsense from an
+        // empty memo, and the memo recovers.
+        for lat in [f64::NEG_INFINITY, -1e300, 1e300, f64::INFINITY, f64::NAN] {
+            let mut m = LatitudeMemo::default();
+            let e = m.earth(lat, 0.0);
+            assert!(!(e.sin_lat.is_finite() && e.cos_lat.is_finite()), "{lat}");
+            let (s, c) = m.sin_cos(0.5);
+            assert_eq!((s, c), LatitudeMemo::default().sin_cos(0.5));
+        }
     }
 
     #[test]
