@@ -40,11 +40,13 @@ pub struct NavState {
 /// about 100 m). At `L = anchor + δ` (|δ| < 2⁻¹⁶): `sin L`, `cos L` follow from the anchor's
 /// by a Taylor offset (truncation error δ⁴/24 < 3e-21), and `1/(R_m + h)`, `1/(R_t + h)`
 /// (and, within ±74.5°, `1/cos L` and `tan L`) from cubics in `u = δ·2¹⁶ ∈ (−1, 1)` that
-/// interpolate them at the four Chebyshev nodes of that interval (interpolation error below 1e-21 relative: their fourth derivatives are of
-/// order e²; with the rounding of the node values, within 2e-15 of a direct computation).
-/// What the memo gives does not depend on what it held before (a refill is a pure
-/// function of the anchor and `h`), so a restored or fresh memo gives the same bits. It takes
-/// part in no comparison (`==` is always true).
+/// interpolate them at the four Chebyshev nodes of that interval. The interpolation error is
+/// f⁗·(2⁻¹⁶)⁴/(24·8): below 1e-21 of the radii (their fourth derivatives are of order e²)
+/// and below 1e-17 of `1/cos L`, `tan L` within ±74.5°; with the rounding of the node
+/// values, the memo is within 2e-15 of a direct computation. What the memo gives does not
+/// depend on what it held before (a refill is a pure function of the anchor and `h`), so a
+/// restored or fresh memo gives the same bits. It takes part in no comparison (`==` is
+/// always true).
 #[derive(Clone, Copy, Debug)]
 pub struct LatitudeMemo {
     /// The anchor's key `⌊L·2¹⁶⌋` (towards zero), `None` when empty.
