@@ -350,7 +350,11 @@ pub fn step_cached(
     let half = |x: [f64; 3]| [0.5 * x[0], 0.5 * x[1], 0.5 * x[2]];
     let q_b_half = rotation_quat(half(phi_b), 0.25 * a2_b);
     let q_n_half = rotation_quat(half(phi_n), 0.25 * a2_n);
-    let q_mid = quat_mul(&quat_mul(&q_n_half, &nav.q_bn), &q_b_half);
+    // The mid-step attitude only rotates f^b: associated as q_n ⊗ (Q ⊗ q_b), its body part
+    // runs beside the earth-rate chain (a rounding difference within tests/optimised.rs's
+    // bound). The full step keeps the reference's association: the filter's estimates are
+    // sensitive to the attitude's own round-off (re-associating it costs 1.9e-12).
+    let q_mid = quat_mul(&q_n_half, &quat_mul(&nav.q_bn, &q_b_half));
     let q_new = quat_mul(
         &quat_mul(&rotation_quat(phi_n, a2_n), &nav.q_bn),
         &rotation_quat(phi_b, a2_b),
