@@ -251,6 +251,28 @@ pub const INPUT_NAMES: [&str; 7] = [
     "log.speed",
 ];
 
+/// What changes between grid points ([`Filter::interval_state`]): navigation state, time
+/// since the grid point, ∫f dt, ∫ω dt, ∫log dt and valid-log time.
+type IntervalState = (NavState, f64, Vector3<f64>, Vector3<f64>, f64, f64);
+
+/// One mechanization sub-step of `nav`: the reference scheme, or the optimised one with the
+/// filter's latitude memo.
+#[inline(always)]
+fn mechanize(
+    reference: bool,
+    memo: &mut LatitudeMemo,
+    nav: &mut NavState,
+    h: f64,
+    w: &Vector3<f64>,
+    f: &Vector3<f64>,
+) {
+    if reference {
+        strapdown::step_reference(nav, h, w, f);
+    } else {
+        strapdown::step_cached(nav, memo, h, w, f);
+    }
+}
+
 /// One call's inputs, as [`Filter::step`] received them, passed between its stages.
 #[derive(Clone, Copy)]
 struct StepInput<'a> {
@@ -472,10 +494,8 @@ impl Filter {
             check_inputs(dt, gyro, accel, log_speed, &self.cfg)?;
         }
         let reaches_grid = self.acc_dt + dt >= self.grid_dt * (1.0 - 1e-9);
-        // The common case: one mechanization step inside the grid interval (exactly what
-        // `advance` does for it), with only the navigation state to commit.
-        // (The conditions under which `advance` makes exactly one sub-step, of `dt`, that
-        // does not reach the grid point.)
+        // The common case, with only the navigation state to commit: the conditions under which
+        // `advance` makes exactly one sub-step, of `dt`, that does not reach the grid point.
         let tol = 1e-9 * self.grid_dt.min(self.cfg.imu_max_step);
         let h = dt.min(self.cfg.imu_max_step);
         if !reaches_grid && dt > tol && dt - h <= tol && h < (self.grid_dt - self.acc_dt) - tol {
@@ -485,14 +505,7 @@ impl Filter {
         // filter is put back as it was. Only the mechanization's part changes between grid
         // points, so a full copy is needed only when the step reaches one (every ~1 s).
         let full_backup = reaches_grid.then(|| self.clone());
-        let nav_backup = (
-            self.nav,
-            self.acc_dt,
-            self.acc_f,
-            self.acc_w,
-            self.log_sum,
-            self.log_time,
-        );
+        let interval_backup = self.interval_state();
         let outcome = catch_unwind(AssertUnwindSafe(|| {
             self.advance(x);
             self.check_domain(reaches_grid)
@@ -500,16 +513,7 @@ impl Filter {
         if !matches!(outcome, Ok(Ok(()))) {
             match full_backup {
                 Some(b) => *self = b,
-                None => {
-                    (
-                        self.nav,
-                        self.acc_dt,
-                        self.acc_f,
-                        self.acc_w,
-                        self.log_sum,
-                        self.log_time,
-                    ) = nav_backup
-                }
+                None => self.set_interval_state(interval_backup),
             }
         }
         match outcome {
@@ -523,29 +527,72 @@ impl Filter {
     #[inline(always)]
     fn step_inside_interval(&mut self, x: StepInput<'_>) -> Result<(), InputError> {
         let (dt, gyro, accel, log_speed, log_valid) = x.parts();
-        let (bg, ba) = (&self.est.gyro_bias, &self.est.accel_bias);
-        let w = Vector3::new(gyro[0] - bg[0], gyro[1] - bg[1], gyro[2] - bg[2]);
-        let f = Vector3::new(accel[0] - ba[0], accel[1] - ba[1], accel[2] - 0.0);
+        let (w, f) = self.compensate(gyro, accel);
         let mut nav = self.nav;
-        if self.reference {
-            strapdown::step_reference(&mut nav, dt, &w, &f);
-        } else {
-            strapdown::step_cached(&mut nav, &mut self.memo, dt, &w, &f);
-        }
+        mechanize(self.reference, &mut self.memo, &mut nav, dt, &w, &f);
         if !nav_in_domain(&nav) {
             return Err(InputError::Diverged {
                 what: "navigation solution",
             });
         }
         self.nav = nav;
-        self.acc_dt += dt;
-        self.acc_f += f * dt;
-        self.acc_w += w * dt;
-        if log_valid {
-            self.log_sum += log_speed * dt;
-            self.log_time += dt;
-        }
+        self.accumulate(dt, &w, &f, log_speed, log_valid);
         Ok(())
+    }
+
+    /// What changes between grid points: the navigation state and the interval's sums.
+    #[inline(always)]
+    fn interval_state(&self) -> IntervalState {
+        (
+            self.nav,
+            self.acc_dt,
+            self.acc_f,
+            self.acc_w,
+            self.log_sum,
+            self.log_time,
+        )
+    }
+
+    /// Puts back what [`Filter::interval_state`] saved.
+    #[inline(always)]
+    fn set_interval_state(&mut self, s: IntervalState) {
+        (
+            self.nav,
+            self.acc_dt,
+            self.acc_f,
+            self.acc_w,
+            self.log_sum,
+            self.log_time,
+        ) = s;
+    }
+
+    /// A sample compensated with the estimated sensor biases: `(ω_ib^b, f^b)`.
+    #[inline(always)]
+    fn compensate(&self, gyro: &[f64; 3], accel: &[f64; 3]) -> (Vector3<f64>, Vector3<f64>) {
+        let ba = &self.est.accel_bias;
+        (
+            Vector3::from_row_slice(gyro) - self.est.gyro_bias,
+            Vector3::from_row_slice(accel) - Vector3::new(ba[0], ba[1], 0.0),
+        )
+    }
+
+    /// Adds a sub-step of `h` \[s\] to the interval's sums (time, ∫f dt, ∫ω dt, log).
+    #[inline(always)]
+    fn accumulate(
+        &mut self,
+        h: f64,
+        w: &Vector3<f64>,
+        f: &Vector3<f64>,
+        log_speed: f64,
+        log_valid: bool,
+    ) {
+        self.acc_dt += h;
+        self.acc_f += f * h;
+        self.acc_w += w * h;
+        if log_valid {
+            self.log_sum += log_speed * h;
+            self.log_time += h;
+        }
     }
 
     /// Whether the state after a step is inside the valid domain (the covariance and the
@@ -581,8 +628,6 @@ impl Filter {
     /// The step itself (inputs already checked).
     fn advance(&mut self, x: StepInput<'_>) {
         let (dt, gyro, accel, log_speed, log_valid) = x.parts();
-        let gyro = Vector3::from_row_slice(gyro);
-        let accel = Vector3::from_row_slice(accel);
         let max_step = self.cfg.imu_max_step;
         let tol = 1e-9 * self.grid_dt.min(max_step);
         let mut remaining = dt;
@@ -595,21 +640,11 @@ impl Filter {
             } else if remaining - h <= tol {
                 h = remaining;
             }
-            let w = gyro - self.est.gyro_bias;
-            let f = accel - Vector3::new(self.est.accel_bias[0], self.est.accel_bias[1], 0.0);
-            if self.reference {
-                strapdown::step_reference(&mut self.nav, h, &w, &f);
-            } else {
-                strapdown::step_cached(&mut self.nav, &mut self.memo, h, &w, &f);
-            }
-            self.acc_dt += h;
-            self.acc_f += f * h;
-            self.acc_w += w * h;
+            // (Per sub-step: a grid point's update changes the estimates.)
+            let (w, f) = self.compensate(gyro, accel);
+            mechanize(self.reference, &mut self.memo, &mut self.nav, h, &w, &f);
+            self.accumulate(h, &w, &f, log_speed, log_valid);
             remaining -= h;
-            if log_valid {
-                self.log_sum += log_speed * h;
-                self.log_time += h;
-            }
             if reach {
                 self.grid_point(log_speed, log_valid);
             }
