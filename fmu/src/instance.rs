@@ -529,19 +529,17 @@ fn role_in(roles: &[Option<Role>], vr: fmi2ValueReference) -> Option<Role> {
 }
 
 /// The variable of type `t` with reference `vr`, or the refusal that says why there is none.
-#[inline]
 fn var(t: VarType, vr: fmi2ValueReference) -> Outcome<&'static Variable> {
-    match md::find(t, vr) {
-        Some(v) => Ok(v),
-        None => Err(why_not(t, vr)),
-    }
+    lookup(t, vr).map_err(|e| Refusal::error(e.to_string()))
 }
 
+/// Why `vr` has no role of type `t` (the role table and [`lookup`] agree, so this is
+/// [`lookup`]'s reason).
 #[cold]
 fn why_not(t: VarType, vr: fmi2ValueReference) -> Refusal {
-    match lookup(t, vr) {
-        Err(e) => Refusal::error(e.to_string()),
-        Ok(v) => Refusal::error(format!("{} could not be resolved (internal error)", v.name)),
+    match var(t, vr) {
+        Err(r) => r,
+        Ok(v) => Refusal::error(format!("{} has no role (internal error)", v.name)),
     }
 }
 

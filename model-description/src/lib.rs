@@ -34,8 +34,8 @@ mod xml;
 
 pub use html::documentation_html;
 pub use table::{
-    display_unit_factor, find, lookup, role, roles, unit_definitions, variables, Causality,
-    DisplayUnit, Initial, LookupError, Role, Start, UnitDefinition, VarType, Variability, Variable,
+    display_unit_factor, lookup, roles, unit_definitions, variables, Causality, DisplayUnit,
+    Initial, LookupError, Role, Start, UnitDefinition, VarType, Variability, Variable,
     LOG_VALID_VR, OUTPUT_VR_BASE, PARAMETER_VR_BASE,
 };
 pub use xml::{guid_for, model_description_xml, model_description_xml_for};

@@ -512,35 +512,16 @@ impl fmt::Display for LookupError {
 
 impl std::error::Error for LookupError {}
 
-/// The variable of type `wanted` with value reference `vr`, if there is one: [`lookup`]
-/// without the reason (`Some` exactly when [`lookup`] is `Ok`), for hot paths.
-#[inline]
-pub fn find(wanted: VarType, vr: u32) -> Option<&'static Variable> {
-    let t = table();
-    let &i = t.dense.get(vr as usize)?;
-    let v = t.vars.get(i)?;
-    (v.var_type == wanted).then_some(v)
-}
-
-/// The roles of the variables of type `t`, indexed by value reference (`None`: no variable
-/// of that type): [`role`] for a whole call at once.
+/// The roles of the variables of type `t`, indexed by value reference: `roles(t)[vr]` is
+/// `Some` exactly when [`lookup`]`(t, vr)` is `Ok`, and then that variable's role. The getters'
+/// and setters' dispatch (a call's table fetched once, no variable record touched).
 #[inline]
 pub fn roles(t: VarType) -> &'static [Option<Role>] {
     &table().roles[type_index(t)]
 }
 
-/// The role of the variable of type `wanted` with value reference `vr`, if there is one:
-/// `Some` exactly when [`lookup`] is `Ok` (then it is that variable's role). The getters'
-/// and setters' hot path.
-#[inline]
-pub fn role(wanted: VarType, vr: u32) -> Option<Role> {
-    table().roles[type_index(wanted)]
-        .get(vr as usize)
-        .copied()
-        .flatten()
-}
-
 /// The variable of type `wanted` with value reference `vr`.
+#[inline]
 pub fn lookup(wanted: VarType, vr: u32) -> Result<&'static Variable, LookupError> {
     let t = table();
     let v = t

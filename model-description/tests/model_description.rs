@@ -302,17 +302,15 @@ fn value_references_are_unique_and_lookup_checks_the_type() {
     assert!(e.to_string().contains("log.valid"), "{e}");
     let e = lookup(VarType::Integer, 999_999).unwrap_err();
     assert!(e.to_string().contains("999999"), "{e}");
-    // The hot-path `find` agrees with `lookup` everywhere (every type, every reference up to
-    // past the last one, and the extremes).
+    // The role table agrees with `lookup` everywhere (every type, every reference up to past
+    // the last one, and the extremes).
     for t in [VarType::Real, VarType::Integer, VarType::Boolean] {
         for vr in (0..5000).chain([u32::MAX - 1, u32::MAX]) {
-            assert_eq!(find(t, vr), lookup(t, vr).ok(), "{t:?} {vr}");
             assert_eq!(
-                role(t, vr),
+                roles(t).get(vr as usize).copied().flatten(),
                 lookup(t, vr).ok().map(|v| v.role),
                 "{t:?} {vr}"
             );
-            assert_eq!(roles(t).get(vr as usize).copied().flatten(), role(t, vr));
         }
     }
 }
