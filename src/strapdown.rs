@@ -112,14 +112,6 @@ impl LatitudeMemo {
         lat - self.lat
     }
 
-    /// `(sin L, cos L)` of the latitude `lat` \[rad\].
-    #[inline]
-    pub fn sin_cos(&mut self, lat: f64) -> (f64, f64) {
-        let h = f64::from_bits(self.h_bits);
-        let d = self.anchor(lat, h);
-        offset_sin_cos(self.sin, self.cos, d)
-    }
-
     /// The earth quantities at latitude `lat` \[rad\] and height `h` \[m\].
     #[inline]
     fn earth(&mut self, lat: f64, h: f64) -> HotEarth {
@@ -180,7 +172,7 @@ impl LatitudeMemo {
 }
 
 /// `(sin(a + d), cos(a + d))` from `sin a`, `cos a` for a small `d` \[rad\], with sin and cos
-/// of `d` by their series to third order (as [`earth::EarthPoint::offset`]).
+/// of `d` by their series to third order (relative error ≲ d⁴/24).
 #[inline]
 fn offset_sin_cos(sin_a: f64, cos_a: f64, d: f64) -> (f64, f64) {
     let d2 = 0.5 * d * d;
@@ -471,8 +463,14 @@ mod tests {
         let mut warm = LatitudeMemo::default();
         let mut lat = -1.4;
         while lat < 1.4 {
-            let (s, c) = warm.sin_cos(lat);
-            let fresh = LatitudeMemo::default().sin_cos(lat);
+            let (s, c) = {
+                let e = warm.earth(lat, 0.0);
+                (e.sin_lat, e.cos_lat)
+            };
+            let fresh = {
+                let e = LatitudeMemo::default().earth(lat, 0.0);
+                (e.sin_lat, e.cos_lat)
+            };
             assert_eq!(
                 (s.to_bits(), c.to_bits()),
                 (fresh.0.to_bits(), fresh.1.to_bits())
@@ -481,15 +479,22 @@ mod tests {
             assert!((s - rs).abs() <= 4e-16 && (c - rc).abs() <= 4e-16, "{lat}");
             lat += 3.3e-6;
         }
-        assert!(LatitudeMemo::default().sin_cos(f64::NAN).0.is_nan());
+        assert!(LatitudeMemo::default()
+            .earth(f64::NAN, 0.0)
+            .sin_lat
+            .is_nan());
         // Latitudes whose key saturates (never valid states) give no finite nonsense from an
         // empty memo, and the memo recovers.
         for lat in [f64::NEG_INFINITY, -1e300, 1e300, f64::INFINITY, f64::NAN] {
             let mut m = LatitudeMemo::default();
             let e = m.earth(lat, 0.0);
             assert!(!(e.sin_lat.is_finite() && e.cos_lat.is_finite()), "{lat}");
-            let (s, c) = m.sin_cos(0.5);
-            assert_eq!((s, c), LatitudeMemo::default().sin_cos(0.5));
+            let (s, c) = {
+                let e = m.earth(0.5, 0.0);
+                (e.sin_lat, e.cos_lat)
+            };
+            let e = LatitudeMemo::default().earth(0.5, 0.0);
+            assert_eq!((s, c), (e.sin_lat, e.cos_lat));
         }
     }
 
