@@ -7,7 +7,7 @@ use criterion::{black_box, criterion_group, criterion_main, BatchSize, Criterion
 use emlog_ins::aiding::{log_measurement, LogEstimates};
 use emlog_ins::analysis::{draw_scenario, paper_truth};
 use emlog_ins::config::{Config, QuaternionBlock};
-use emlog_ins::error_model::{discretize, process_noise_density, system_matrix, Nominal};
+use emlog_ins::error_model::{discretize, process_noise_density, system_matrix, Mat15, Nominal};
 use emlog_ins::kalman;
 use emlog_ins::sim::{Sample, SensorSim, TruthState};
 use emlog_ins::strapdown::{self, LatitudeMemo, NavState};
@@ -55,6 +55,14 @@ fn nominal(t: &TruthState, w: Vector3<f64>, f: Vector3<f64>) -> Nominal {
     }
 }
 
+/// F and the noise density at a nominal point (the start of every propagation).
+fn error_model(nom: &Nominal, cfg: &Config) -> (Mat15, Mat15) {
+    (
+        system_matrix(nom, QuaternionBlock::Derived),
+        process_noise_density(nom, cfg.noise_accel, cfg.noise_gyro, cfg.sigma0_current),
+    )
+}
+
 fn benches(c: &mut Criterion) {
     let cfg = Config::default();
     let (t, nav, w, f) = turn_point();
@@ -76,13 +84,7 @@ fn benches(c: &mut Criterion) {
         b.iter_batched_ref(
             || p0,
             |p| {
-                let fm = system_matrix(black_box(&nom), QuaternionBlock::Derived);
-                let q = process_noise_density(
-                    &nom,
-                    cfg.noise_accel,
-                    cfg.noise_gyro,
-                    cfg.sigma0_current,
-                );
+                let (fm, q) = error_model(black_box(&nom), &cfg);
                 let (phi, qd) = discretize(&fm, &q, 1.0, nom.tau, cfg.sigma0_current);
                 kalman::propagate(p, &phi, &qd);
             },
@@ -198,13 +200,7 @@ fn bench_matrix(c: &mut Criterion) {
         b.iter_batched_ref(
             || p0,
             |p| {
-                let fm = system_matrix(black_box(&nom), QuaternionBlock::Derived);
-                let q = process_noise_density(
-                    &nom,
-                    cfg.noise_accel,
-                    cfg.noise_gyro,
-                    cfg.sigma0_current,
-                );
+                let (fm, q) = error_model(black_box(&nom), &cfg);
                 emlog_ins::error_model::propagate_blocked(
                     p,
                     &fm,
