@@ -29,16 +29,10 @@ import xml.etree.ElementTree as ET
 import numpy as np
 from fmpy.fmi2 import FMU2Slave
 
-INPUT_NAMES = [
-    "imu.gyro_x",
-    "imu.gyro_y",
-    "imu.gyro_z",
-    "imu.accel_x",
-    "imu.accel_y",
-    "imu.accel_z",
-    "log.speed",
-]
-HEADER = "time,dt," + ",".join(INPUT_NAMES) + ",log.valid"
+import emlog_fmu  # tools/emlog_fmu.py, beside this script
+
+# The FMU's input names and the inputs.csv reader of the project's fmpy helpers.
+INPUT_NAMES = emlog_fmu.INPUT_REALS
 
 
 def read_model(fmu_dir):
@@ -53,14 +47,8 @@ def read_model(fmu_dir):
 
 
 def read_inputs(path, max_samples):
-    with open(path) as f:
-        header = f.readline().strip()
-    if header != HEADER:
-        raise SystemExit(f"{path}: unexpected header {header!r}")
-    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    if max_samples:
-        data = data[:max_samples]
-    return data
+    data = emlog_fmu.read_inputs(path)
+    return data[:max_samples] if max_samples else data
 
 
 def read_params(path):
