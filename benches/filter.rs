@@ -4,14 +4,14 @@
 //! 1500 s / (time of `paper_scenario_1500s_100hz`).
 
 use criterion::{black_box, criterion_group, criterion_main, BatchSize, Criterion};
-use emlog_ins::aiding::{log_measurement, LogEstimates};
-use emlog_ins::analysis::{draw_scenario, paper_truth};
-use emlog_ins::config::{Config, QuaternionBlock};
-use emlog_ins::error_model::{discretize, process_noise_density, system_matrix, Mat15, Nominal};
-use emlog_ins::kalman;
-use emlog_ins::sim::{Sample, SensorSim, TruthState};
-use emlog_ins::strapdown::{self, LatitudeMemo, NavState};
-use emlog_ins::Filter;
+use emlog_ins_core::aiding::{log_measurement, LogEstimates};
+use emlog_ins_core::analysis::{draw_scenario, paper_truth};
+use emlog_ins_core::config::{Config, QuaternionBlock};
+use emlog_ins_core::error_model::{discretize, process_noise_density, system_matrix, Mat15, Nominal};
+use emlog_ins_core::kalman;
+use emlog_ins_core::sim::{Sample, SensorSim, TruthState};
+use emlog_ins_core::strapdown::{self, LatitudeMemo, NavState};
+use emlog_ins_core::Filter;
 use nalgebra::{Vector2, Vector3};
 
 fn samples(rate: f64, seconds: f64) -> (Config, Vec<Sample>) {
@@ -166,7 +166,7 @@ fn benches(c: &mut Criterion) {
 // Benchmarks of `tools/bench` (its report reads target/criterion/*/new/estimates.json).
 
 /// Runs the whole filter over `s` from a fresh filter; returns the final solution.
-fn run_all(cfg: &Config, s: &[Sample]) -> emlog_ins::Solution {
+fn run_all(cfg: &Config, s: &[Sample]) -> emlog_ins_core::Solution {
     let mut f = Filter::new(cfg).unwrap();
     for s in s {
         f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
@@ -201,7 +201,7 @@ fn bench_matrix(c: &mut Criterion) {
             || p0,
             |p| {
                 let (fm, q) = error_model(black_box(&nom), &cfg);
-                emlog_ins::error_model::propagate_blocked(
+                emlog_ins_core::error_model::propagate_blocked(
                     p,
                     &fm,
                     &q,
@@ -256,7 +256,7 @@ const MC_DURATION: f64 = 300.0;
 /// A Monte Carlo campaign of independent runs on 1 and on 2 worker threads.
 fn bench_monte_carlo(c: &mut Criterion) {
     use criterion::SamplingMode;
-    use emlog_ins::analysis::{monte_carlo, McSettings, ScenarioOptions};
+    use emlog_ins_core::analysis::{monte_carlo, McSettings, ScenarioOptions};
     use std::time::Duration;
 
     let cfg = Config::default();

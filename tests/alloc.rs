@@ -10,11 +10,11 @@
 //! `cargo test --release -p emlog-ins --test alloc -- --nocapture` also prints a
 //! `BENCH_MEMORY {...}` line that `tools/bench` puts into its report.
 
-use emlog_ins::analysis::draw_scenario;
-use emlog_ins::config::Config;
-use emlog_ins::filter::{KF_STATUS_INFLATED, KF_STATUS_REJECTED};
-use emlog_ins::sim::{Sample, SensorSim};
-use emlog_ins::{Filter, Solution};
+use emlog_ins_core::analysis::draw_scenario;
+use emlog_ins_core::config::Config;
+use emlog_ins_core::filter::{KF_STATUS_INFLATED, KF_STATUS_REJECTED};
+use emlog_ins_core::sim::{Sample, SensorSim};
+use emlog_ins_core::{Filter, Solution};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 

@@ -1,14 +1,14 @@
 //! The filter under faults: log outliers, dropouts, a failed log, NaN bursts, and a day-long
 //! run for covariance health.
 
-use emlog_ins::analysis::{draw_scenario, McScenario};
-use emlog_ins::config::Config;
-use emlog_ins::earth::wrap_pi;
-use emlog_ins::filter::{
+use emlog_ins_core::analysis::{draw_scenario, McScenario};
+use emlog_ins_core::config::Config;
+use emlog_ins_core::earth::wrap_pi;
+use emlog_ins_core::filter::{
     Filter, KF_STATUS_COASTING, KF_STATUS_INFLATED, KF_STATUS_NORMAL, KF_STATUS_REJECTED,
 };
-use emlog_ins::sim::{Sample, SensorSim};
-use emlog_ins::Solution;
+use emlog_ins_core::sim::{Sample, SensorSim};
+use emlog_ins_core::Solution;
 
 const RATE: f64 = 50.0;
 
@@ -303,7 +303,7 @@ fn a_day_long_run_keeps_the_covariance_healthy() {
             .unwrap();
         if n % 3000 == 0 {
             let sol = f.solution();
-            for o in emlog_ins::outputs::OUTPUTS {
+            for o in emlog_ins_core::outputs::OUTPUTS {
                 assert!(
                     (o.get)(&sol).is_finite(),
                     "{} not finite at {} s",

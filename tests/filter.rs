@@ -1,15 +1,15 @@
 //! Behaviour of the running filter: schedule, step-size independence, bad input, state
 //! serialisation, covariance properties.
 
-use emlog_ins::analysis::{draw_scenario, paper_truth};
-use emlog_ins::config::{Config, ConfigError};
-use emlog_ins::filter::{DecodeError, Filter, InputError, KF_STATUS_COASTING, KF_STATUS_NORMAL};
-use emlog_ins::sim::{SensorErrors, SensorSim};
-use emlog_ins::state::Q0;
+use emlog_ins_core::analysis::{draw_scenario, paper_truth};
+use emlog_ins_core::config::{Config, ConfigError};
+use emlog_ins_core::filter::{DecodeError, Filter, InputError, KF_STATUS_COASTING, KF_STATUS_NORMAL};
+use emlog_ins_core::sim::{SensorErrors, SensorSim};
+use emlog_ins_core::state::Q0;
 
 const GRAVITY_UP: [f64; 3] = [0.0, 0.0, -9.8];
 
-fn scenario_samples(seconds: f64) -> (Config, Vec<emlog_ins::sim::Sample>) {
+fn scenario_samples(seconds: f64) -> (Config, Vec<emlog_ins_core::sim::Sample>) {
     let sc = draw_scenario(&Config::default(), 11, seconds + 10.0);
     let samples = SensorSim::new(&sc.truth, sc.errors, 50.0, sc.noise_seed)
         .take((seconds * 50.0) as usize)
@@ -17,7 +17,7 @@ fn scenario_samples(seconds: f64) -> (Config, Vec<emlog_ins::sim::Sample>) {
     (sc.filter_cfg, samples)
 }
 
-fn run(cfg: &Config, samples: &[emlog_ins::sim::Sample]) -> Filter {
+fn run(cfg: &Config, samples: &[emlog_ins_core::sim::Sample]) -> Filter {
     let mut f = Filter::new(cfg).unwrap();
     for s in samples {
         f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
@@ -59,7 +59,7 @@ fn updates_run_every_kf_period_while_the_log_is_valid() {
     assert!((f.time() - 30.0).abs() < 1e-9);
     let invalid: Vec<_> = samples
         .iter()
-        .map(|s| emlog_ins::sim::Sample {
+        .map(|s| emlog_ins_core::sim::Sample {
             log_valid: false,
             ..*s
         })
@@ -90,7 +90,7 @@ fn coarser_steps_with_the_same_held_inputs_are_the_same_filter() {
     let (a, b) = (coarse.solution(), fine.solution());
     assert_eq!(a.kf.updates, b.kf.updates);
     let close = |x: f64, y: f64| (x - y).abs() <= 1e-9 * x.abs().max(y.abs()) + 1e-15;
-    for spec in emlog_ins::outputs::OUTPUTS {
+    for spec in emlog_ins_core::outputs::OUTPUTS {
         let (x, y) = ((spec.get)(&a), (spec.get)(&b));
         assert!(close(x, y), "{}: {x} vs {y}", spec.name);
     }
@@ -191,7 +191,7 @@ fn truncated_corrupted_and_foreign_states_are_rejected() {
     // model variant (first), the grid counter (after P) and the Kalman counters (8th to 4th
     // from the end); the smoothed-log slot (11th from the end) uses NaN for "no reading yet".
     let words = (bytes.len() - 8) / 8;
-    let grid_counter = 1 + emlog_ins::config::PARAMETERS.len() + 19 + 225;
+    let grid_counter = 1 + emlog_ins_core::config::PARAMETERS.len() + 19 + 225;
     let skip = [
         0,
         grid_counter,
@@ -267,7 +267,7 @@ fn an_indefinite_covariance_is_repaired_and_reported() {
     let c = 10.0 * (p[(0, 0)] * p[(1, 1)]).sqrt();
     assert!(c > 0.0);
     let mut bytes = f.to_bytes();
-    let p0 = 8 + 8 * (1 + emlog_ins::config::PARAMETERS.len() + 19);
+    let p0 = 8 + 8 * (1 + emlog_ins_core::config::PARAMETERS.len() + 19);
     for idx in [1, 15] {
         // Column-major: (1, 0) is entry 1, (0, 1) is entry 15.
         bytes[p0 + 8 * idx..p0 + 8 * idx + 8].copy_from_slice(&c.to_le_bytes());
@@ -284,7 +284,7 @@ fn an_indefinite_covariance_is_repaired_and_reported() {
     }
     let sol = g.solution();
     assert_eq!(sol.kf.repairs, 1);
-    assert_eq!(sol.kf.status, emlog_ins::filter::KF_STATUS_REPAIRED);
+    assert_eq!(sol.kf.status, emlog_ins_core::filter::KF_STATUS_REPAIRED);
     let eig = g.covariance().symmetric_eigen();
     assert!(eig
         .eigenvalues
@@ -302,12 +302,12 @@ fn a_step_that_would_leave_the_valid_domain_is_refused_and_changes_nothing() {
         ..Config::default()
     };
     let mut f = Filter::new(&cfg).unwrap();
-    let level = [5.0, 0.0, -emlog_ins::earth::gravity(cfg.init_latitude, 0.0)];
+    let level = [5.0, 0.0, -emlog_ins_core::earth::gravity(cfg.init_latitude, 0.0)];
     let mut refused = None;
     for _ in 0..10 {
         let before = f.to_bytes();
         match f.step(60.0, &[0.0; 3], &level, 0.0, false) {
-            Ok(()) => assert!(f.nav().lat <= emlog_ins::filter::MAX_LATITUDE),
+            Ok(()) => assert!(f.nav().lat <= emlog_ins_core::filter::MAX_LATITUDE),
             Err(e) => {
                 assert!(matches!(e, InputError::Diverged { .. }), "{e}");
                 assert!(e.to_string().contains("valid domain"), "{e}");

@@ -2,13 +2,13 @@
 //! points of the paper's trajectory (straight, inside each turn, after the turns) and at a
 //! point with lateral specific force, sideslip and non-zero log-error estimates.
 
-use emlog_ins::aiding::{log_measurement, LogEstimates};
-use emlog_ins::analysis::paper_truth;
-use emlog_ins::attitude::{dcm, Quat};
-use emlog_ins::config::{Config, QuaternionBlock};
-use emlog_ins::error_model::{system_matrix, Nominal};
-use emlog_ins::state::*;
-use emlog_ins::strapdown::derivatives;
+use emlog_ins_core::aiding::{log_measurement, LogEstimates};
+use emlog_ins_core::analysis::paper_truth;
+use emlog_ins_core::attitude::{dcm, Quat};
+use emlog_ins_core::config::{Config, QuaternionBlock};
+use emlog_ins_core::error_model::{system_matrix, Nominal};
+use emlog_ins_core::state::*;
+use emlog_ins_core::strapdown::derivatives;
 use nalgebra::{SVector, Vector2, Vector3};
 
 type X = SVector<f64, N>;
@@ -54,7 +54,7 @@ fn nominal_points() -> Vec<(String, Nominal)> {
     }
     // An off-trajectory point: tilted, with lateral specific force, a vertical velocity and a
     // non-zero height, to exercise every entry.
-    let q = emlog_ins::attitude::quat_from_euler(&Vector3::new(0.05, -0.03, 2.0));
+    let q = emlog_ins_core::attitude::quat_from_euler(&Vector3::new(0.05, -0.03, 2.0));
     out.push((
         "tilted".into(),
         Nominal {

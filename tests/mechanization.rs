@@ -1,13 +1,13 @@
 //! The strapdown mechanization against exact trajectories.
 
-use emlog_ins::analysis::paper_truth;
-use emlog_ins::attitude::euler_from_quat;
-use emlog_ins::config::Config;
-use emlog_ins::earth::{self, wrap_pi};
-use emlog_ins::rng::Rng;
-use emlog_ins::sim::{KnotSeries, SensorErrors, SensorSim, TrajectorySpec, Truth};
-use emlog_ins::strapdown::{self, NavState};
-use emlog_ins::units::{ARCSEC, DEG, G0};
+use emlog_ins_core::analysis::paper_truth;
+use emlog_ins_core::attitude::euler_from_quat;
+use emlog_ins_core::config::Config;
+use emlog_ins_core::earth::{self, wrap_pi};
+use emlog_ins_core::rng::Rng;
+use emlog_ins_core::sim::{KnotSeries, SensorErrors, SensorSim, TrajectorySpec, Truth};
+use emlog_ins_core::strapdown::{self, NavState};
+use emlog_ins_core::units::{ARCSEC, DEG, G0};
 use nalgebra::Vector3;
 
 /// Runs the bare mechanization on the truth's samples; returns (max horizontal position

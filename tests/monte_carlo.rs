@@ -1,8 +1,8 @@
 //! A short Monte Carlo of the full nonlinear filter on simulated sensors (the long one is
 //! `emlog-ins-tools montecarlo --runs 50`): the filter's sigmas must describe its errors.
 
-use emlog_ins::analysis::{consistency, monte_carlo, McSettings};
-use emlog_ins::config::Config;
+use emlog_ins_core::analysis::{consistency, monte_carlo, McSettings};
+use emlog_ins_core::config::Config;
 
 #[test]
 fn short_monte_carlo_is_consistent_after_600_s() {
@@ -41,8 +41,8 @@ fn short_monte_carlo_is_consistent_after_600_s() {
 #[test]
 fn chi_square_band_matches_tables() {
     // χ²(48) 2.5 % and 97.5 % points: 30.755 and 69.023.
-    let lo = emlog_ins::analysis::chi2_quantile(48.0, -1.959_964);
-    let hi = emlog_ins::analysis::chi2_quantile(48.0, 1.959_964);
+    let lo = emlog_ins_core::analysis::chi2_quantile(48.0, -1.959_964);
+    let hi = emlog_ins_core::analysis::chi2_quantile(48.0, 1.959_964);
     assert!(
         (lo - 30.755).abs() < 0.1 && (hi - 69.023).abs() < 0.1,
         "{lo} {hi}"

@@ -3,11 +3,11 @@
 //! output agrees to 1e-12 relative (largest difference over the run divided by the output's
 //! largest magnitude over the run, so that values crossing zero are judged on their scale).
 
-use emlog_ins::analysis::draw_scenario;
-use emlog_ins::config::Config;
-use emlog_ins::outputs::OUTPUTS;
-use emlog_ins::sim::SensorSim;
-use emlog_ins::Filter;
+use emlog_ins_core::analysis::draw_scenario;
+use emlog_ins_core::config::Config;
+use emlog_ins_core::outputs::OUTPUTS;
+use emlog_ins_core::sim::SensorSim;
+use emlog_ins_core::Filter;
 
 #[test]
 fn optimised_path_matches_the_reference_on_the_paper_scenario() {

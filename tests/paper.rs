@@ -1,10 +1,10 @@
 //! The paper's covariance analysis (section 5), against an independent analysis of the same
 //! model and against the paper's table.
 
-use emlog_ins::analysis::{
+use emlog_ins_core::analysis::{
     covariance_analysis, estimation_percent, record_at, sigma_by_key, SigmaRecord,
 };
-use emlog_ins::config::{Config, QuaternionBlock};
+use emlog_ins_core::config::{Config, QuaternionBlock};
 
 fn percent(records: &[SigmaRecord], key: &str, t: f64) -> f64 {
     let s0 = sigma_by_key(&records[0].sigma, key).unwrap();

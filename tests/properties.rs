@@ -3,9 +3,9 @@
 //! accepted input keeps every output finite. The long campaigns are cargo-fuzz targets
 //! (`tools/fuzz`).
 
-use emlog_ins::config::Config;
-use emlog_ins::outputs::OUTPUTS;
-use emlog_ins::Filter;
+use emlog_ins_core::config::Config;
+use emlog_ins_core::outputs::OUTPUTS;
+use emlog_ins_core::Filter;
 use proptest::prelude::*;
 use std::sync::OnceLock;
 
@@ -13,10 +13,10 @@ use std::sync::OnceLock;
 fn warm() -> &'static (Filter, Vec<u8>) {
     static WARM: OnceLock<(Filter, Vec<u8>)> = OnceLock::new();
     WARM.get_or_init(|| {
-        let sc = emlog_ins::analysis::draw_scenario(&Config::default(), 3, 100.0);
+        let sc = emlog_ins_core::analysis::draw_scenario(&Config::default(), 3, 100.0);
         let mut f = Filter::new(&sc.filter_cfg).unwrap();
         for s in
-            emlog_ins::sim::SensorSim::new(&sc.truth, sc.errors, 50.0, sc.noise_seed).take(2_000)
+            emlog_ins_core::sim::SensorSim::new(&sc.truth, sc.errors, 50.0, sc.noise_seed).take(2_000)
         {
             f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
                 .unwrap();

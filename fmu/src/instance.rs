@@ -5,10 +5,10 @@
 //! lives in [`call`]; the model-specific behaviour is in the methods of [`Sim`].
 
 use crate::fmi2::*;
-use emlog_ins::config::{Config, PARAMETERS};
-use emlog_ins::filter::{check_inputs, INPUT_NAMES};
-use emlog_ins::outputs::OUTPUTS;
-use emlog_ins::{Filter, Solution};
+use emlog_ins_core::config::{Config, PARAMETERS};
+use emlog_ins_core::filter::{check_inputs, INPUT_NAMES};
+use emlog_ins_core::outputs::OUTPUTS;
+use emlog_ins_core::{Filter, Solution};
 use emlog_ins_model_description::{
     self as md, lookup, Causality, Role, VarType, Variable, LOG_ALL, LOG_CATEGORIES, LOG_EVENTS,
     LOG_STATUS_DISCARD, LOG_STATUS_ERROR, LOG_STATUS_WARNING,

@@ -1,8 +1,8 @@
 //! # EmLogIns — the emlog-ins navigation filter as an FMI 2.0 Co-Simulation FMU
 //!
-//! This crate is the FMU's binary (`libEmLogIns.so`, packaged as
+//! This crate is the FMU's binary (`libemlog_ins_fmu.so`, packaged as
 //! `binaries/linux64/EmLogIns.so`): the 34 functions of FMI 2.0 Co-Simulation around the
-//! core's [`emlog_ins::Filter`]. The variables, their value references and the GUID come from
+//! core's [`emlog_ins_core::Filter`]. The variables, their value references and the GUID come from
 //! the one table of [`emlog_ins_model_description`], which also writes `modelDescription.xml`.
 //!
 //! ## Layers

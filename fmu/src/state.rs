@@ -24,8 +24,8 @@
 //! any mismatch is an error that names it.
 
 use crate::instance::{FmiState, Sim, N_INPUTS};
-use emlog_ins::config::{Config, PARAMETERS};
-use emlog_ins::Filter;
+use emlog_ins_core::config::{Config, PARAMETERS};
+use emlog_ins_core::Filter;
 
 /// Magic of a serialized state.
 pub(crate) const MAGIC: &[u8; 8] = b"EMLIFMU\0";
@@ -190,7 +190,7 @@ pub(crate) fn deserialize(bytes: &[u8], guid: &str) -> Result<Sim, String> {
     let tol = r.f64("tolerance")?;
     let mut inputs = [0.0; N_INPUTS];
     for (k, x) in inputs.iter_mut().enumerate() {
-        *x = r.f64(&format!("held input {}", emlog_ins::filter::INPUT_NAMES[k]))?;
+        *x = r.f64(&format!("held input {}", emlog_ins_core::filter::INPUT_NAMES[k]))?;
     }
     let log_valid = r.flag("log.valid")?;
     let m = r.u32("parameter count")? as usize;

@@ -4,12 +4,12 @@
 mod common;
 
 use common::*;
-use emlog_ins::Filter;
-use EmLogIns::fmi2::fmi2Status;
+use emlog_ins_core::Filter;
+use emlog_ins_fmu::fmi2::fmi2Status;
 
 /// An instance after initialization and a few steps of the scenario, its core twin, and
 /// the remaining samples.
-fn running() -> (Fmu, Filter, Vec<emlog_ins::sim::Sample>) {
+fn running() -> (Fmu, Filter, Vec<emlog_ins_core::sim::Sample>) {
     let (params, samples) = scenario(6.0, 50.0, 11);
     let f = Fmu::new("bad");
     f.initialize(Some(6.0), &params);

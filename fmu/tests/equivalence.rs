@@ -5,8 +5,8 @@
 mod common;
 
 use common::*;
-use emlog_ins::sim::Sample;
-use emlog_ins::Filter;
+use emlog_ins_core::sim::Sample;
+use emlog_ins_core::Filter;
 
 fn core_run(params: &[(&str, f64)], samples: &[Sample]) -> Vec<(Vec<f64>, Vec<i32>)> {
     let mut core = Filter::new(&config_of(params)).unwrap();

@@ -4,11 +4,11 @@
 mod common;
 
 use common::*;
-use emlog_ins::sim::Sample;
+use emlog_ins_core::sim::Sample;
 use emlog_ins_model_description::guid;
 use std::ptr;
-use EmLogIns::fmi2::*;
-use EmLogIns::*;
+use emlog_ins_fmu::fmi2::*;
+use emlog_ins_fmu::*;
 
 const SPLIT: usize = 400;
 
@@ -237,7 +237,7 @@ fn bad_byte_strings_are_rejected_and_the_instance_stays_usable() {
     reject(&b, "time is not finite");
     // A non-FMU byte string, and the core's own filter bytes alone.
     reject(b"hello world, this is not a state", "bad magic");
-    let core = emlog_ins::Filter::new(&config_of(&params))
+    let core = emlog_ins_core::Filter::new(&config_of(&params))
         .unwrap()
         .to_bytes();
     reject(&core, "bad magic");

@@ -4,12 +4,12 @@
 mod common;
 
 use common::*;
-use emlog_ins::Filter;
+use emlog_ins_core::Filter;
 use emlog_ins_model_description::{guid, variables, Causality, Start};
 use std::ffi::{c_int, CStr, CString};
 use std::ptr;
-use EmLogIns::fmi2::*;
-use EmLogIns::*;
+use emlog_ins_fmu::fmi2::*;
+use emlog_ins_fmu::*;
 
 #[test]
 fn version_and_platform() {

@@ -21,9 +21,9 @@ mod sequence;
 
 /// The crates the shared fuzz modules use, under the names they expect.
 mod deps {
-    pub use emlog_ins as ins;
+    pub use emlog_ins_core as ins;
     pub use emlog_ins_model_description as md;
-    pub use EmLogIns as fmu;
+    pub use emlog_ins_fmu as fmu;
 }
 
 use proptest::prelude::*;

@@ -6,8 +6,8 @@ mod common;
 
 use common::*;
 use std::ptr;
-use EmLogIns::fmi2::*;
-use EmLogIns::*;
+use emlog_ins_fmu::fmi2::*;
+use emlog_ins_fmu::*;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum S {

@@ -19,5 +19,5 @@ pub mod deps {
     pub use emlog_ins as capi;
     pub use emlog_ins_core as ins;
     pub use emlog_ins_model_description as md;
-    pub use EmLogIns as fmu;
+    pub use emlog_ins_fmu as fmu;
 }

@@ -10,8 +10,8 @@
 //! [`Variable::role`]), so the binary and the XML cannot drift apart.
 //!
 //! The table is derived from the core's tables: the inputs from
-//! [`emlog_ins::filter::INPUT_NAMES`] (plus the Boolean `log.valid`), the parameters from
-//! [`emlog_ins::config::PARAMETERS`] and the outputs from [`emlog_ins::outputs::OUTPUTS`],
+//! [`emlog_ins_core::filter::INPUT_NAMES`] (plus the Boolean `log.valid`), the parameters from
+//! [`emlog_ins_core::config::PARAMETERS`] and the outputs from [`emlog_ins_core::outputs::OUTPUTS`],
 //! each block in the core's order.
 //!
 //! ## Value references
@@ -40,9 +40,9 @@ pub use table::{
 };
 pub use xml::{guid_for, model_description_xml, model_description_xml_for};
 
-pub use emlog_ins::config::PARAMETERS;
-pub use emlog_ins::filter::INPUT_NAMES;
-pub use emlog_ins::outputs::OUTPUTS;
+pub use emlog_ins_core::config::PARAMETERS;
+pub use emlog_ins_core::filter::INPUT_NAMES;
+pub use emlog_ins_core::outputs::OUTPUTS;
 
 use std::sync::OnceLock;
 

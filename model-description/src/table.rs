@@ -1,9 +1,9 @@
 //! The variable table and the unit definitions.
 
-use emlog_ins::config::{Quantity, PARAMETERS};
-use emlog_ins::filter::INPUT_NAMES;
-use emlog_ins::outputs::{OutputKind, OUTPUTS};
-use emlog_ins::units::{DEG, DEG_PER_HOUR, G0};
+use emlog_ins_core::config::{Quantity, PARAMETERS};
+use emlog_ins_core::filter::INPUT_NAMES;
+use emlog_ins_core::outputs::{OutputKind, OUTPUTS};
+use emlog_ins_core::units::{DEG, DEG_PER_HOUR, G0};
 use std::fmt;
 use std::sync::OnceLock;
 

@@ -1,9 +1,9 @@
 //! The model description read back with quick-xml and checked against the table, the core's
 //! tables and the FMI rules; the GUID's stability and sensitivity.
 
-use emlog_ins::config::PARAMETERS;
-use emlog_ins::filter::INPUT_NAMES;
-use emlog_ins::outputs::{OutputKind, OUTPUTS};
+use emlog_ins_core::config::PARAMETERS;
+use emlog_ins_core::filter::INPUT_NAMES;
+use emlog_ins_core::outputs::{OutputKind, OUTPUTS};
 use emlog_ins_model_description::*;
 use quick_xml::events::Event;
 use quick_xml::Reader;

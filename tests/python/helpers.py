@@ -19,7 +19,7 @@ from emlog_fmu import Instance, Package  # noqa: E402
 
 TARGET = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
 FMU = TARGET / "fmu" / "EmLogIns.fmu"
-SO = TARGET / "release" / "libEmLogIns.so"
+SO = TARGET / "release" / "libemlog_ins_fmu.so"
 TOOLS = TARGET / "release" / "emlog-ins-tools"
 
 #: The paper's scenario: seed and duration of tools/run-paper.

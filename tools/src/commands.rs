@@ -1,14 +1,14 @@
 //! The subcommands.
 
-use emlog_ins::analysis::{
+use emlog_ins_core::analysis::{
     self, consistency, covariance_analysis, estimation_percent, record_at, sigma_by_key,
     McSettings, MC_COMPONENTS, MC_GROUPS, PAPER_PERCENT, SUMMARY_KEYS,
 };
-use emlog_ins::config::{Config, QuaternionBlock, PARAMETERS};
-use emlog_ins::outputs::OUTPUTS;
-use emlog_ins::sim::{SensorErrors, SensorSim};
-use emlog_ins::units::{ARCMIN, DEG, DEG_PER_HOUR, FOOT};
-use emlog_ins::Filter;
+use emlog_ins_core::config::{Config, QuaternionBlock, PARAMETERS};
+use emlog_ins_core::outputs::OUTPUTS;
+use emlog_ins_core::sim::{SensorErrors, SensorSim};
+use emlog_ins_core::units::{ARCMIN, DEG, DEG_PER_HOUR, FOOT};
+use emlog_ins_core::Filter;
 use serde_json::{json, Map, Value};
 use std::fmt::Write as _;
 use std::fs;
@@ -522,7 +522,7 @@ fn simulate(args: &[String]) -> Result<()> {
         "initial_misalignment_rad": {
             "roll": filter_cfg.init_roll - truth.state(0.0).euler[0],
             "pitch": filter_cfg.init_pitch - truth.state(0.0).euler[1],
-            "heading": emlog_ins::earth::wrap_pi(filter_cfg.init_heading - truth.state(0.0).euler[2]),
+            "heading": emlog_ins_core::earth::wrap_pi(filter_cfg.init_heading - truth.state(0.0).euler[2]),
         },
     });
     write_file(

@@ -3,16 +3,16 @@
 
 #![allow(dead_code)]
 
-use emlog_ins::config::Config;
-use emlog_ins::rng::Rng;
-use emlog_ins::sim::{Sample, SensorErrors, SensorSim, TrajectorySpec, Truth};
-use emlog_ins::units::DEG;
+use emlog_ins_core::config::Config;
+use emlog_ins_core::rng::Rng;
+use emlog_ins_core::sim::{Sample, SensorErrors, SensorSim, TrajectorySpec, Truth};
+use emlog_ins_core::units::DEG;
 use emlog_ins_model_description::{self as md, guid, VarType};
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::ptr;
 use std::sync::Mutex;
-use EmLogIns::fmi2::*;
-use EmLogIns::*;
+use emlog_ins_fmu::fmi2::*;
+use emlog_ins_fmu::*;
 
 pub use fmi2Status::*;
 
@@ -118,13 +118,13 @@ pub fn integer_outputs() -> Vec<fmi2ValueReference> {
 }
 
 /// The values of every output of a core solution, in the FMU's order (reals, then integers).
-pub fn solution_values(s: &emlog_ins::Solution) -> (Vec<f64>, Vec<i32>) {
+pub fn solution_values(s: &emlog_ins_core::Solution) -> (Vec<f64>, Vec<i32>) {
     let mut reals = Vec::new();
     let mut ints = Vec::new();
-    for o in emlog_ins::outputs::OUTPUTS {
+    for o in emlog_ins_core::outputs::OUTPUTS {
         match o.kind {
-            emlog_ins::outputs::OutputKind::Real(_) => reals.push((o.get)(s)),
-            emlog_ins::outputs::OutputKind::Integer => ints.push((o.get)(s) as i32),
+            emlog_ins_core::outputs::OutputKind::Real(_) => reals.push((o.get)(s)),
+            emlog_ins_core::outputs::OutputKind::Integer => ints.push((o.get)(s) as i32),
         }
     }
     (reals, ints)
@@ -251,7 +251,7 @@ impl Fmu {
 
     /// Sets the inputs of a sample.
     pub fn set_sample(&self, s: &Sample) {
-        let names = emlog_ins::filter::INPUT_NAMES;
+        let names = emlog_ins_core::filter::INPUT_NAMES;
         let vrs: Vec<_> = names.iter().map(|n| vr(n)).collect();
         let v = [
             s.gyro[0],
