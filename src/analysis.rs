@@ -4,47 +4,45 @@
 use crate::attitude::{euler_from_quat, euler_jacobian};
 use crate::config::{Config, ConfigError};
 use crate::earth::wrap_pi;
-use crate::filter::{Filter, SigmaSolution};
+use crate::filter::Filter;
+use crate::solution::{quantities_of, Group, QuantitySpec, SigmaSolution, Solution, QUANTITIES};
+use crate::state::StateGroup;
 use crate::rng::Rng;
-use crate::sim::{SensorErrors, SensorSim, TrajectorySpec, Truth};
-use crate::state::{BAX, BGX, CN, Q0, SF, VN};
+use crate::sim::{SensorErrors, SensorSim, TrajectorySpec, Truth, TruthState};
+use crate::state::Q0;
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 
-/// The quantities the reports use, with the paper's names.
-pub const SUMMARY_KEYS: [&str; 12] = [
-    "gyro_bias_x",
-    "gyro_bias_y",
-    "gyro_bias_z",
-    "accel_bias_x",
-    "accel_bias_y",
-    "current_north",
-    "current_east",
-    "log_scale_factor",
-    "log_bias",
-    "roll",
-    "pitch",
-    "heading",
+/// The state groups of the paper's table, in its order.
+const PAPER_GROUP_ORDER: [StateGroup; 5] = [
+    StateGroup::GyroBias,
+    StateGroup::AccelBias,
+    StateGroup::Current,
+    StateGroup::Log,
+    StateGroup::Attitude,
 ];
 
-/// Reads a [`SUMMARY_KEYS`] quantity from a set of sigmas.
+/// The sigma quantities of [`crate::solution::QUANTITIES`], in table order.
+pub fn sigma_quantities() -> impl Iterator<Item = &'static QuantitySpec> {
+    quantities_of(Group::Sigma)
+}
+
+/// The quantities the reports use (`summary.json` keys, the paper's table): the sigmas of the
+/// paper's state groups in the paper's order, by short name (`gyro_bias_x`).
+pub fn summary_keys() -> Vec<&'static str> {
+    PAPER_GROUP_ORDER
+        .iter()
+        .flat_map(|&g| sigma_quantities().filter(move |q| q.state_group == Some(g)))
+        .map(|q| q.short_name())
+        .collect()
+}
+
+/// Reads a sigma by its short name (`heading` for `sigma.heading`).
 pub fn sigma_by_key(s: &SigmaSolution, key: &str) -> Option<f64> {
-    Some(match key {
-        "v_north" => s.v_north,
-        "v_east" => s.v_east,
-        "roll" => s.roll,
-        "pitch" => s.pitch,
-        "heading" => s.heading,
-        "accel_bias_x" => s.accel_bias_x,
-        "accel_bias_y" => s.accel_bias_y,
-        "gyro_bias_x" => s.gyro_bias_x,
-        "gyro_bias_y" => s.gyro_bias_y,
-        "gyro_bias_z" => s.gyro_bias_z,
-        "log_scale_factor" => s.log_scale_factor,
-        "log_bias" => s.log_bias,
-        "current_north" => s.current_north,
-        "current_east" => s.current_east,
-        _ => return None,
-    })
+    let q = sigma_quantities().find(|q| q.short_name() == key)?;
+    Some((q.get)(&Solution {
+        sigma: *s,
+        ..Solution::default()
+    }))
 }
 
 /// The paper's figures, `(key, time \[s\], percent)`; its text gives "accelerometer bias",
@@ -126,33 +124,45 @@ pub fn record_at(records: &[SigmaRecord], t: f64) -> &SigmaRecord {
 // ---------------------------------------------------------------------------------------
 // Monte Carlo.
 
-/// The error components a Monte Carlo run records, in order.
-pub const MC_COMPONENTS: [&str; 14] = [
-    "v_north",
-    "v_east",
-    "roll",
-    "pitch",
-    "heading",
-    "accel_bias_x",
-    "accel_bias_y",
-    "gyro_bias_x",
-    "gyro_bias_y",
-    "gyro_bias_z",
-    "log_scale_factor",
-    "log_bias",
-    "current_north",
-    "current_east",
-];
+/// Number of error components a Monte Carlo run records: one per sigma quantity.
+pub const MC_N: usize = count_sigmas();
 
-/// State groups for consistency statistics: name and indices into [`MC_COMPONENTS`].
-pub const MC_GROUPS: [(&str, &[usize]); 6] = [
-    ("velocity", &[0, 1]),
-    ("attitude", &[2, 3, 4]),
-    ("accel_bias", &[5, 6]),
-    ("gyro_bias", &[7, 8, 9]),
-    ("log", &[10, 11]),
-    ("current", &[12, 13]),
-];
+const fn count_sigmas() -> usize {
+    let mut n = 0;
+    let mut k = 0;
+    while k < QUANTITIES.len() {
+        if matches!(QUANTITIES[k].group, Group::Sigma) {
+            n += 1;
+        }
+        k += 1;
+    }
+    n
+}
+
+/// Number of consistency groups: one per state group.
+pub const MC_GROUPS_N: usize = StateGroup::ALL.len();
+
+/// The error components a Monte Carlo run records, in order: the sigma quantities' short
+/// names.
+pub fn mc_components() -> Vec<&'static str> {
+    sigma_quantities().map(|q| q.short_name()).collect()
+}
+
+/// The consistency groups: each state group with the indices of its components in
+/// [`mc_components`] order.
+pub fn mc_groups() -> Vec<(StateGroup, Vec<usize>)> {
+    StateGroup::ALL
+        .iter()
+        .map(|&g| {
+            let idx = sigma_quantities()
+                .enumerate()
+                .filter(|(_, q)| q.state_group == Some(g))
+                .map(|(k, _)| k)
+                .collect();
+            (g, idx)
+        })
+        .collect()
+}
 
 /// Monte Carlo settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -172,18 +182,18 @@ pub struct McSettings {
 }
 
 /// One recorded instant of one run: errors (estimate − truth) and the filter's sigmas, in
-/// [`MC_COMPONENTS`] order, and the NEES of every state group ([`MC_GROUPS`] order) with the
+/// [`mc_components`] order, and the NEES of every state group ([`mc_groups`] order) with the
 /// group's full covariance.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct McRecord {
     /// Time \[s\].
     pub t: f64,
     /// Errors.
-    pub error: [f64; 14],
+    pub error: [f64; MC_N],
     /// Sigmas.
-    pub sigma: [f64; 14],
+    pub sigma: [f64; MC_N],
     /// NEES per state group, `eᵀ P_g⁻¹ e`.
-    pub nees: [f64; 6],
+    pub nees: [f64; MC_GROUPS_N],
 }
 
 /// The seed of run `i` of a campaign seeded with `seed`.
@@ -289,79 +299,81 @@ pub fn run_scenario(
     Ok(out)
 }
 
+/// The error (estimate − truth) of the quantity that the sigma `key` bounds.
+fn error_of(key: &str, sol: &Solution, truth: &TruthState, e: &SensorErrors, att: &Vector3<f64>) -> f64 {
+    let (n, est) = (&sol.nav, &sol.est);
+    match key {
+        "v_north" => n.v_north - truth.v_n[0],
+        "v_east" => n.v_east - truth.v_n[1],
+        "roll" => wrap_pi(att[0] - truth.euler[0]),
+        "pitch" => wrap_pi(att[1] - truth.euler[1]),
+        "heading" => wrap_pi(att[2] - truth.euler[2]),
+        "accel_bias_x" => est.accel_bias_x - e.accel_bias[0],
+        "accel_bias_y" => est.accel_bias_y - e.accel_bias[1],
+        "gyro_bias_x" => est.gyro_bias_x - e.gyro_bias[0],
+        "gyro_bias_y" => est.gyro_bias_y - e.gyro_bias[1],
+        "gyro_bias_z" => est.gyro_bias_z - e.gyro_bias[2],
+        "log_scale_factor" => est.log_scale_factor - e.log_scale_factor,
+        "log_bias" => est.log_bias - e.log_bias,
+        "current_north" => est.current_north - truth.current[0],
+        "current_east" => est.current_east - truth.current[1],
+        _ => panic!("no Monte Carlo error is defined for sigma.{key}"),
+    }
+}
+
 fn mc_record(filter: &Filter, sc: &McScenario, t: f64) -> McRecord {
     let truth = sc.truth.state(t);
     let sol = filter.solution();
-    let e = &sc.errors;
     let q = filter.nav().q_bn;
     let att = euler_from_quat(&q);
-    let att_err = Vector3::new(
-        wrap_pi(att[0] - truth.euler[0]),
-        wrap_pi(att[1] - truth.euler[1]),
-        wrap_pi(att[2] - truth.euler[2]),
-    );
-    let error = [
-        sol.nav.v_north - truth.v_n[0],
-        sol.nav.v_east - truth.v_n[1],
-        att_err[0],
-        att_err[1],
-        att_err[2],
-        sol.est.accel_bias_x - e.accel_bias[0],
-        sol.est.accel_bias_y - e.accel_bias[1],
-        sol.est.gyro_bias_x - e.gyro_bias[0],
-        sol.est.gyro_bias_y - e.gyro_bias[1],
-        sol.est.gyro_bias_z - e.gyro_bias[2],
-        sol.est.log_scale_factor - e.log_scale_factor,
-        sol.est.log_bias - e.log_bias,
-        sol.est.current_north - truth.current[0],
-        sol.est.current_east - truth.current[1],
-    ];
-    let s = sol.sigma;
-    let sigma = [
-        s.v_north,
-        s.v_east,
-        s.roll,
-        s.pitch,
-        s.heading,
-        s.accel_bias_x,
-        s.accel_bias_y,
-        s.gyro_bias_x,
-        s.gyro_bias_y,
-        s.gyro_bias_z,
-        s.log_scale_factor,
-        s.log_bias,
-        s.current_north,
-        s.current_east,
-    ];
+    let mut error = [0.0; MC_N];
+    let mut sigma = [0.0; MC_N];
+    for (k, spec) in sigma_quantities().enumerate() {
+        error[k] = error_of(spec.short_name(), &sol, &truth, &sc.errors, &att);
+        sigma[k] = (spec.get)(&sol);
+    }
+    // NEES of each group with its full covariance: the P block of its states, for the
+    // attitude J P_qq Jᵀ (J = ∂(roll, pitch, heading)/∂q).
     let p = filter.covariance();
     let j = euler_jacobian(&q);
-    let p_att: Matrix3<f64> = j * p.fixed_view::<4, 4>(Q0, Q0) * j.transpose();
-    let nees3 = |m: Matrix3<f64>, e: Vector3<f64>| {
-        m.try_inverse()
-            .map_or(f64::NAN, |inv| (e.transpose() * inv * e)[(0, 0)])
-    };
-    let nees2 = |k: usize, e: Vector2<f64>| {
-        let m: Matrix2<f64> = p.fixed_view::<2, 2>(k, k).into_owned();
-        m.try_inverse()
-            .map_or(f64::NAN, |inv| (e.transpose() * inv * e)[(0, 0)])
-    };
-    let nees = [
-        nees2(VN, Vector2::new(error[0], error[1])),
-        nees3(p_att, att_err),
-        nees2(BAX, Vector2::new(error[5], error[6])),
-        nees3(
-            p.fixed_view::<3, 3>(BGX, BGX).into_owned(),
-            Vector3::new(error[7], error[8], error[9]),
-        ),
-        nees2(SF, Vector2::new(error[10], error[11])),
-        nees2(CN, Vector2::new(error[12], error[13])),
-    ];
+    let mut nees = [0.0; MC_GROUPS_N];
+    for (g, (group, idx)) in mc_groups().into_iter().enumerate() {
+        let states: Vec<usize> = group.states().collect();
+        let block = |a: usize, b: usize| p[(states[a], states[b])];
+        nees[g] = match (group, idx.len()) {
+            (StateGroup::Attitude, _) => {
+                let p_att: Matrix3<f64> = j * p.fixed_view::<4, 4>(Q0, Q0) * j.transpose();
+                nees_of(p_att, Vector3::from_fn(|i, _| error[idx[i]]))
+            }
+            (_, 2) => nees_of(
+                Matrix2::from_fn(block),
+                Vector2::from_fn(|i, _| error[idx[i]]),
+            ),
+            (_, 3) => nees_of(
+                Matrix3::from_fn(block),
+                Vector3::from_fn(|i, _| error[idx[i]]),
+            ),
+            (_, k) => panic!("no NEES for a group of {k} components"),
+        };
+    }
     McRecord {
         t,
         error,
         sigma,
         nees,
     }
+}
+
+/// `eᵀ M⁻¹ e`, NaN if `M` is singular.
+fn nees_of<const D: usize>(
+    m: nalgebra::SMatrix<f64, D, D>,
+    e: nalgebra::SVector<f64, D>,
+) -> f64
+where
+    nalgebra::Const<D>: nalgebra::ToTypenum,
+{
+    m.try_inverse()
+        .map_or(f64::NAN, |inv| (e.transpose() * inv * e)[(0, 0)])
 }
 
 /// Runs a Monte Carlo campaign; returns the records of each run.
@@ -403,11 +415,11 @@ pub struct Consistency {
     pub runs: usize,
     /// Time the statistics start \[s\].
     pub t_from: f64,
-    /// rms(error/σ) per group ([`MC_GROUPS`] order), over runs, times and components.
+    /// rms(error/σ) per group ([`mc_groups`] order), over runs, times and components.
     pub rms_normalized: Vec<(String, f64)>,
-    /// rms(error/σ) per component ([`MC_COMPONENTS`] order).
+    /// rms(error/σ) per component ([`mc_components`] order).
     pub rms_normalized_component: Vec<(String, f64)>,
-    /// Mean NEES per group ([`MC_GROUPS`] order) at the checked times.
+    /// Mean NEES per group ([`mc_groups`] order) at the checked times.
     pub nees: Vec<GroupNees>,
 }
 
@@ -442,7 +454,7 @@ pub fn chi2_quantile(k: f64, z: f64) -> f64 {
 /// Consistency statistics of a campaign from `t_from` \[s\] on; the NEES is checked at
 /// `nees_times`.
 pub fn consistency(runs: &[Vec<McRecord>], t_from: f64, nees_times: &[f64]) -> Consistency {
-    let mut comp = vec![(0.0, 0usize); 14];
+    let mut comp = vec![(0.0, 0usize); MC_N];
     for run in runs {
         for r in run.iter().filter(|r| r.t >= t_from - 1e-9) {
             for (k, c) in comp.iter_mut().enumerate() {
@@ -460,10 +472,11 @@ pub fn consistency(runs: &[Vec<McRecord>], t_from: f64, nees_times: &[f64]) -> C
         (s / n.max(1) as f64).sqrt()
     };
     let n = runs.len();
-    let nees = MC_GROUPS
+    let groups = mc_groups();
+    let nees = groups
         .iter()
         .enumerate()
-        .map(|(g, (name, idx))| {
+        .map(|(g, (group, idx))| {
             let mean = nees_times
                 .iter()
                 .map(|&t| {
@@ -481,7 +494,7 @@ pub fn consistency(runs: &[Vec<McRecord>], t_from: f64, nees_times: &[f64]) -> C
                 .collect();
             let k = (idx.len() * n) as f64;
             GroupNees {
-                group: name.to_string(),
+                group: group.name().to_string(),
                 dof: idx.len(),
                 band: (
                     chi2_quantile(k, -1.959_964) / n as f64,
@@ -494,11 +507,11 @@ pub fn consistency(runs: &[Vec<McRecord>], t_from: f64, nees_times: &[f64]) -> C
     Consistency {
         runs: n,
         t_from,
-        rms_normalized: MC_GROUPS
+        rms_normalized: groups
             .iter()
-            .map(|(g, idx)| (g.to_string(), rms(idx)))
+            .map(|(g, idx)| (g.name().to_string(), rms(idx)))
             .collect(),
-        rms_normalized_component: MC_COMPONENTS
+        rms_normalized_component: mc_components()
             .iter()
             .enumerate()
             .map(|(k, c)| (c.to_string(), rms(&[k])))

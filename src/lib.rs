@@ -6,7 +6,11 @@
 //! Data path: IMU sample and log reading → [`filter::Filter::step`] → strapdown
 //! mechanization ([`strapdown`]) → covariance propagation on a ≤ 1 s grid ([`error_model`],
 //! [`kalman`]) → every `kf.period` the log measurement ([`aiding`]) → Joseph update →
-//! feedback and reset → [`filter::Solution`].
+//! feedback and reset → the solution ([`solution`]).
+//!
+//! Two tables are the single source of the layout: [`state::STATES`] (the error states) and
+//! [`solution::QUANTITIES`] (the reported quantities); [`config::PARAMETERS`] is the one
+//! table of parameters.
 //!
 //! Units are SI everywhere (m, m/s, rad, rad/s, m/s²). Frames: body `b` (x forward,
 //! y starboard, z down) and local-level NED `n`.
@@ -19,12 +23,14 @@ pub mod earth;
 pub mod error_model;
 pub mod filter;
 pub mod kalman;
-pub mod outputs;
+#[doc(hidden)]
 pub mod rng;
 pub mod sim;
+pub mod solution;
 pub mod state;
 pub mod strapdown;
 pub mod units;
 
 pub use config::{Config, ConfigError};
-pub use filter::{Filter, InputError, Solution};
+pub use filter::{Filter, InputError};
+pub use solution::Solution;

@@ -1,127 +1,152 @@
-//! The error-state layout: the one table of the 15 filter states (order of PAPER.md), used by
-//! F, H, P0, the outputs and the reports.
+//! The error-state layout: the one table of the 15 filter states ([`STATES`]), in the order
+//! of the model (`docs/model.md`), with their index constants and groups, used by F, H, P0,
+//! the feedback, the reported quantities and the reports.
 //!
 //! Sign conventions: the velocity and quaternion states are *computed − true*; the sensor,
 //! log and current states are *residuals*, true − estimated (e.g. the accelerometer residual
 //! `B = b_a − b̂_a`, so the compensated specific force is `f̂ = f_true + B`). Feedback therefore
 //! subtracts the first group from the nav solution and adds the second to the estimates.
 
-/// Number of error states.
-pub const N: usize = 15;
 /// Number of measurement components (north, east).
 pub const M: usize = 2;
 
-/// δV_N [m/s].
-pub const VN: usize = 0;
-/// δV_E [m/s].
-pub const VE: usize = 1;
-/// δq0 … δq3 [-]: first of the four additive quaternion errors.
-pub const Q0: usize = 2;
-/// Accelerometer bias residual, body x [m/s²].
-pub const BAX: usize = 6;
-/// Accelerometer bias residual, body y [m/s²].
-pub const BAY: usize = 7;
-/// Gyro bias residual, body x [rad/s].
-pub const BGX: usize = 8;
-/// Gyro bias residual, body y [rad/s].
-pub const BGY: usize = 9;
-/// Gyro bias residual, body z [rad/s].
-pub const BGZ: usize = 10;
-/// Log scale-factor residual [-].
-pub const SF: usize = 11;
-/// Log bias residual [m/s].
-pub const LB: usize = 12;
-/// Sea-current residual, north [m/s].
-pub const CN: usize = 13;
-/// Sea-current residual, east [m/s].
-pub const CE: usize = 14;
+/// A group of error states, estimated and judged together (the Monte Carlo's consistency
+/// groups).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum StateGroup {
+    /// Horizontal velocity errors.
+    Velocity,
+    /// Attitude: four quaternion errors in the filter, three Euler-angle errors in reports.
+    Attitude,
+    /// Accelerometer bias residuals (body x, y).
+    AccelBias,
+    /// Gyro bias residuals (body x, y, z).
+    GyroBias,
+    /// Log scale-factor and bias residuals.
+    Log,
+    /// Sea-current residuals (north, east).
+    Current,
+}
+
+impl StateGroup {
+    /// Every group, in state order.
+    pub const ALL: [StateGroup; 6] = [
+        StateGroup::Velocity,
+        StateGroup::Attitude,
+        StateGroup::AccelBias,
+        StateGroup::GyroBias,
+        StateGroup::Log,
+        StateGroup::Current,
+    ];
+
+    /// Machine name (`summary.json` and CSV keys).
+    pub const fn name(self) -> &'static str {
+        match self {
+            StateGroup::Velocity => "velocity",
+            StateGroup::Attitude => "attitude",
+            StateGroup::AccelBias => "accel_bias",
+            StateGroup::GyroBias => "gyro_bias",
+            StateGroup::Log => "log",
+            StateGroup::Current => "current",
+        }
+    }
+
+    /// The indices of the group's error states.
+    pub fn states(self) -> impl Iterator<Item = usize> {
+        (0..N).filter(move |&k| STATES[k].group == self)
+    }
+}
 
 /// One row of the state table.
 #[derive(Clone, Copy, Debug)]
 pub struct StateInfo {
-    /// Machine name (also the CSV column stem).
+    /// Machine name.
     pub name: &'static str,
     /// SI unit.
     pub unit: &'static str,
+    /// The group it belongs to.
+    pub group: StateGroup,
     /// What the state is.
     pub description: &'static str,
 }
 
-/// The 15 states, in filter order.
-pub const STATES: [StateInfo; N] = [
-    StateInfo {
-        name: "dv_north",
-        unit: "m/s",
-        description: "north velocity error (computed - true)",
-    },
-    StateInfo {
-        name: "dv_east",
-        unit: "m/s",
-        description: "east velocity error (computed - true)",
-    },
-    StateInfo {
-        name: "dq0",
-        unit: "1",
-        description: "quaternion error q0 (computed - true)",
-    },
-    StateInfo {
-        name: "dq1",
-        unit: "1",
-        description: "quaternion error q1 (computed - true)",
-    },
-    StateInfo {
-        name: "dq2",
-        unit: "1",
-        description: "quaternion error q2 (computed - true)",
-    },
-    StateInfo {
-        name: "dq3",
-        unit: "1",
-        description: "quaternion error q3 (computed - true)",
-    },
-    StateInfo {
-        name: "accel_bias_x",
-        unit: "m/s2",
-        description: "accelerometer bias residual, body x",
-    },
-    StateInfo {
-        name: "accel_bias_y",
-        unit: "m/s2",
-        description: "accelerometer bias residual, body y",
-    },
-    StateInfo {
-        name: "gyro_bias_x",
-        unit: "rad/s",
-        description: "gyro bias residual, body x",
-    },
-    StateInfo {
-        name: "gyro_bias_y",
-        unit: "rad/s",
-        description: "gyro bias residual, body y",
-    },
-    StateInfo {
-        name: "gyro_bias_z",
-        unit: "rad/s",
-        description: "gyro bias residual, body z",
-    },
-    StateInfo {
-        name: "log_scale_factor",
-        unit: "1",
-        description: "log scale-factor residual",
-    },
-    StateInfo {
-        name: "log_bias",
-        unit: "m/s",
-        description: "log bias residual",
-    },
-    StateInfo {
-        name: "current_north",
-        unit: "m/s",
-        description: "sea current residual, north",
-    },
-    StateInfo {
-        name: "current_east",
-        unit: "m/s",
-        description: "sea current residual, east",
-    },
-];
+/// Reads the table: per state, `CONSTANT = name, unit, group, description`; writes the index
+/// constants (in table order), [`N`] and [`STATES`].
+macro_rules! states {
+    ($($(#[doc = $doc:literal])* $idx:ident = $name:literal, $unit:literal, $group:ident, $desc:literal;)+) => {
+        states!(@consts 0usize; $($(#[doc = $doc])* $idx, $unit;)+);
+        /// Number of error states.
+        pub const N: usize = [$($name),+].len();
+        /// The error states, in filter order.
+        pub const STATES: [StateInfo; N] = [$(StateInfo {
+            name: $name,
+            unit: $unit,
+            group: StateGroup::$group,
+            description: $desc,
+        }),+];
+    };
+    (@consts $k:expr; $(#[doc = $doc:literal])* $idx:ident, $unit:literal; $($rest:tt)*) => {
+        $(#[doc = $doc])*
+        #[doc = concat!("\n\nIndex of the state in the error vector; unit ", $unit, ".")]
+        pub const $idx: usize = $k;
+        states!(@consts $k + 1; $($rest)*);
+    };
+    (@consts $k:expr;) => {};
+}
+
+states! {
+    /// δV_N, north velocity error.
+    VN = "dv_north", "m/s", Velocity, "north velocity error (computed - true)";
+    /// δV_E, east velocity error.
+    VE = "dv_east", "m/s", Velocity, "east velocity error (computed - true)";
+    /// δq0: first of the four additive quaternion errors.
+    Q0 = "dq0", "1", Attitude, "quaternion error q0 (computed - true)";
+    /// δq1.
+    Q1 = "dq1", "1", Attitude, "quaternion error q1 (computed - true)";
+    /// δq2.
+    Q2 = "dq2", "1", Attitude, "quaternion error q2 (computed - true)";
+    /// δq3.
+    Q3 = "dq3", "1", Attitude, "quaternion error q3 (computed - true)";
+    /// Accelerometer bias residual, body x.
+    BAX = "accel_bias_x", "m/s2", AccelBias, "accelerometer bias residual, body x";
+    /// Accelerometer bias residual, body y.
+    BAY = "accel_bias_y", "m/s2", AccelBias, "accelerometer bias residual, body y";
+    /// Gyro bias residual, body x.
+    BGX = "gyro_bias_x", "rad/s", GyroBias, "gyro bias residual, body x";
+    /// Gyro bias residual, body y.
+    BGY = "gyro_bias_y", "rad/s", GyroBias, "gyro bias residual, body y";
+    /// Gyro bias residual, body z.
+    BGZ = "gyro_bias_z", "rad/s", GyroBias, "gyro bias residual, body z";
+    /// Log scale-factor residual.
+    SF = "log_scale_factor", "1", Log, "log scale-factor residual";
+    /// Log bias residual.
+    LB = "log_bias", "m/s", Log, "log bias residual";
+    /// Sea-current residual, north.
+    CN = "current_north", "m/s", Current, "sea current residual, north";
+    /// Sea-current residual, east.
+    CE = "current_east", "m/s", Current, "sea current residual, east";
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_constants_are_the_table_order() {
+        let idx = [VN, VE, Q0, Q1, Q2, Q3, BAX, BAY, BGX, BGY, BGZ, SF, LB, CN, CE];
+        assert_eq!(idx.to_vec(), (0..N).collect::<Vec<_>>());
+        assert_eq!(N, 15);
+    }
+
+    #[test]
+    fn groups_are_contiguous_and_cover_every_state() {
+        let mut next = 0;
+        for g in StateGroup::ALL {
+            let s: Vec<usize> = g.states().collect();
+            assert!(!s.is_empty());
+            assert_eq!(s, (next..next + s.len()).collect::<Vec<_>>(), "{g:?}");
+            next += s.len();
+        }
+        assert_eq!(next, N);
+    }
+}

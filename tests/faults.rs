@@ -303,7 +303,7 @@ fn a_day_long_run_keeps_the_covariance_healthy() {
             .unwrap();
         if n % 3000 == 0 {
             let sol = f.solution();
-            for o in emlog_ins_core::outputs::OUTPUTS {
+            for o in emlog_ins_core::solution::OUTPUTS {
                 assert!(
                     (o.get)(&sol).is_finite(),
                     "{} not finite at {} s",

@@ -90,7 +90,7 @@ fn coarser_steps_with_the_same_held_inputs_are_the_same_filter() {
     let (a, b) = (coarse.solution(), fine.solution());
     assert_eq!(a.kf.updates, b.kf.updates);
     let close = |x: f64, y: f64| (x - y).abs() <= 1e-9 * x.abs().max(y.abs()) + 1e-15;
-    for spec in emlog_ins_core::outputs::OUTPUTS {
+    for spec in emlog_ins_core::solution::OUTPUTS {
         let (x, y) = ((spec.get)(&a), (spec.get)(&b));
         assert!(close(x, y), "{}: {x} vs {y}", spec.name);
     }

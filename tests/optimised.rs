@@ -5,7 +5,8 @@
 
 use emlog_ins_core::analysis::draw_scenario;
 use emlog_ins_core::config::Config;
-use emlog_ins_core::outputs::OUTPUTS;
+use emlog_ins_core::filter::ReferenceFilter;
+use emlog_ins_core::solution::OUTPUTS;
 use emlog_ins_core::sim::SensorSim;
 use emlog_ins_core::Filter;
 
@@ -13,7 +14,7 @@ use emlog_ins_core::Filter;
 fn optimised_path_matches_the_reference_on_the_paper_scenario() {
     let sc = draw_scenario(&Config::default(), 8, 1510.0);
     let mut fast = Filter::new(&sc.filter_cfg).unwrap();
-    let mut slow = Filter::new_reference(&sc.filter_cfg).unwrap();
+    let mut slow = ReferenceFilter::new_reference(&sc.filter_cfg).unwrap();
     let mut max_diff = vec![0.0f64; OUTPUTS.len()];
     let mut max_abs = vec![0.0f64; OUTPUTS.len()];
     for (n, s) in SensorSim::new(&sc.truth, sc.errors, 50.0, sc.noise_seed)
@@ -70,12 +71,12 @@ fn optimised_path_matches_the_reference_on_the_paper_scenario() {
 fn the_avx2_and_portable_steps_give_the_same_bits() {
     let sc = draw_scenario(&Config::default(), 8, 610.0);
     let mut wide = Filter::new(&sc.filter_cfg).unwrap();
-    let mut portable = Filter::new(&sc.filter_cfg).unwrap().with_portable_code();
+    let mut portable = Filter::new(&sc.filter_cfg).unwrap();
     for s in SensorSim::new(&sc.truth, sc.errors, 50.0, sc.noise_seed).take(30_000) {
         wide.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
             .unwrap();
         portable
-            .step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
+            .step_baseline(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
             .unwrap();
     }
     assert_eq!(wide.to_bytes(), portable.to_bytes());

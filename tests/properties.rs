@@ -4,7 +4,7 @@
 //! (`tools/fuzz`).
 
 use emlog_ins_core::config::Config;
-use emlog_ins_core::outputs::OUTPUTS;
+use emlog_ins_core::solution::OUTPUTS;
 use emlog_ins_core::Filter;
 use proptest::prelude::*;
 use std::sync::OnceLock;

@@ -1,6 +1,6 @@
 //! `EmLogInsSolution`: the C mirror of the core [`Solution`] (the FMU's outputs).
 
-use emlog_ins_core::filter::Solution;
+use emlog_ins_core::solution::Solution;
 use std::mem::size_of;
 
 /// Navigation solution of the INS. Angles of the body frame b (x forward, y starboard,

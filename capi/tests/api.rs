@@ -10,7 +10,7 @@ use emlog_ins::EmLogInsStatus::*;
 use emlog_ins::*;
 use emlog_ins_core::config::{Config, PARAMETERS};
 use emlog_ins_core::filter::{EstimateSolution, KfSolution, NavSolution, SigmaSolution, Solution};
-use emlog_ins_core::outputs::OUTPUTS;
+use emlog_ins_core::solution::OUTPUTS;
 use emlog_ins_core::sim::Sample;
 use emlog_ins_core::Filter;
 use std::ffi::{c_char, CStr};

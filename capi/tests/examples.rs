@@ -10,7 +10,7 @@ mod common;
 
 use emlog_ins::EmLogInsSolution;
 use emlog_ins_core::config::{Config, PARAMETERS};
-use emlog_ins_core::outputs::OUTPUTS;
+use emlog_ins_core::solution::OUTPUTS;
 use emlog_ins_core::Filter;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;

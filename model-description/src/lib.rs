@@ -11,7 +11,7 @@
 //!
 //! The table is derived from the core's tables: the inputs from
 //! [`emlog_ins_core::filter::INPUT_NAMES`] (plus the Boolean `log.valid`), the parameters from
-//! [`emlog_ins_core::config::PARAMETERS`] and the outputs from [`emlog_ins_core::outputs::OUTPUTS`],
+//! [`emlog_ins_core::config::PARAMETERS`] and the outputs from [`emlog_ins_core::solution::OUTPUTS`],
 //! each block in the core's order.
 //!
 //! ## Value references
@@ -42,7 +42,7 @@ pub use xml::{guid_for, model_description_xml, model_description_xml_for};
 
 pub use emlog_ins_core::config::PARAMETERS;
 pub use emlog_ins_core::filter::INPUT_NAMES;
-pub use emlog_ins_core::outputs::OUTPUTS;
+pub use emlog_ins_core::solution::OUTPUTS;
 
 use std::sync::OnceLock;
 

@@ -2,7 +2,7 @@
 
 use emlog_ins_core::config::{Quantity, PARAMETERS};
 use emlog_ins_core::filter::INPUT_NAMES;
-use emlog_ins_core::outputs::{OutputKind, OUTPUTS};
+use emlog_ins_core::solution::{QuantityKind, OUTPUTS};
 use emlog_ins_core::units::{DEG, DEG_PER_HOUR, G0};
 use std::fmt;
 use std::sync::OnceLock;
@@ -390,13 +390,13 @@ fn build() -> Vec<Variable> {
     }
     for (i, o) in OUTPUTS.iter().enumerate() {
         let (var_type, variability, unit, display) = match o.kind {
-            OutputKind::Real(q) => (
+            QuantityKind::Real(q) => (
                 VarType::Real,
                 Variability::Continuous,
                 Some(q.unit()),
                 display_unit_of(o.name, q),
             ),
-            OutputKind::Integer => (VarType::Integer, Variability::Discrete, None, None),
+            QuantityKind::Integer => (VarType::Integer, Variability::Discrete, None, None),
         };
         vars.push(Variable {
             name: o.name,

@@ -3,7 +3,7 @@
 
 use emlog_ins_core::config::PARAMETERS;
 use emlog_ins_core::filter::INPUT_NAMES;
-use emlog_ins_core::outputs::{OutputKind, OUTPUTS};
+use emlog_ins_core::solution::{QuantityKind, OUTPUTS};
 use emlog_ins_model_description::*;
 use quick_xml::events::Event;
 use quick_xml::Reader;
@@ -220,7 +220,7 @@ fn the_interface_is_the_issues_and_derived_from_the_core_tables() {
     for v in vars {
         let expected = match v.role {
             Role::LogValid => VarType::Boolean,
-            Role::Output(i) if OUTPUTS[i].kind == OutputKind::Integer => VarType::Integer,
+            Role::Output(i) if OUTPUTS[i].kind == QuantityKind::Integer => VarType::Integer,
             _ => VarType::Real,
         };
         assert_eq!(v.var_type, expected, "{}", v.name);

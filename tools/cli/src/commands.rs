@@ -2,10 +2,10 @@
 
 use emlog_ins_core::analysis::{
     self, consistency, covariance_analysis, estimation_percent, record_at, sigma_by_key,
-    McSettings, MC_COMPONENTS, MC_GROUPS, PAPER_PERCENT, SUMMARY_KEYS,
+    McSettings, PAPER_PERCENT,
 };
 use emlog_ins_core::config::{Config, QuaternionBlock, PARAMETERS};
-use emlog_ins_core::outputs::OUTPUTS;
+use emlog_ins_core::solution::OUTPUTS;
 use emlog_ins_core::sim::{SensorErrors, SensorSim};
 use emlog_ins_core::units::{ARCMIN, DEG, DEG_PER_HOUR, FOOT};
 use emlog_ins_core::Filter;
@@ -178,7 +178,7 @@ fn paper(args: &[String]) -> Result<()> {
     for t in [500u32, 1200] {
         let r = record_at(&records, t as f64);
         let mut m = Map::new();
-        for k in SUMMARY_KEYS {
+        for k in analysis::summary_keys() {
             let p = estimation_percent(
                 sigma_by_key(&s0, k).expect("key"),
                 sigma_by_key(&r.sigma, k).expect("key"),
@@ -232,7 +232,7 @@ pub fn paper_table(summary: &Value) -> String {
         "{:<18} {:>10} {:>10} {:>10} {:>10}",
         "quantity", "paper 500", "ours 500", "paper 1200", "ours 1200"
     );
-    for k in SUMMARY_KEYS {
+    for k in analysis::summary_keys() {
         let cell = |src: &str, t: &str| {
             summary[src][t][k]
                 .as_f64()
@@ -252,30 +252,17 @@ pub fn paper_table(summary: &Value) -> String {
 }
 
 fn write_sigma_csv(path: &Path, records: &[analysis::SigmaRecord]) -> Result<()> {
-    let keys = [
-        ("v_north", "m/s"),
-        ("v_east", "m/s"),
-        ("roll", "rad"),
-        ("pitch", "rad"),
-        ("heading", "rad"),
-        ("accel_bias_x", "m/s2"),
-        ("accel_bias_y", "m/s2"),
-        ("gyro_bias_x", "rad/s"),
-        ("gyro_bias_y", "rad/s"),
-        ("gyro_bias_z", "rad/s"),
-        ("log_scale_factor", "1"),
-        ("log_bias", "m/s"),
-        ("current_north", "m/s"),
-        ("current_east", "m/s"),
-    ];
+    let keys: Vec<(&str, &str)> = analysis::sigma_quantities()
+        .map(|q| (q.short_name(), q.unit()))
+        .collect();
     let mut s = String::from("t_s");
-    for (k, u) in keys {
+    for &(k, u) in &keys {
         let _ = write!(s, ",sigma_{k}_{}", u.replace('/', "_per_"));
     }
     s.push_str(",sigma_roll_arcmin,sigma_pitch_arcmin,sigma_heading_arcmin,sigma_gyro_bias_x_deg_per_h,sigma_gyro_bias_y_deg_per_h,sigma_gyro_bias_z_deg_per_h\n");
     for r in records {
         let _ = write!(s, "{}", r.t);
-        for (k, _) in keys {
+        for &(k, _) in &keys {
             let _ = write!(s, ",{:e}", sigma_by_key(&r.sigma, k).expect("key"));
         }
         let g = &r.sigma;
@@ -327,14 +314,14 @@ fn montecarlo(args: &[String]) -> Result<()> {
     let runs = analysis::monte_carlo(&cfg, &settings).map_err(|e| e.to_string())?;
     let elapsed = start.elapsed().as_secs_f64();
     let mut csv = String::from("run,t_s");
-    for c in MC_COMPONENTS {
+    for c in analysis::mc_components() {
         let _ = write!(csv, ",err_{c}");
     }
-    for c in MC_COMPONENTS {
+    for c in analysis::mc_components() {
         let _ = write!(csv, ",sigma_{c}");
     }
-    for (g, _) in MC_GROUPS {
-        let _ = write!(csv, ",nees_{g}");
+    for (g, _) in analysis::mc_groups() {
+        let _ = write!(csv, ",nees_{}", g.name());
     }
     csv.push('\n');
     for (i, run) in runs.iter().enumerate() {

@@ -1,0 +1,272 @@
+//! State serialisation: the whole filter (configuration and state) as a versioned,
+//! self-describing, checked byte string.
+
+use super::inputs::MAX_LATITUDE;
+use super::Filter;
+use crate::config::{Config, QuaternionBlock, PARAMETERS};
+use crate::state::N;
+use std::fmt;
+
+// ---------------------------------------------------------------------------------------
+// State serialisation.
+
+const MAGIC: &[u8; 4] = b"EMLI";
+const FORMAT_VERSION: u32 = 1;
+
+/// A byte string that is not a filter state.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum DecodeError {
+    /// Wrong length for this format version.
+    Length {
+        /// Bytes expected.
+        expected: usize,
+        /// Bytes given.
+        got: usize,
+    },
+    /// Does not start with the magic `EMLI`.
+    Magic,
+    /// A format version this build cannot read.
+    Version(u32),
+    /// A field holds an impossible value.
+    Invalid(&'static str),
+}
+
+impl fmt::Display for DecodeError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            DecodeError::Length { expected, got } => {
+                write!(f, "filter state has {got} bytes, expected {expected}")
+            }
+            DecodeError::Magic => write!(f, "not a filter state (bad magic)"),
+            DecodeError::Version(v) => {
+                write!(f, "filter state format version {v} is not supported")
+            }
+            DecodeError::Invalid(what) => write!(f, "filter state is corrupt: {what}"),
+        }
+    }
+}
+
+impl std::error::Error for DecodeError {}
+
+struct Writer(Vec<u8>);
+impl Writer {
+    fn f(&mut self, v: f64) {
+        self.0.extend_from_slice(&v.to_le_bytes());
+    }
+    fn u(&mut self, v: u64) {
+        self.0.extend_from_slice(&v.to_le_bytes());
+    }
+}
+
+struct Reader<'a>(&'a [u8]);
+impl Reader<'_> {
+    fn u(&mut self) -> u64 {
+        let (a, b) = self.0.split_at(8);
+        self.0 = b;
+        u64::from_le_bytes(a.try_into().expect("8 bytes"))
+    }
+    fn f(&mut self) -> f64 {
+        f64::from_bits(self.u())
+    }
+}
+
+/// Number of 8-byte words after the 8-byte header.
+const WORDS: usize =
+    1 + PARAMETERS.len() + 3 + 3 + 4 + 2 + 3 + 2 + 2 + N * N + 1 + 1 + 3 + 3 + 3 + 5 + 3;
+
+impl<const REFERENCE: bool> Filter<REFERENCE> {
+    /// Serialises the whole filter (configuration and state) into a self-describing byte
+    /// string: magic `EMLI`, a format version, then little-endian words.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut w = Writer(Vec::with_capacity(8 + 8 * WORDS));
+        w.0.extend_from_slice(MAGIC);
+        w.0.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+        w.u(match self.cfg.quaternion_block {
+            QuaternionBlock::Derived => 0,
+            QuaternionBlock::AsPrinted => 1,
+        });
+        for p in PARAMETERS {
+            w.f((p.get)(&self.cfg));
+        }
+        w.f(self.nav.lat);
+        w.f(self.nav.lon);
+        w.f(self.nav.h);
+        for k in 0..3 {
+            w.f(self.nav.v_n[k]);
+        }
+        for k in 0..4 {
+            w.f(self.nav.q_bn[k]);
+        }
+        for k in 0..2 {
+            w.f(self.est.accel_bias[k]);
+        }
+        for k in 0..3 {
+            w.f(self.est.gyro_bias[k]);
+        }
+        w.f(self.est.log_scale_factor);
+        w.f(self.est.log_bias);
+        for k in 0..2 {
+            w.f(self.est.current[k]);
+        }
+        for v in self.p.iter() {
+            w.f(*v);
+        }
+        w.u(self.grid_index);
+        w.f(self.acc_dt);
+        for k in 0..3 {
+            w.f(self.acc_f[k]);
+        }
+        for k in 0..3 {
+            w.f(self.acc_w[k]);
+        }
+        w.f(self.log_smoothed);
+        w.f(self.log_sum);
+        w.f(self.log_time);
+        w.u(self.kf.updates);
+        w.u(self.kf.rejected);
+        w.u(self.kf.consecutive_rejections);
+        w.u(self.kf.repairs);
+        w.u(self.kf.status as u64);
+        w.f(self.kf.innovation_north);
+        w.f(self.kf.innovation_east);
+        w.f(self.kf.nis);
+        debug_assert_eq!(w.0.len(), 8 + 8 * WORDS);
+        w.0
+    }
+}
+
+impl Filter {
+    /// Rebuilds a filter from [`Filter::to_bytes`]; a truncated, corrupted or foreign byte
+    /// string is rejected.
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, DecodeError> {
+        let expected = 8 + 8 * WORDS;
+        if bytes.len() < 8 || &bytes[..4] != MAGIC {
+            return Err(DecodeError::Magic);
+        }
+        let version = u32::from_le_bytes(bytes[4..8].try_into().expect("4 bytes"));
+        if version != FORMAT_VERSION {
+            return Err(DecodeError::Version(version));
+        }
+        if bytes.len() != expected {
+            return Err(DecodeError::Length {
+                expected,
+                got: bytes.len(),
+            });
+        }
+        let mut r = Reader(&bytes[8..]);
+        let block = match r.u() {
+            0 => QuaternionBlock::Derived,
+            1 => QuaternionBlock::AsPrinted,
+            _ => return Err(DecodeError::Invalid("error-model variant")),
+        };
+        let mut cfg = Config {
+            quaternion_block: block,
+            ..Config::default()
+        };
+        for p in PARAMETERS {
+            (p.set)(&mut cfg, r.f());
+        }
+        let mut filter = Filter::new(&cfg).map_err(|_| DecodeError::Invalid("configuration"))?;
+        filter.nav.lat = r.f();
+        filter.nav.lon = r.f();
+        filter.nav.h = r.f();
+        for k in 0..3 {
+            filter.nav.v_n[k] = r.f();
+        }
+        for k in 0..4 {
+            filter.nav.q_bn[k] = r.f();
+        }
+        for k in 0..2 {
+            filter.est.accel_bias[k] = r.f();
+        }
+        for k in 0..3 {
+            filter.est.gyro_bias[k] = r.f();
+        }
+        filter.est.log_scale_factor = r.f();
+        filter.est.log_bias = r.f();
+        for k in 0..2 {
+            filter.est.current[k] = r.f();
+        }
+        for v in filter.p.iter_mut() {
+            *v = r.f();
+        }
+        filter.grid_index = r.u();
+        filter.acc_dt = r.f();
+        for k in 0..3 {
+            filter.acc_f[k] = r.f();
+        }
+        for k in 0..3 {
+            filter.acc_w[k] = r.f();
+        }
+        filter.log_smoothed = r.f();
+        filter.log_sum = r.f();
+        filter.log_time = r.f();
+        filter.kf.updates = r.u();
+        filter.kf.rejected = r.u();
+        filter.kf.consecutive_rejections = r.u();
+        filter.kf.repairs = r.u();
+        filter.kf.status = match r.u() {
+            v @ 0..=4 => v as i32,
+            _ => return Err(DecodeError::Invalid("Kalman status")),
+        };
+        filter.kf.innovation_north = r.f();
+        filter.kf.innovation_east = r.f();
+        filter.kf.nis = r.f();
+        filter.check_consistent()?;
+        Ok(filter)
+    }
+
+    fn check_consistent(&self) -> Result<(), DecodeError> {
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        // Finite is not enough: the bounds are those of a vehicle the filter can navigate
+        // (a state outside them would only produce non-finite outputs later).
+        let within = |v: &[f64], limit: f64| v.iter().all(|x| x.abs() <= limit);
+        if !finite(&[self.nav.lat, self.nav.lon, self.nav.h])
+            || self.nav.lat.abs() > MAX_LATITUDE
+            || self.nav.lon.abs() > std::f64::consts::PI
+            || self.nav.h.abs() > 1e5
+        {
+            return Err(DecodeError::Invalid("position"));
+        }
+        if !within(self.nav.v_n.as_slice(), 1e3) {
+            return Err(DecodeError::Invalid("velocity"));
+        }
+        if !finite(self.nav.q_bn.as_slice()) || (self.nav.q_bn.norm() - 1.0).abs() > 1e-6 {
+            return Err(DecodeError::Invalid("attitude quaternion"));
+        }
+        let e = &self.est;
+        let estimates_ok = within(e.accel_bias.as_slice(), self.cfg.imu_max_accel)
+            && within(e.gyro_bias.as_slice(), self.cfg.imu_max_gyro)
+            && e.log_scale_factor > -1.0
+            && e.log_scale_factor <= 10.0
+            && within(&[e.log_bias], self.cfg.log_max_speed)
+            && within(e.current.as_slice(), 100.0);
+        if !estimates_ok {
+            return Err(DecodeError::Invalid("estimates"));
+        }
+        if !finite(self.p.as_slice()) || (self.p - self.p.transpose()).amax() != 0.0 {
+            return Err(DecodeError::Invalid("covariance"));
+        }
+        if (0..N).any(|k| !(0.0..=1e12).contains(&self.p[(k, k)])) {
+            return Err(DecodeError::Invalid("covariance diagonal"));
+        }
+        let schedule_ok = (0.0..=self.grid_dt * (1.0 + 1e-9)).contains(&self.acc_dt)
+            && finite(self.acc_f.as_slice())
+            && finite(self.acc_w.as_slice())
+            && !self.log_smoothed.is_infinite()
+            && self.log_sum.is_finite()
+            && (0.0..=self.grid_dt * (1.0 + 1e-9) * self.grid_per_update as f64)
+                .contains(&self.log_time);
+        if !schedule_ok {
+            return Err(DecodeError::Invalid("schedule"));
+        }
+        if !finite(&[
+            self.kf.innovation_north,
+            self.kf.innovation_east,
+            self.kf.nis,
+        ]) {
+            return Err(DecodeError::Invalid("Kalman counters"));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,217 @@
+//! The navigation filter: strapdown INS + 15-state indirect-feedback Kalman filter, fed IMU
+//! samples and log readings, asked for its solution ([`crate::solution`]).
+//!
+//! # Schedule
+//!
+//! Time runs from 0 at construction. The covariance is propagated on a grid of
+//! `kf.period / n` with `n = ⌈kf.period / 1 s⌉` (so the grid step is at most 1 s); the log
+//! update runs at every `kf.period`, i.e. on every n-th grid point, when the log reading given
+//! with the step that reaches it is valid. [`Filter::step`] splits its `dt` into mechanization
+//! sub-steps of at most `imu.max_step` and ends a sub-step exactly on every grid point, so the
+//! same held inputs give the same filter whatever the caller's step size.
+//!
+//! # Feedback
+//!
+//! After each update the estimated errors are fed back — `V ← V − δV`, `Q ← (Q − δq)/|Q − δq|`,
+//! sensor, log and current estimates `+=` their residuals — and the error state is reset to
+//! zero. The covariance is kept (the reset removes the estimate, not the uncertainty), with its
+//! quaternion rows and columns projected onto the tangent space of the new `Q`.
+//!
+//! # Files, one concern each
+//!
+//! - this file: the filter's state and its construction;
+//! - [`inputs`]: input names, plausibility checks and [`InputError`];
+//! - `step`: the step as a transaction, its schedule (sub-steps, grid points) and the AVX2
+//!   build;
+//! - `update`: the gated log update, the recovery rule and the feedback;
+//! - `health`: covariance health (positive semi-definiteness, repair, tangent projection);
+//! - `report`: the solution by group ([`crate::solution`]);
+//! - [`codec`]: the versioned, checked state serialisation.
+
+pub mod codec;
+mod health;
+pub mod inputs;
+mod report;
+mod step;
+mod update;
+
+pub use codec::DecodeError;
+pub use inputs::{check_inputs, InputError, INPUT_NAMES, MAX_CALL_STEP, MAX_LATITUDE};
+pub use update::{
+    KF_STATUS_COASTING, KF_STATUS_INFLATED, KF_STATUS_NORMAL, KF_STATUS_REJECTED,
+    KF_STATUS_REPAIRED,
+};
+
+use crate::attitude::{quat_from_euler, quat_from_euler_jacobian};
+use crate::config::{Config, ConfigError};
+use crate::error_model::Mat15;
+use crate::kalman;
+use crate::solution::KfSolution;
+use crate::state::{BAX, BAY, BGX, BGY, BGZ, CE, CN, LB, Q0, SF, VE, VN};
+use crate::strapdown::{LatitudeMemo, NavState};
+use nalgebra::{Vector2, Vector3};
+
+/// The filter's running estimates of the sensor errors and the current (measured = true +
+/// error; for the log, measured = (1 + scale factor)·true + bias).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SensorEstimates {
+    /// Accelerometer bias, body x and y [m/s²].
+    pub accel_bias: Vector2<f64>,
+    /// Gyro bias, body x, y, z [rad/s].
+    pub gyro_bias: Vector3<f64>,
+    /// Log scale-factor error [-].
+    pub log_scale_factor: f64,
+    /// Log bias [m/s].
+    pub log_bias: f64,
+    /// Sea current, the water's velocity over ground, north and east [m/s].
+    pub current: Vector2<f64>,
+}
+
+/// The E.M.-log-aided strapdown INS with its 15-state Kalman filter.
+///
+/// `REFERENCE` selects the computations: `false` (the default, [`Filter`]) the optimised
+/// ones; `true` ([`ReferenceFilter`]) the straightforward reference ones
+/// ([`crate::strapdown::step_reference`], dense [`crate::error_model::discretize`] and
+/// [`kalman::propagate`], the dense Joseph form): the yardstick of `tests/optimised.rs`,
+/// chosen at compile time so that the hot path carries no switch.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Filter<const REFERENCE: bool = false> {
+    cfg: Config,
+    nav: NavState,
+    est: SensorEstimates,
+    p: Mat15,
+    /// Completed grid points since start.
+    grid_index: u64,
+    /// Grid points per Kalman update.
+    grid_per_update: u64,
+    /// Grid step \[s\].
+    grid_dt: f64,
+    /// Time since the last grid point \[s\].
+    acc_dt: f64,
+    /// ∫ compensated f^b dt since the last grid point [m/s].
+    acc_f: Vector3<f64>,
+    /// ∫ compensated ω_ib^b dt since the last grid point \[rad\].
+    acc_w: Vector3<f64>,
+    /// Low-pass-filtered raw log reading [m/s] (time constant `log.smoothing_time`), fed with
+    /// the mean reading of each update interval whose update was accepted; NaN until then.
+    log_smoothed: f64,
+    /// ∫ log reading dt over the valid samples of the current update interval \[m\].
+    log_sum: f64,
+    /// Valid-log time in the current update interval \[s\].
+    log_time: f64,
+    kf: KfSolution,
+    /// sin/cos memo of the mechanization (a pure cache, not serialised).
+    memo: LatitudeMemo,
+}
+
+/// The filter with the reference computations (see [`Filter`]); not serialisable back into
+/// itself: a decoded filter is always the optimised one.
+#[doc(hidden)]
+pub type ReferenceFilter = Filter<true>;
+
+/// The initial error covariance of a configuration, at the initial attitude.
+fn initial_covariance(cfg: &Config) -> Mat15 {
+    let euler = Vector3::new(cfg.init_roll, cfg.init_pitch, cfg.init_heading);
+    let mut p = Mat15::zeros();
+    for k in [VN, VE] {
+        p[(k, k)] = cfg.sigma0_velocity.powi(2);
+    }
+    let jq = quat_from_euler_jacobian(&euler);
+    let att = nalgebra::Matrix3::from_diagonal(&Vector3::new(
+        cfg.sigma0_roll.powi(2),
+        cfg.sigma0_pitch.powi(2),
+        cfg.sigma0_heading.powi(2),
+    ));
+    p.fixed_view_mut::<4, 4>(Q0, Q0)
+        .copy_from(&(jq * att * jq.transpose()));
+    for k in [BAX, BAY] {
+        p[(k, k)] = cfg.sigma0_accel_bias.powi(2);
+    }
+    for k in [BGX, BGY, BGZ] {
+        p[(k, k)] = cfg.sigma0_gyro_bias.powi(2);
+    }
+    p[(SF, SF)] = cfg.sigma0_log_scale_factor.powi(2);
+    p[(LB, LB)] = cfg.sigma0_log_bias.powi(2);
+    for k in [CN, CE] {
+        p[(k, k)] = cfg.sigma0_current.powi(2);
+    }
+    kalman::symmetrize(&mut p);
+    p
+}
+
+impl Filter {
+    /// Builds a filter from a configuration, after validating it.
+    pub fn new(cfg: &Config) -> Result<Self, ConfigError> {
+        Self::build(cfg)
+    }
+}
+
+impl ReferenceFilter {
+    /// A filter that runs the reference computations (see [`Filter`]).
+    pub fn new_reference(cfg: &Config) -> Result<Self, ConfigError> {
+        Self::build(cfg)
+    }
+}
+
+impl<const REFERENCE: bool> Filter<REFERENCE> {
+    fn build(cfg: &Config) -> Result<Self, ConfigError> {
+        cfg.validate()?;
+        let euler = Vector3::new(cfg.init_roll, cfg.init_pitch, cfg.init_heading);
+        let nav = NavState {
+            lat: cfg.init_latitude,
+            lon: cfg.init_longitude,
+            h: cfg.init_height,
+            v_n: Vector3::new(cfg.init_v_north, cfg.init_v_east, 0.0),
+            q_bn: quat_from_euler(&euler),
+        };
+        let grid_per_update = (cfg.kf_period - 1e-9).ceil().max(1.0) as u64;
+        Ok(Filter {
+            cfg: *cfg,
+            nav,
+            est: SensorEstimates {
+                accel_bias: Vector2::zeros(),
+                gyro_bias: Vector3::zeros(),
+                log_scale_factor: 0.0,
+                log_bias: 0.0,
+                current: Vector2::zeros(),
+            },
+            p: initial_covariance(cfg),
+            grid_index: 0,
+            grid_per_update,
+            grid_dt: cfg.kf_period / grid_per_update as f64,
+            acc_dt: 0.0,
+            acc_f: Vector3::zeros(),
+            acc_w: Vector3::zeros(),
+            log_smoothed: f64::NAN,
+            log_sum: 0.0,
+            log_time: 0.0,
+            kf: KfSolution::default(),
+            memo: LatitudeMemo::default(),
+        })
+    }
+
+    /// The configuration the filter was built with.
+    pub fn config(&self) -> &Config {
+        &self.cfg
+    }
+
+    /// Time since start \[s\].
+    pub fn time(&self) -> f64 {
+        self.grid_index as f64 * self.grid_dt + self.acc_dt
+    }
+
+    /// The INS navigation state.
+    pub fn nav(&self) -> &NavState {
+        &self.nav
+    }
+
+    /// The sensor-error and current estimates.
+    pub fn estimates(&self) -> &SensorEstimates {
+        &self.est
+    }
+
+    /// The 15×15 error covariance (state order of [`crate::state`]).
+    pub fn covariance(&self) -> &Mat15 {
+        &self.p
+    }
+}

@@ -1,0 +1,100 @@
+//! The solution, group by group ([`crate::solution::Group`]): a caller that needs one group
+//! computes only that one; [`Filter::solution`] computes them all.
+
+use super::Filter;
+use crate::attitude::{euler_from_quat, euler_jacobian};
+use crate::solution::{EstimateSolution, Group, KfSolution, NavSolution, SigmaSolution, Solution};
+use crate::state::{BAX, BAY, BGX, BGY, BGZ, CE, CN, LB, Q0, SF, VE, VN};
+
+impl<const REFERENCE: bool> Filter<REFERENCE> {
+    /// The current solution: navigation state, estimates, sigmas and Kalman counters.
+    pub fn solution(&self) -> Solution {
+        Solution {
+            time: self.time(),
+            nav: self.nav_solution(),
+            est: self.estimate_solution(),
+            sigma: self.sigma_solution(),
+            kf: self.kf_solution(),
+        }
+    }
+
+    /// Writes one group of the solution into `s` (and the time, with the navigation group).
+    pub fn solution_group(&self, group: Group, s: &mut Solution) {
+        match group {
+            Group::Nav => {
+                s.time = self.time();
+                s.nav = self.nav_solution();
+            }
+            Group::Estimates => s.est = self.estimate_solution(),
+            Group::Sigma => s.sigma = self.sigma_solution(),
+            Group::Kf => s.kf = self.kf_solution(),
+        }
+    }
+
+    /// The navigation solution: position, velocity, Euler angles and quaternion.
+    pub fn nav_solution(&self) -> NavSolution {
+        let q = self.nav.q_bn;
+        let e = euler_from_quat(&q);
+        NavSolution {
+            latitude: self.nav.lat,
+            longitude: self.nav.lon,
+            height: self.nav.h,
+            v_north: self.nav.v_n[0],
+            v_east: self.nav.v_n[1],
+            v_down: self.nav.v_n[2],
+            roll: e[0],
+            pitch: e[1],
+            heading: e[2],
+            q: [q[0], q[1], q[2], q[3]],
+        }
+    }
+
+    /// The sensor-error and current estimates.
+    pub fn estimate_solution(&self) -> EstimateSolution {
+        let est = &self.est;
+        EstimateSolution {
+            accel_bias_x: est.accel_bias[0],
+            accel_bias_y: est.accel_bias[1],
+            gyro_bias_x: est.gyro_bias[0],
+            gyro_bias_y: est.gyro_bias[1],
+            gyro_bias_z: est.gyro_bias[2],
+            log_scale_factor: est.log_scale_factor,
+            log_bias: est.log_bias,
+            current_north: est.current[0],
+            current_east: est.current[1],
+        }
+    }
+
+    /// The 1σ of the errors: the square roots of the covariance's diagonal, and for the
+    /// attitude the diagonal of `J P_qq Jᵀ` (J = ∂(roll, pitch, heading)/∂q).
+    pub fn sigma_solution(&self) -> SigmaSolution {
+        let j = euler_jacobian(&self.nav.q_bn);
+        let sd = |k: usize| self.p[(k, k)].max(0.0).sqrt();
+        let p_qq = self.p.fixed_view::<4, 4>(Q0, Q0);
+        let sa = |k: usize| {
+            let jk = j.row(k);
+            (jk * p_qq * jk.transpose())[(0, 0)].max(0.0).sqrt()
+        };
+        SigmaSolution {
+            v_north: sd(VN),
+            v_east: sd(VE),
+            roll: sa(0),
+            pitch: sa(1),
+            heading: sa(2),
+            accel_bias_x: sd(BAX),
+            accel_bias_y: sd(BAY),
+            gyro_bias_x: sd(BGX),
+            gyro_bias_y: sd(BGY),
+            gyro_bias_z: sd(BGZ),
+            log_scale_factor: sd(SF),
+            log_bias: sd(LB),
+            current_north: sd(CN),
+            current_east: sd(CE),
+        }
+    }
+
+    /// The Kalman filter's counters, status and last innovation.
+    pub fn kf_solution(&self) -> KfSolution {
+        self.kf
+    }
+}

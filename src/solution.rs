@@ -1,0 +1,495 @@
+//! What the filter reports: the one table of reported quantities ([`QUANTITIES`]) and the
+//! solution types it defines.
+//!
+//! Each row of the table below is one reported quantity: its dotted name (`nav.latitude`),
+//! the field of the group struct that holds it, its kind and SI unit, a one-line description
+//! (frame and convention), its place among the FMU's outputs and, for a 1σ or an estimate, the
+//! error-state group it belongs to. The macro that reads the table writes the group structs
+//! ([`NavSolution`], [`EstimateSolution`], [`SigmaSolution`], [`KfSolution`], all `#[repr(C)]`,
+//! so the C library uses them as they are) and the rows of [`QUANTITIES`]; everything else —
+//! the FMU's outputs ([`OUTPUTS`]), the C header's solution structs ([`GROUPS`]), the CLI's CSV
+//! columns, `summary.json` keys and the Monte Carlo components — is derived from those.
+//!
+//! The solution is computed by group ([`Group`]): a caller that needs only the navigation
+//! solution asks for that group alone (`Filter::nav_solution`).
+
+use crate::config::Quantity;
+use crate::state::StateGroup;
+
+/// A group of reported quantities, computed together.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Group {
+    /// The navigation solution (`nav.*`): position, velocity, attitude.
+    Nav,
+    /// The sensor-error and current estimates (`est.*`).
+    Estimates,
+    /// The 1σ of the errors (`sigma.*`).
+    Sigma,
+    /// The Kalman filter's counters, status and last innovation (`kf.*`).
+    Kf,
+}
+
+impl Group {
+    /// Every group, in the order of [`Solution`]'s fields.
+    pub const ALL: [Group; 4] = [Group::Nav, Group::Estimates, Group::Sigma, Group::Kf];
+
+    /// Position in [`Group::ALL`] (a bit index for caches of computed groups).
+    pub const fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// How a quantity is represented.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum QuantityKind {
+    /// A real number of the given physical quantity (SI unit).
+    Real(Quantity),
+    /// An integer counter or code (exact in an `f64`).
+    Integer,
+}
+
+impl QuantityKind {
+    /// The SI unit string (`"1"` for integers).
+    pub fn unit(self) -> &'static str {
+        match self {
+            QuantityKind::Real(q) => q.unit(),
+            QuantityKind::Integer => "1",
+        }
+    }
+}
+
+/// One reported quantity (one row of the table).
+#[derive(Clone, Copy)]
+pub struct QuantitySpec {
+    /// Dotted name (`nav.latitude`): the FMU variable, the C field's documentation, the CLI's
+    /// column.
+    pub name: &'static str,
+    /// The group that computes it.
+    pub group: Group,
+    /// The field of the group struct that holds it, as written in C (`latitude`, `q[0]`).
+    pub field: &'static str,
+    /// Real (with its quantity) or integer.
+    pub kind: QuantityKind,
+    /// One-line description (frame and convention).
+    pub description: &'static str,
+    /// Position among the FMU's outputs (value reference = output base + this), or `None` with
+    /// the reason in [`QuantitySpec::not_in_fmu`].
+    pub fmu: Option<usize>,
+    /// Why the quantity is not an FMU output (empty when it is).
+    pub not_in_fmu: &'static str,
+    /// The error-state group whose error this quantity estimates or bounds (the Monte Carlo's
+    /// consistency groups), if any.
+    pub state_group: Option<StateGroup>,
+    /// Reads the value from a solution in which its group is computed.
+    pub get: fn(&Solution) -> f64,
+}
+
+impl std::fmt::Debug for QuantitySpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("QuantitySpec")
+            .field("name", &self.name)
+            .finish()
+    }
+}
+
+impl QuantitySpec {
+    /// The SI unit string.
+    pub fn unit(&self) -> &'static str {
+        self.kind.unit()
+    }
+
+    /// The name without its group prefix (`latitude` for `nav.latitude`).
+    pub fn short_name(&self) -> &'static str {
+        match self.name.split_once('.') {
+            Some((_, s)) => s,
+            None => self.name,
+        }
+    }
+}
+
+/// One field of a group struct, for writers of other languages' declarations (the C header).
+#[derive(Clone, Copy, Debug)]
+pub struct FieldSpec {
+    /// The field's name.
+    pub name: &'static str,
+    /// Its Rust type as written in the table (`f64`, `u64`, `i32`, `[f64; 4]`).
+    pub rust_type: &'static str,
+    /// The names of the quantities it holds (one, or one per array element).
+    pub quantities: &'static [&'static str],
+}
+
+/// One group struct, for writers of other languages' declarations.
+#[derive(Clone, Copy, Debug)]
+pub struct GroupSpec {
+    /// The group.
+    pub group: Group,
+    /// The Rust struct's name (`NavSolution`).
+    pub rust_name: &'static str,
+    /// The struct's field in [`Solution`] (`nav`), also the quantities' name prefix.
+    pub prefix: &'static str,
+    /// The struct's documentation.
+    pub doc: &'static str,
+    /// Its fields, in declaration (memory) order.
+    pub fields: &'static [FieldSpec],
+}
+
+macro_rules! kind {
+    (Integer) => {
+        QuantityKind::Integer
+    };
+    ($q:ident) => {
+        QuantityKind::Real(Quantity::$q)
+    };
+}
+
+macro_rules! state_group {
+    (-) => {
+        None
+    };
+    ($g:ident) => {
+        Some(StateGroup::$g)
+    };
+}
+
+/// Reads the table: per group, `prefix: StructName, Group { rows }`; per field,
+/// `field: type => [(name, fmu output index, kind, state group or -, description), ...]`
+/// with one element per quantity (several for an array field, each with its index).
+macro_rules! reported_quantities {
+    ($(
+        $(#[doc = $gdoc:literal])+
+        $prefix:ident: $gty:ident, $group:ident {
+            $(
+                $(#[doc = $fdoc:literal])*
+                $field:ident: $fty:tt => [$((
+                    $elem:ident $([$idx:literal])?, $ord:literal, $kind:ident, $sg:tt, $desc:literal
+                )),+ $(,)?]
+            ),+ $(,)?
+        }
+    )+) => {
+        $(
+            $(#[doc = $gdoc])+
+            #[repr(C)]
+            #[derive(Clone, Copy, Debug, Default, PartialEq)]
+            pub struct $gty {
+                $(
+                    $(#[doc = concat!("`", stringify!($prefix), ".", stringify!($elem), "`: ", $desc, ".")])+
+                    $(#[doc = $fdoc])*
+                    pub $field: $fty,
+                )+
+            }
+        )+
+
+        /// Every reported quantity, group by group in field (memory) order. The FMU's outputs
+        /// are those with an output index, in that index's order ([`OUTPUTS`]).
+        #[allow(clippy::unnecessary_cast)]
+        pub const QUANTITIES: &[QuantitySpec] = &[
+            QuantitySpec {
+                name: "time",
+                group: Group::Nav,
+                field: "time",
+                kind: QuantityKind::Real(Quantity::Time),
+                description: "time since the filter started (the sum of the accepted steps' dt)",
+                fmu: None,
+                not_in_fmu: "the FMU's own independent variable (FMI time) is this time plus the start time",
+                state_group: None,
+                get: |s| s.time,
+            },
+            $($($(QuantitySpec {
+                name: concat!(stringify!($prefix), ".", stringify!($elem)),
+                group: Group::$group,
+                field: concat!(stringify!($field) $(, "[", stringify!($idx), "]")?),
+                kind: kind!($kind),
+                description: $desc,
+                fmu: Some($ord),
+                not_in_fmu: "",
+                state_group: state_group!($sg),
+                get: |s| s.$prefix.$field$([$idx])? as f64,
+            },)+)+)+
+        ];
+
+        /// The group structs, for writers of other languages' declarations (the C header).
+        pub const GROUPS: &[GroupSpec] = &[$(GroupSpec {
+            group: Group::$group,
+            rust_name: stringify!($gty),
+            prefix: stringify!($prefix),
+            doc: concat!($($gdoc, "\n"),+),
+            fields: &[$(FieldSpec {
+                name: stringify!($field),
+                rust_type: stringify!($fty),
+                quantities: &[$(concat!(stringify!($prefix), ".", stringify!($elem))),+],
+            }),+],
+        }),+];
+    };
+}
+
+reported_quantities! {
+    /// Navigation solution of the INS. Angles of the body frame b (x forward, y starboard,
+    /// z down) relative to local-level NED n.
+    nav: NavSolution, Nav {
+        latitude: f64 => [(latitude, 0, Angle, -, "INS geodetic latitude (WGS-84)")],
+        longitude: f64 => [(longitude, 1, Angle, -, "INS longitude")],
+        height: f64 => [(height, 2, Length, -, "INS height above the WGS-84 ellipsoid (held)")],
+        v_north: f64 => [(v_north, 3, Velocity, -, "INS velocity over ground, north")],
+        v_east: f64 => [(v_east, 4, Velocity, -, "INS velocity over ground, east")],
+        v_down: f64 => [(v_down, 5, Velocity, -, "INS velocity over ground, down (held at 0)")],
+        roll: f64 => [(roll, 6, Angle, -, "INS roll (body x about NED)")],
+        pitch: f64 => [(pitch, 7, Angle, -, "INS pitch")],
+        heading: f64 => [(heading, 8, Angle, -, "INS heading from north, in (-pi, pi]")],
+        /// Scalar part first.
+        q: [f64; 4] => [
+            (q0[0], 9, Ratio, -, "body-to-NED attitude quaternion, scalar part"),
+            (q1[1], 10, Ratio, -, "body-to-NED attitude quaternion, x part"),
+            (q2[2], 11, Ratio, -, "body-to-NED attitude quaternion, y part"),
+            (q3[3], 12, Ratio, -, "body-to-NED attitude quaternion, z part"),
+        ],
+    }
+
+    /// The filter's estimates of the sensor errors (measured = true + bias; for the log,
+    /// measured = (1 + scale factor) · true + bias) and of the sea current.
+    est: EstimateSolution, Estimates {
+        accel_bias_x: f64 => [(accel_bias_x, 13, Acceleration, AccelBias, "estimated accelerometer bias, body x (measured = true + bias)")],
+        accel_bias_y: f64 => [(accel_bias_y, 14, Acceleration, AccelBias, "estimated accelerometer bias, body y (measured = true + bias)")],
+        gyro_bias_x: f64 => [(gyro_bias_x, 15, AngularRate, GyroBias, "estimated gyro bias, body x (measured = true + bias)")],
+        gyro_bias_y: f64 => [(gyro_bias_y, 16, AngularRate, GyroBias, "estimated gyro bias, body y (measured = true + bias)")],
+        gyro_bias_z: f64 => [(gyro_bias_z, 17, AngularRate, GyroBias, "estimated gyro bias, body z (measured = true + bias)")],
+        log_scale_factor: f64 => [(log_scale_factor, 18, Ratio, Log, "estimated log scale-factor error (measured = (1 + sf) true + bias)")],
+        log_bias: f64 => [(log_bias, 19, Velocity, Log, "estimated log bias (measured = (1 + sf) true + bias)")],
+        current_north: f64 => [(current_north, 20, Velocity, Current, "estimated sea current (water over ground), north")],
+        current_east: f64 => [(current_east, 21, Velocity, Current, "estimated sea current (water over ground), east")],
+    }
+
+    /// The filter's 1σ of each error, in the unit of the quantity (attitude in rad).
+    sigma: SigmaSolution, Sigma {
+        v_north: f64 => [(v_north, 22, Velocity, Velocity, "1-sigma of the north velocity error")],
+        v_east: f64 => [(v_east, 23, Velocity, Velocity, "1-sigma of the east velocity error")],
+        roll: f64 => [(roll, 24, Angle, Attitude, "1-sigma of the roll error")],
+        pitch: f64 => [(pitch, 25, Angle, Attitude, "1-sigma of the pitch error")],
+        heading: f64 => [(heading, 26, Angle, Attitude, "1-sigma of the heading error")],
+        accel_bias_x: f64 => [(accel_bias_x, 27, Acceleration, AccelBias, "1-sigma of the accelerometer bias x error")],
+        accel_bias_y: f64 => [(accel_bias_y, 28, Acceleration, AccelBias, "1-sigma of the accelerometer bias y error")],
+        gyro_bias_x: f64 => [(gyro_bias_x, 29, AngularRate, GyroBias, "1-sigma of the gyro bias x error")],
+        gyro_bias_y: f64 => [(gyro_bias_y, 30, AngularRate, GyroBias, "1-sigma of the gyro bias y error")],
+        gyro_bias_z: f64 => [(gyro_bias_z, 31, AngularRate, GyroBias, "1-sigma of the gyro bias z error")],
+        log_scale_factor: f64 => [(log_scale_factor, 32, Ratio, Log, "1-sigma of the log scale-factor error")],
+        log_bias: f64 => [(log_bias, 33, Velocity, Log, "1-sigma of the log bias error")],
+        current_north: f64 => [(current_north, 34, Velocity, Current, "1-sigma of the north current error")],
+        current_east: f64 => [(current_east, 35, Velocity, Current, "1-sigma of the east current error")],
+    }
+
+    /// Kalman-filter counters, status and the last innovation.
+    kf: KfSolution, Kf {
+        updates: u64 => [(updates, 36, Integer, -, "number of log updates applied (including those after the recovery rule)")],
+        rejected: u64 => [(rejected, 37, Integer, -, "number of log updates rejected by the innovation gate")],
+        consecutive_rejections: u64 => [(consecutive_rejections, 42, Integer, -, "log updates rejected in a row so far (0 after an applied update)")],
+        repairs: u64 => [(repairs, 43, Integer, -, "number of covariance repairs so far")],
+        status: i32 => [(status, 38, Integer, -, "0 normal, 1 coasting without log, 2 update rejected, 3 update accepted after the recovery rule re-inflated the log-bias and current variances, 4 covariance repaired")],
+        innovation_north: f64 => [(innovation_north, 39, Velocity, -, "last log innovation, north")],
+        innovation_east: f64 => [(innovation_east, 40, Velocity, -, "last log innovation, east")],
+        nis: f64 => [(nis, 41, Ratio, -, "normalised innovation squared of the last log update")],
+    }
+}
+
+/// Everything the filter reports.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Solution {
+    /// Time since the filter started \[s\].
+    pub time: f64,
+    /// Navigation solution.
+    pub nav: NavSolution,
+    /// Sensor-error and current estimates.
+    pub est: EstimateSolution,
+    /// 1σ of the errors.
+    pub sigma: SigmaSolution,
+    /// Kalman-filter status.
+    pub kf: KfSolution,
+}
+
+/// Number of FMU outputs.
+pub const N_OUTPUTS: usize = count_outputs();
+
+const fn count_outputs() -> usize {
+    let mut n = 0;
+    let mut k = 0;
+    while k < QUANTITIES.len() {
+        if QUANTITIES[k].fmu.is_some() {
+            n += 1;
+        }
+        k += 1;
+    }
+    n
+}
+
+/// The FMU's outputs: the quantities with an output index, in that order (value reference =
+/// output base + position). A gap or a repeated index fails to compile.
+pub const OUTPUTS: [QuantitySpec; N_OUTPUTS] = fmu_outputs();
+
+const fn fmu_outputs() -> [QuantitySpec; N_OUTPUTS] {
+    let mut out = [QUANTITIES[0]; N_OUTPUTS];
+    let mut filled = [false; N_OUTPUTS];
+    let mut k = 0;
+    while k < QUANTITIES.len() {
+        if let Some(i) = QUANTITIES[k].fmu {
+            assert!(i < N_OUTPUTS, "FMU output index beyond the number of outputs");
+            assert!(!filled[i], "FMU output index used twice");
+            out[i] = QUANTITIES[k];
+            filled[i] = true;
+        }
+        k += 1;
+    }
+    out
+}
+
+/// Finds a quantity by its dotted name.
+pub fn find_quantity(name: &str) -> Option<&'static QuantitySpec> {
+    QUANTITIES.iter().find(|q| q.name == name)
+}
+
+/// The quantities of one group, in field order.
+pub fn quantities_of(group: Group) -> impl Iterator<Item = &'static QuantitySpec> {
+    QUANTITIES
+        .iter()
+        .filter(move |q| q.group == group && q.name != "time")
+}
+
+impl Solution {
+    /// The value of a quantity by its dotted name (integers exact), or `None`.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        find_quantity(name).map(|q| (q.get)(self))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::HashSet;
+    use std::mem::size_of;
+
+    #[test]
+    fn names_are_unique_and_prefixed_by_their_group() {
+        let mut seen = HashSet::new();
+        for q in QUANTITIES {
+            assert!(seen.insert(q.name), "{} twice", q.name);
+        }
+        for g in GROUPS {
+            for f in g.fields {
+                for name in f.quantities {
+                    let q = find_quantity(name).unwrap();
+                    assert_eq!(q.group, g.group, "{name}");
+                    assert!(name.starts_with(&format!("{}.", g.prefix)), "{name}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn every_field_slot_is_read_by_exactly_one_quantity() {
+        // Distinct values in every field; each quantity must read its own.
+        let mut s = Solution {
+            time: 0.5,
+            ..Solution::default()
+        };
+        let mut v = 1.0;
+        let mut next = || {
+            v += 1.0;
+            v
+        };
+        s.nav = NavSolution {
+            latitude: next(),
+            longitude: next(),
+            height: next(),
+            v_north: next(),
+            v_east: next(),
+            v_down: next(),
+            roll: next(),
+            pitch: next(),
+            heading: next(),
+            q: [next(), next(), next(), next()],
+        };
+        s.est = EstimateSolution {
+            accel_bias_x: next(),
+            accel_bias_y: next(),
+            gyro_bias_x: next(),
+            gyro_bias_y: next(),
+            gyro_bias_z: next(),
+            log_scale_factor: next(),
+            log_bias: next(),
+            current_north: next(),
+            current_east: next(),
+        };
+        s.sigma = SigmaSolution {
+            v_north: next(),
+            v_east: next(),
+            roll: next(),
+            pitch: next(),
+            heading: next(),
+            accel_bias_x: next(),
+            accel_bias_y: next(),
+            gyro_bias_x: next(),
+            gyro_bias_y: next(),
+            gyro_bias_z: next(),
+            log_scale_factor: next(),
+            log_bias: next(),
+            current_north: next(),
+            current_east: next(),
+        };
+        s.kf = KfSolution {
+            updates: next() as u64,
+            rejected: next() as u64,
+            consecutive_rejections: next() as u64,
+            repairs: next() as u64,
+            status: next() as i32,
+            innovation_north: next(),
+            innovation_east: next(),
+            nis: next(),
+        };
+        let values: Vec<f64> = QUANTITIES.iter().map(|q| (q.get)(&s)).collect();
+        let distinct: HashSet<u64> = values.iter().map(|v| v.to_bits()).collect();
+        assert_eq!(distinct.len(), QUANTITIES.len());
+        // In field (memory) order, the values count up.
+        assert!(values.windows(2).all(|w| w[1] > w[0]), "{values:?}");
+        // Every 8-byte slot of the group structs holds one quantity.
+        let slots = (size_of::<NavSolution>()
+            + size_of::<EstimateSolution>()
+            + size_of::<SigmaSolution>()
+            + size_of::<KfSolution>())
+            / 8;
+        assert_eq!(slots, QUANTITIES.len() - 1);
+    }
+
+    #[test]
+    fn outputs_follow_their_index_and_keep_the_published_value_references() {
+        for (i, o) in OUTPUTS.iter().enumerate() {
+            assert_eq!(o.fmu, Some(i));
+        }
+        // The first 42 outputs are those published before the table existed (FMU value
+        // references 2000 + i are a contract); new outputs are appended.
+        let published = [
+            "nav.latitude",
+            "nav.heading",
+            "nav.q3",
+            "est.accel_bias_x",
+            "sigma.v_north",
+            "sigma.current_east",
+            "kf.updates",
+            "kf.rejected",
+            "kf.status",
+            "kf.nis",
+        ];
+        let at = [0, 8, 12, 13, 22, 35, 36, 37, 38, 41];
+        for (name, i) in published.iter().zip(at) {
+            assert_eq!(OUTPUTS[i].name, *name);
+        }
+        assert_eq!(OUTPUTS[42].name, "kf.consecutive_rejections");
+        assert_eq!(OUTPUTS[43].name, "kf.repairs");
+        let not: Vec<_> = QUANTITIES.iter().filter(|q| q.fmu.is_none()).collect();
+        assert!(not.iter().all(|q| !q.not_in_fmu.is_empty()));
+    }
+
+    #[test]
+    fn sigmas_and_estimates_name_their_state_group() {
+        for q in QUANTITIES {
+            let expected = matches!(q.group, Group::Estimates | Group::Sigma);
+            assert_eq!(q.state_group.is_some(), expected, "{}", q.name);
+        }
+    }
+}
