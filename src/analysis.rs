@@ -5,10 +5,10 @@ use crate::attitude::{euler_from_quat, euler_jacobian};
 use crate::config::{Config, ConfigError};
 use crate::earth::wrap_pi;
 use crate::filter::Filter;
+use crate::sim::rng::Rng;
+use crate::sim::{SensorErrors, SensorSim, TrajectorySpec, Truth, TruthState};
 use crate::solution::{quantities_of, Group, QuantitySpec, SigmaSolution, Solution, QUANTITIES};
 use crate::state::StateGroup;
-use crate::rng::Rng;
-use crate::sim::{SensorErrors, SensorSim, TrajectorySpec, Truth, TruthState};
 use crate::state::Q0;
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 
@@ -300,7 +300,13 @@ pub fn run_scenario(
 }
 
 /// The error (estimate − truth) of the quantity that the sigma `key` bounds.
-fn error_of(key: &str, sol: &Solution, truth: &TruthState, e: &SensorErrors, att: &Vector3<f64>) -> f64 {
+fn error_of(
+    key: &str,
+    sol: &Solution,
+    truth: &TruthState,
+    e: &SensorErrors,
+    att: &Vector3<f64>,
+) -> f64 {
     let (n, est) = (&sol.nav, &sol.est);
     match key {
         "v_north" => n.v_north - truth.v_n[0],
@@ -365,10 +371,7 @@ fn mc_record(filter: &Filter, sc: &McScenario, t: f64) -> McRecord {
 }
 
 /// `eᵀ M⁻¹ e`, NaN if `M` is singular.
-fn nees_of<const D: usize>(
-    m: nalgebra::SMatrix<f64, D, D>,
-    e: nalgebra::SVector<f64, D>,
-) -> f64
+fn nees_of<const D: usize>(m: nalgebra::SMatrix<f64, D, D>, e: nalgebra::SVector<f64, D>) -> f64
 where
     nalgebra::Const<D>: nalgebra::ToTypenum,
 {

@@ -294,7 +294,7 @@ mod tests {
 
     #[test]
     fn quat_mul_has_the_bits_of_the_written_formula() {
-        let mut rng = crate::rng::Rng::new(11);
+        let mut rng = crate::sim::rng::Rng::new(11);
         let mut rnd = || 2.0 * rng.uniform() - 1.0;
         for _ in 0..100_000 {
             let a = Quat::new(rnd(), rnd(), rnd(), rnd());

@@ -124,7 +124,7 @@ mod tests {
     #[test]
     fn the_low_rank_joseph_form_equals_the_dense_one() {
         // A random symmetric positive definite P, a dense H, and also a non-optimal gain.
-        let mut rng = crate::rng::Rng::new(7);
+        let mut rng = crate::sim::rng::Rng::new(7);
         let mut rnd = || rng.uniform() - 0.5;
         let a = Mat15::from_fn(|_, _| rnd());
         let p = a * a.transpose() + Mat15::identity() * 0.1;

@@ -23,8 +23,6 @@ pub mod earth;
 pub mod error_model;
 pub mod filter;
 pub mod kalman;
-#[doc(hidden)]
-pub mod rng;
 pub mod sim;
 pub mod solution;
 pub mod state;

@@ -329,7 +329,10 @@ const fn fmu_outputs() -> [QuantitySpec; N_OUTPUTS] {
     let mut k = 0;
     while k < QUANTITIES.len() {
         if let Some(i) = QUANTITIES[k].fmu {
-            assert!(i < N_OUTPUTS, "FMU output index beyond the number of outputs");
+            assert!(
+                i < N_OUTPUTS,
+                "FMU output index beyond the number of outputs"
+            );
             assert!(!filled[i], "FMU output index used twice");
             out[i] = QUANTITIES[k];
             filled[i] = true;

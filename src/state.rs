@@ -133,7 +133,9 @@ mod tests {
 
     #[test]
     fn the_constants_are_the_table_order() {
-        let idx = [VN, VE, Q0, Q1, Q2, Q3, BAX, BAY, BGX, BGY, BGZ, SF, LB, CN, CE];
+        let idx = [
+            VN, VE, Q0, Q1, Q2, Q3, BAX, BAY, BGX, BGY, BGZ, SF, LB, CN, CE,
+        ];
         assert_eq!(idx.to_vec(), (0..N).collect::<Vec<_>>());
         assert_eq!(N, 15);
     }

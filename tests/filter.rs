@@ -3,7 +3,9 @@
 
 use emlog_ins_core::analysis::{draw_scenario, paper_truth};
 use emlog_ins_core::config::{Config, ConfigError};
-use emlog_ins_core::filter::{DecodeError, Filter, InputError, KF_STATUS_COASTING, KF_STATUS_NORMAL};
+use emlog_ins_core::filter::{
+    DecodeError, Filter, InputError, KF_STATUS_COASTING, KF_STATUS_NORMAL,
+};
 use emlog_ins_core::sim::{SensorErrors, SensorSim};
 use emlog_ins_core::state::Q0;
 
@@ -302,7 +304,11 @@ fn a_step_that_would_leave_the_valid_domain_is_refused_and_changes_nothing() {
         ..Config::default()
     };
     let mut f = Filter::new(&cfg).unwrap();
-    let level = [5.0, 0.0, -emlog_ins_core::earth::gravity(cfg.init_latitude, 0.0)];
+    let level = [
+        5.0,
+        0.0,
+        -emlog_ins_core::earth::gravity(cfg.init_latitude, 0.0),
+    ];
     let mut refused = None;
     for _ in 0..10 {
         let before = f.to_bytes();

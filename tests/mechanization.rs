@@ -4,7 +4,7 @@ use emlog_ins_core::analysis::paper_truth;
 use emlog_ins_core::attitude::euler_from_quat;
 use emlog_ins_core::config::Config;
 use emlog_ins_core::earth::{self, wrap_pi};
-use emlog_ins_core::rng::Rng;
+use emlog_ins_core::sim::rng::Rng;
 use emlog_ins_core::sim::{KnotSeries, SensorErrors, SensorSim, TrajectorySpec, Truth};
 use emlog_ins_core::strapdown::{self, NavState};
 use emlog_ins_core::units::{ARCSEC, DEG, G0};

@@ -6,8 +6,8 @@
 use emlog_ins_core::analysis::draw_scenario;
 use emlog_ins_core::config::Config;
 use emlog_ins_core::filter::ReferenceFilter;
-use emlog_ins_core::solution::OUTPUTS;
 use emlog_ins_core::sim::SensorSim;
+use emlog_ins_core::solution::OUTPUTS;
 use emlog_ins_core::Filter;
 
 #[test]

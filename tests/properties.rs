@@ -15,8 +15,8 @@ fn warm() -> &'static (Filter, Vec<u8>) {
     WARM.get_or_init(|| {
         let sc = emlog_ins_core::analysis::draw_scenario(&Config::default(), 3, 100.0);
         let mut f = Filter::new(&sc.filter_cfg).unwrap();
-        for s in
-            emlog_ins_core::sim::SensorSim::new(&sc.truth, sc.errors, 50.0, sc.noise_seed).take(2_000)
+        for s in emlog_ins_core::sim::SensorSim::new(&sc.truth, sc.errors, 50.0, sc.noise_seed)
+            .take(2_000)
         {
             f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
                 .unwrap();

@@ -112,7 +112,7 @@ mod tests {
             });
             c.cholesky().is_some()
         };
-        let mut rng = crate::rng::Rng::new(3);
+        let mut rng = crate::sim::rng::Rng::new(3);
         let mut rnd = || rng.uniform() - 0.5;
         let (mut psd, mut not) = (0, 0);
         for case in 0..400 {

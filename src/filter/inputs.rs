@@ -80,7 +80,6 @@ pub const INPUT_NAMES: [&str; 7] = [
     "log.speed",
 ];
 
-
 /// Checks a step's inputs without touching any state.
 pub fn check_inputs(
     dt: f64,

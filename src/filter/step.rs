@@ -20,7 +20,6 @@ type IntervalState = (NavState, f64, Vector3<f64>, Vector3<f64>, f64, f64);
 /// filter's latitude memo.
 #[inline(always)]
 fn mechanize<const REFERENCE: bool>(
-
     memo: &mut LatitudeMemo,
     nav: &mut NavState,
     h: f64,

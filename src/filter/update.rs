@@ -22,7 +22,6 @@ pub const KF_STATUS_INFLATED: i32 = 3;
 /// last scheduled update and was repaired.
 pub const KF_STATUS_REPAIRED: i32 = 4;
 
-
 impl<const REFERENCE: bool> Filter<REFERENCE> {
     /// The forward speed through water [m/s] used in H and in τ = d/v: the smoothed log
     /// reading of the accepted update intervals, corrected with the current estimates (before

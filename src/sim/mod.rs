@@ -14,11 +14,13 @@
 //! added on top: biases, white noise of a given density, and the log's scale factor, bias and
 //! white noise.
 
+pub mod rng;
+
 use crate::attitude::{dcm, quat_from_euler, Quat};
 use crate::config::Config;
 use crate::earth;
-use crate::rng::Rng;
 use nalgebra::{Vector2, Vector3};
+use rng::Rng;
 
 /// A turn: from `start` \[s\] for `duration` \[s\] at `rate` [rad/s] (positive: to starboard).
 #[derive(Clone, Copy, Debug, PartialEq)]
