@@ -200,6 +200,8 @@ fn the_interface_is_the_issues_and_derived_from_the_core_tables() {
         "kf.rejected",
         "kf.status",
         "kf.nis",
+        "kf.consecutive_rejections",
+        "kf.repairs",
     ] {
         assert!(vars.iter().any(|v| v.name == name), "{name} missing");
     }
@@ -230,7 +232,16 @@ fn the_interface_is_the_issues_and_derived_from_the_core_tables() {
         .filter(|v| v.var_type == VarType::Integer)
         .map(|v| v.name)
         .collect();
-    assert_eq!(integers, ["kf.updates", "kf.rejected", "kf.status"]);
+    assert_eq!(
+        integers,
+        [
+            "kf.updates",
+            "kf.rejected",
+            "kf.status",
+            "kf.consecutive_rejections",
+            "kf.repairs"
+        ]
+    );
 }
 
 #[test]
