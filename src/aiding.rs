@@ -18,9 +18,9 @@
 //! correlate with the innovation — nor the INS's predicted speed through water
 //! `(C_n^b (V_INS − ĉ))_x`, whose fluctuations are the error states themselves: both make the
 //! filter see speed variations that are not there, a false observability that separates
-//! scale factor from bias at constant speed (PAPER.md, "A pitfall in eq. (13)"; the Monte Carlo
-//! with a 0.03 m/s log shows rms(error/σ) of the scale factor ≈ 2.8 at 1500 s with the
-//! predicted speed, 1.0 with a constant one).
+//! scale factor from bias at constant speed (`docs/model.md` §9, "The speed in H"; the Monte
+//! Carlo with a 0.03 m/s log shows rms(error/σ) of the scale factor ≈ 2.8 at 1500 s with the
+//! predicted speed, 1.0 with a constant one: `docs/results.md`).
 
 use crate::attitude::{dcm, dcm_times_vector_jacobian, Quat};
 use crate::state::{CN, LB, M, N, Q0, SF, VN};

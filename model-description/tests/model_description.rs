@@ -156,7 +156,7 @@ fn the_interface_is_the_issues_and_derived_from_the_core_tables() {
         names(Causality::Output),
         OUTPUTS.iter().map(|o| o.name).collect::<Vec<_>>()
     );
-    // The issue's list of outputs is all there.
+    // Every output listed in docs/interfaces.md is there.
     for name in [
         "nav.latitude",
         "nav.longitude",
