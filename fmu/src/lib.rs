@@ -2,17 +2,26 @@
 //!
 //! This crate is the FMU's binary (`libemlog_ins_fmu.so`, packaged as
 //! `binaries/linux64/EmLogIns.so`): the 34 functions of FMI 2.0 Co-Simulation around the
-//! core's [`emlog_ins_core::Filter`]. The variables, their value references and the GUID come from
-//! the one table of [`emlog_ins_model_description`], which also writes `modelDescription.xml`.
+//! core's [`emlog_ins_core::Filter`]. The variables and their value references come from the
+//! one table of [`emlog_ins_model_description`], which also writes `modelDescription.xml`;
+//! the [`GUID`] is computed from that table at build time (`build.rs`).
 //!
 //! ## Layers
 //!
+//! As in the Reference FMUs (`fmi2Functions.c`, `cosimulation.c` / `model.c`, `config.h`),
+//! a generic FMI layer drives a model through a narrow interface:
+//!
 //! - [`fmi2`]: the C types of the standard headers.
-//! - `instance`: the generic layer (`call`: NULL checks, allowed-state masks, `catch_unwind`,
-//!   logging of every refusal) and the model (`Sim`: parameters, held inputs, filter, time).
-//! - `state`: saved states and their self-checking byte strings (layout in `src/state.rs`;
-//!   summarised below).
-//! - `exports`: the `#[no_mangle]` functions, re-exported here.
+//! - [`fmi`]: the generic layer — the call discipline (NULL and tag checks, allowed-state
+//!   masks, `catch_unwind`, status escalation), the state machine ([`fmi::FmiState`]),
+//!   logging, the experiment's times, saved states and their byte strings ([`fmi::blob`]),
+//!   and the trait [`fmi::Model`] it drives (the boundary is tabled in its docs). It knows no
+//!   variable names.
+//! - `model`: the model — parameters, held inputs and the filter; get/set by value reference
+//!   through the model-description table; the step; its part of a serialized state; the
+//!   outputs computed lazily by group.
+//! - `exports`: the `#[no_mangle]` functions, generic code bound to the model by
+//!   `ThisModel` below; re-exported here.
 //!
 //! ## Behaviour
 //!
@@ -23,6 +32,7 @@
 //!   error) moves an instance to the Error state.
 //! - Instances share no mutable state; each may be used from its own thread.
 //! - Messages go to the host's logger only, with format `"%s"`.
+//! - Outputs are computed when read, per group, at most once per filter state.
 //!
 //! ## Serialized state (format version 1, little-endian)
 //!
@@ -30,14 +40,22 @@
 //! f64 time · f64 start time · u8 + f64 stop time · u8 + f64 tolerance · 7 × f64 held inputs ·
 //! u8 `log.valid` · u32 parameter count + f64 per parameter (`PARAMETERS` order) · u8 filter
 //! present [+ u64 length + the core's `Filter::to_bytes()`] · u64 FNV-1a checksum of all
-//! preceding bytes. Decoding checks every part and refuses the string otherwise.
+//! preceding bytes ([`fmi::blob::checksum`]). Decoding checks every part and refuses the
+//! string otherwise.
 
 #![allow(non_snake_case)]
 
+pub mod fmi;
 pub mod fmi2;
-mod instance;
-mod state;
+mod model;
 
 mod exports;
 
 pub use exports::*;
+
+/// The GUID of this FMU, `{xxxxxxxx-xxxx-xxxx-xxxx-xxxxxxxxxxxx}`: that of the packaged
+/// `modelDescription.xml` ([`emlog_ins_model_description::guid`]), computed at build time.
+pub const GUID: &str = include!(concat!(env!("OUT_DIR"), "/guid.rs"));
+
+/// The model the FMI exports drive.
+type ThisModel = model::EmLogIns;

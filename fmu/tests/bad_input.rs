@@ -1,10 +1,8 @@
 //! Bad input is refused with fmi2Error and a message naming the variable, and leaves the
 //! instance exactly as before (its serialized state is byte-identical), usable on.
 
-mod common;
-
-use common::*;
 use emlog_ins_core::Filter;
+use emlog_ins_fmi_host::*;
 use emlog_ins_fmu::fmi2::fmi2Status;
 
 /// An instance after initialization and a few steps of the scenario, its core twin, and

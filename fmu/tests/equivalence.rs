@@ -2,11 +2,9 @@
 //! `Filter::step` gives, at h = 0.02 s and at h = 0.1 s; the two step sizes are the same
 //! filter on a coarser input sampling; instances are independent (interleaved, threads).
 
-mod common;
-
-use common::*;
 use emlog_ins_core::sim::Sample;
 use emlog_ins_core::Filter;
+use emlog_ins_fmi_host::*;
 
 fn core_run(params: &[(&str, f64)], samples: &[Sample]) -> Vec<(Vec<f64>, Vec<i32>)> {
     let mut core = Filter::new(&config_of(params)).unwrap();

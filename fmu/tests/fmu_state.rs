@@ -1,14 +1,12 @@
 //! FMU states: get/set/free, serialize/deserialize round trips that continue bit-identically,
 //! rejection of truncated, corrupted and foreign byte strings, and reset.
 
-mod common;
-
-use common::*;
 use emlog_ins_core::sim::Sample;
-use emlog_ins_model_description::guid;
-use std::ptr;
+use emlog_ins_fmi_host::*;
 use emlog_ins_fmu::fmi2::*;
 use emlog_ins_fmu::*;
+use emlog_ins_model_description::guid;
+use std::ptr;
 
 const SPLIT: usize = 400;
 

@@ -1,15 +1,13 @@
 //! The life cycle through the exported functions: instantiation checks, initialization,
 //! stepping, termination, logging, status queries, unsupported functions, NULL arguments.
 
-mod common;
-
-use common::*;
 use emlog_ins_core::Filter;
+use emlog_ins_fmi_host::*;
+use emlog_ins_fmu::fmi2::*;
+use emlog_ins_fmu::*;
 use emlog_ins_model_description::{guid, variables, Causality, Start};
 use std::ffi::{c_int, CStr, CString};
 use std::ptr;
-use emlog_ins_fmu::fmi2::*;
-use emlog_ins_fmu::*;
 
 #[test]
 fn version_and_platform() {

@@ -2,7 +2,8 @@
 //! mutated bytes into `fmi2DeSerializeFMUstate`, and arbitrary FMI call sequences.
 //!
 //! The checks are those of the cargo-fuzz targets `fmu_state_deserialize` and
-//! `fmi_call_sequence` (`fuzz/src/*.rs`, included here), which run the long campaigns
+//! `fmi_call_sequence` (`fuzz/src/*.rs`, included here; the FMI host is the dev-dependency
+//! `emlog_ins_fmi_host`), which run the long campaigns
 //! (`tools/fuzz`). With `EMLOG_INS_WRITE_CORPUS=DIR`, `write_fuzz_corpus` also writes their
 //! seed corpora into `DIR/fmu_state_deserialize/valid-*.bin` and
 //! `DIR/fmi_call_sequence/seed-*.bin`.
@@ -10,21 +11,11 @@
 #[path = "../../fuzz/src/input.rs"]
 mod input;
 
-#[path = "../../fuzz/src/fmi.rs"]
-mod fmi;
-
 #[path = "../../fuzz/src/fmu_state.rs"]
 mod fmu_state;
 
 #[path = "../../fuzz/src/sequence.rs"]
 mod sequence;
-
-/// The crates the shared fuzz modules use, under the names they expect.
-mod deps {
-    pub use emlog_ins_core as ins;
-    pub use emlog_ins_model_description as md;
-    pub use emlog_ins_fmu as fmu;
-}
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config as PtConfig, RngAlgorithm, TestRng, TestRunner};
@@ -170,12 +161,14 @@ fn write_fuzz_corpus() {
     }
 }
 
-/// Known defect of the core found by `tools/fuzz` (see `fuzz/README-fragment.md`): a
-/// serialized state whose filter estimates are finite but absurd (accelerometer bias 4e59
-/// m/s², gyro biases up to 8e164 rad/s, log scale factor 2e180, current -5e303 m/s; checksum
-/// valid) is accepted by `fmi2DeSerializeFMUstate` (the core's `Filter::from_bytes` checks
-/// only finiteness), and one `fmi2DoStep` from it makes the outputs NaN with `fmi2OK`.
-/// Ignored until the decoder bounds the estimates; then it must pass.
+/// Reproducers found by `tools/fuzz` (see `fuzz/README-fragment.md`) must pass the checks of
+/// `fmu_state_deserialize`. `absurd-estimates.bin` is a serialized state whose filter
+/// estimates are finite but absurd (accelerometer bias 4e59 m/s², gyro biases up to 8e164
+/// rad/s, log scale factor 2e180, current -5e303 m/s; checksum valid); once accepted, one
+/// `fmi2DoStep` from it made the outputs NaN. The core's `Filter::from_bytes` now bounds the
+/// estimates. The file was saved by an earlier interface (another GUID and parameter count),
+/// so today it is refused at the header, and this test shows only that such a string is
+/// refused cleanly.
 #[test]
 fn regression_fuzz_reproducers_pass() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))

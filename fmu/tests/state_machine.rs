@@ -2,12 +2,10 @@
 //! state where the standard does not allow it returns fmi2Error, logs "not allowed", and
 //! changes nothing; allowed calls do not fail for state reasons.
 
-mod common;
-
-use common::*;
-use std::ptr;
+use emlog_ins_fmi_host::*;
 use emlog_ins_fmu::fmi2::*;
 use emlog_ins_fmu::*;
+use std::ptr;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum S {

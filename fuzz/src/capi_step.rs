@@ -4,18 +4,18 @@
 //! and that an accepted one left every field of `EmLogInsSolution` finite.
 //!
 //! Shared by the fuzz target `capi_step` and by `capi/tests/properties.rs` (included by path;
-//! the includer provides `crate::deps::{capi, ins}` (the C ABI and the core crate) and `crate::input`).
+//! the includer depends on `emlog_ins` (the C ABI) and `emlog_ins_core` and provides `crate::input`).
 
 #![allow(dead_code)]
 
-use crate::deps::capi::EmLogInsStatus::{self, *};
-use crate::deps::capi::{self, EmLogIns, EmLogInsSolution};
-use crate::deps::ins::analysis::draw_scenario;
-use crate::deps::ins::config::Config;
-use crate::deps::ins::filter::{check_inputs, InputError};
-use crate::deps::ins::sim::SensorSim;
-use crate::deps::ins::Filter;
 use crate::input::{allow_nonfinite, step_size, Input};
+use emlog_ins::EmLogInsStatus::{self, *};
+use emlog_ins::{EmLogIns, EmLogInsSolution};
+use emlog_ins_core::analysis::draw_scenario;
+use emlog_ins_core::config::Config;
+use emlog_ins_core::filter::{check_inputs, InputError};
+use emlog_ins_core::sim::SensorSim;
+use emlog_ins_core::Filter;
 use std::ffi::CStr;
 use std::ptr;
 use std::sync::OnceLock;
@@ -60,10 +60,10 @@ pub struct Handle(pub *mut EmLogIns);
 impl Handle {
     /// A handle with the paper's default configuration.
     pub fn new_default() -> Handle {
-        let cfg = capi::emlog_ins_config_default();
+        let cfg = emlog_ins::emlog_ins_config_default();
         let mut h = ptr::null_mut();
         // SAFETY: valid pointers.
-        let st = unsafe { capi::emlog_ins_new(&cfg, &mut h) };
+        let st = unsafe { emlog_ins::emlog_ins_new(&cfg, &mut h) };
         assert_eq!(st, EMLOG_INS_OK);
         assert!(!h.is_null());
         Handle(h)
@@ -73,7 +73,7 @@ impl Handle {
     pub fn from_state(bytes: &[u8]) -> Handle {
         let h = Handle::new_default();
         // SAFETY: valid handle and buffer.
-        let st = unsafe { capi::emlog_ins_load_state(h.0, bytes.as_ptr(), bytes.len()) };
+        let st = unsafe { emlog_ins::emlog_ins_load_state(h.0, bytes.as_ptr(), bytes.len()) };
         assert_eq!(st, EMLOG_INS_OK);
         h
     }
@@ -83,11 +83,14 @@ impl Handle {
         let mut n = 0usize;
         // SAFETY: valid handle and pointers; the buffer has the size asked for.
         unsafe {
-            assert_eq!(capi::emlog_ins_state_size(self.0, &mut n), EMLOG_INS_OK);
+            assert_eq!(
+                emlog_ins::emlog_ins_state_size(self.0, &mut n),
+                EMLOG_INS_OK
+            );
             let mut buf = vec![0u8; n];
             let mut written = 0usize;
             assert_eq!(
-                capi::emlog_ins_save_state(self.0, buf.as_mut_ptr(), n, &mut written),
+                emlog_ins::emlog_ins_save_state(self.0, buf.as_mut_ptr(), n, &mut written),
                 EMLOG_INS_OK
             );
             assert_eq!(written, n);
@@ -103,7 +106,7 @@ impl Handle {
         };
         // SAFETY: valid handle and struct.
         assert_eq!(
-            unsafe { capi::emlog_ins_solution(self.0, &mut s) },
+            unsafe { emlog_ins::emlog_ins_solution(self.0, &mut s) },
             EMLOG_INS_OK
         );
         s
@@ -111,10 +114,10 @@ impl Handle {
 
     /// The configuration.
     pub fn config(&self) -> Config {
-        let mut c = capi::emlog_ins_config_default();
+        let mut c = emlog_ins::emlog_ins_config_default();
         // SAFETY: valid handle and struct (struct_size set by the default).
         assert_eq!(
-            unsafe { capi::emlog_ins_get_config(self.0, &mut c) },
+            unsafe { emlog_ins::emlog_ins_get_config(self.0, &mut c) },
             EMLOG_INS_OK
         );
         c.to_core()
@@ -123,7 +126,7 @@ impl Handle {
     /// `emlog_ins_last_error`.
     pub fn last_error(&self) -> String {
         // SAFETY: valid handle; the string lives until the next call on it.
-        let p = unsafe { capi::emlog_ins_last_error(self.0) };
+        let p = unsafe { emlog_ins::emlog_ins_last_error(self.0) };
         assert!(!p.is_null());
         // SAFETY: NUL-terminated by the contract.
         unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
@@ -133,7 +136,7 @@ impl Handle {
 impl Drop for Handle {
     fn drop(&mut self) {
         // SAFETY: a live handle, freed once.
-        unsafe { capi::emlog_ins_free(self.0) };
+        unsafe { emlog_ins::emlog_ins_free(self.0) };
     }
 }
 
@@ -282,7 +285,7 @@ pub fn check_step(
         r.accel.as_ptr()
     };
     // SAFETY: NULL or a live handle; NULL or 3 doubles each.
-    let st = unsafe { capi::emlog_ins_step(ins, r.dt, g, a, r.log_speed, r.log_valid) };
+    let st = unsafe { emlog_ins::emlog_ins_step(ins, r.dt, g, a, r.log_speed, r.log_valid) };
     // Read before any other call on the handle (which would replace it).
     let msg = h.last_error();
     let expected = expected_status(
@@ -378,7 +381,7 @@ pub fn check_load_state(bytes: &[u8]) -> bool {
     let h = Handle::from_state(warm_state());
     let before = h.state();
     // SAFETY: live handle, buffer of `bytes.len()` bytes.
-    let st = unsafe { capi::emlog_ins_load_state(h.0, bytes.as_ptr(), bytes.len()) };
+    let st = unsafe { emlog_ins::emlog_ins_load_state(h.0, bytes.as_ptr(), bytes.len()) };
     let msg = h.last_error();
     if st != EMLOG_INS_OK {
         assert_eq!(st, EMLOG_INS_ERROR_BAD_STATE);

@@ -13,9 +13,9 @@
 
 #![allow(dead_code)]
 
-use crate::fmi::{c, header, real_outputs, snapshot_bytes, state_code, status, with_checksum};
-use crate::fmi::{Fmu, ERROR, OK};
 use crate::input::allow_nonfinite;
+use emlog_ins_fmi_host::{c, header, real_outputs, snapshot_bytes, status, with_checksum};
+use emlog_ins_fmi_host::{FmiState, Fmu, ERROR, OK};
 use std::ffi::c_char;
 use std::ptr;
 
@@ -33,7 +33,7 @@ pub struct Outcome {
 /// corpus.
 pub fn valid_states() -> Vec<(&'static str, Vec<u8>)> {
     let mut out = Vec::new();
-    let f = Fmu::new("seed", false);
+    let f = Fmu::new("seed");
     out.push(("instantiated", f.state_bytes()));
     // SAFETY: a live instance.
     unsafe {
@@ -60,7 +60,7 @@ fn try_blob(f: &Fmu, blob: &[u8], into_existing: bool) -> bool {
         assert_eq!(unsafe { c::fmi2GetFMUstate(f.c, &mut existing) }, OK);
     }
     let original = existing;
-    let errors = f.log.errors.get();
+    let errors = f.log.error_count();
     let mut st = existing;
     // SAFETY: a live instance; `blob` has `blob.len()` bytes; `st` NULL or a live state.
     let s = status("fmi2DeSerializeFMUstate", unsafe {
@@ -75,7 +75,7 @@ fn try_blob(f: &Fmu, blob: &[u8], into_existing: bool) -> bool {
     if !accepted {
         assert_eq!(s, ERROR, "a refused state is fmi2Error");
         assert!(
-            f.log.errors.get() > errors,
+            f.log.error_count() > errors,
             "refused without a logged error"
         );
         assert_eq!(st, original, "a refused state changed the FMUstate pointer");
@@ -137,7 +137,7 @@ fn exercise(f: &Fmu) {
     // SAFETY: a live instance.
     let s = status("fmi2DoStep", unsafe { c::fmi2DoStep(f.c, time, 0.02, 0) });
     if s == OK {
-        assert_eq!(code, state_code::STEP_COMPLETE);
+        assert_eq!(code, FmiState::StepComplete);
         assert_eq!(header(&f.state_bytes()).1, time + 0.02);
         // SAFETY: as above.
         let s = unsafe { c::fmi2GetReal(f.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr()) };

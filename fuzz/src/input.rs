@@ -133,10 +133,10 @@ pub fn bound_step(dt: f64, max: f64) -> f64 {
 /// limit, a finite `dt` of 1e6 s takes seconds and one of 1e17 s or more never finishes
 /// (`remaining - h == remaining`): the harness would hang instead of checking anything. With
 /// the limit, huge steps are passed through and their refusal is checked like any other.
-/// (The includer provides `crate::deps::ins`, the core crate.)
+/// (The includer depends on `emlog_ins_core`, the core crate.)
 pub fn step_size(dt: f64, max: f64) -> f64 {
-    use crate::deps::ins::config::Config;
-    use crate::deps::ins::filter::{check_inputs, InputError};
+    use emlog_ins_core::config::Config;
+    use emlog_ins_core::filter::{check_inputs, InputError};
     let zero = [0.0; 3];
     match check_inputs(dt, &zero, &zero, 0.0, &Config::default()) {
         Err(InputError::BadStep(_)) => dt,

@@ -1,23 +1,17 @@
 //! Harnesses of the emlog-ins fuzz targets (`fuzz_targets/`), shared with the bounded
-//! property tests of `capi` and `fmu`, which include these files by path.
+//! property tests of `capi` and `fmu`, which include these files by path (each file uses
+//! its crates by their own names: `emlog_ins`, `emlog_ins_core`, `emlog_ins_fmi_host`,
+//! `emlog_ins_model_description`, all dependencies of the includers too).
 //!
 //! - [`input`]: decoding the fuzz bytes.
 //! - [`capi_step`]: the C ABI's `emlog_ins_step` (and `emlog_ins_load_state`).
-//! - [`fmi`]: calling the FMU's exports like a C host (declared here with C types), with a
-//!   logger that checks every message.
 //! - [`fmu_state`]: `fmi2DeSerializeFMUstate` with arbitrary bytes.
 //! - [`sequence`]: arbitrary FMI call sequences.
+//!
+//! The FMU is called through the in-process FMI host `emlog_ins_fmi_host` (`fmu/host-kit`):
+//! the exports declared as a C host declares them, and a logger that checks every message.
 
 pub mod capi_step;
-pub mod fmi;
 pub mod fmu_state;
 pub mod input;
 pub mod sequence;
-
-/// The crates the shared modules use, under the names they expect.
-pub mod deps {
-    pub use emlog_ins as capi;
-    pub use emlog_ins_core as ins;
-    pub use emlog_ins_model_description as md;
-    pub use emlog_ins_fmu as fmu;
-}

@@ -11,10 +11,10 @@
 
 #![allow(dead_code)]
 
-use crate::deps::md;
-use crate::fmi::{c, header, snapshot_bytes, status, value_references, vr, with_checksum};
-use crate::fmi::{Fmu, DISCARD, ERROR, OK};
 use crate::input::{allow_nonfinite, step_size, Input};
+use emlog_ins_fmi_host::{c, header, snapshot_bytes, status, value_references, vr, with_checksum};
+use emlog_ins_fmi_host::{callbacks, FmiState, Fmu, Log, DISCARD, ERROR, GUID, OK};
+use emlog_ins_model_description::{variables, Causality, VarType, INPUT_NAMES, LOG_CATEGORIES};
 use std::collections::HashSet;
 use std::ffi::{c_char, c_int, c_uint, CString};
 use std::ptr;
@@ -120,10 +120,10 @@ pub fn run(data: &[u8]) -> Counts {
     if flags & 0x80 != 0 {
         check_bad_instantiations();
     }
-    let fmu = Fmu::new("sequence", flags & 1 != 0);
-    let outputs = md::variables()
+    let fmu = Fmu::with_logging("sequence", flags & 1 != 0);
+    let outputs = variables()
         .iter()
-        .filter(|v| v.causality == md::Causality::Output && v.var_type == md::VarType::Real)
+        .filter(|v| v.causality == Causality::Output && v.var_type == VarType::Real)
         .map(|v| v.value_reference)
         .collect();
     let mut m = Machine {
@@ -136,7 +136,7 @@ pub fn run(data: &[u8]) -> Counts {
         log_speed: vr("log.speed"),
         finite_expected: true,
         counts: Counts::default(),
-        names: md::LOG_CATEGORIES
+        names: LOG_CATEGORIES
             .iter()
             .map(|c| CString::new(c.name).expect("no NUL"))
             .chain([
@@ -162,11 +162,11 @@ pub fn run(data: &[u8]) -> Counts {
 
 /// `fmi2Instantiate` with bad arguments returns NULL (and does not crash).
 fn check_bad_instantiations() {
-    let log = crate::fmi::Log::default();
-    let cb = crate::fmi::callbacks(&log);
+    let log = Log::default();
+    let cb = callbacks(&log);
     let mut no_logger = cb;
     no_logger.logger = None;
-    let guid = CString::new(md::guid()).expect("no NUL");
+    let guid = CString::new(GUID).expect("no NUL");
     let name = c"bad".as_ptr();
     let res = c"file:///tmp".as_ptr();
     let (good, bad): (*const _, *const _) = (&cb, &no_logger);
@@ -194,7 +194,7 @@ impl Machine<'_> {
     /// Calls `f` on the instance and checks the outcome (see the module docs).
     fn call(&mut self, name: &'static str, f: impl FnOnce(c::Comp) -> c_int) -> c_int {
         let before = self.fmu.state_bytes();
-        let errors = self.fmu.log.errors.get();
+        let errors = self.fmu.log.error_count();
         let s = status(name, f(self.fmu.c));
         self.fmu.log.assert_clean(name);
         self.counts.calls += 1;
@@ -203,7 +203,7 @@ impl Machine<'_> {
         } else {
             if s == ERROR {
                 assert!(
-                    self.fmu.log.errors.get() > errors,
+                    self.fmu.log.error_count() > errors,
                     "{name} returned fmi2Error without logging an error"
                 );
             } else {
@@ -255,8 +255,8 @@ impl Machine<'_> {
         }
     }
 
-    /// The FMU's time and FMI state code, from its serialized state.
-    fn now(&self) -> (u32, f64) {
+    /// The FMU's FMI state and time, from its serialized state.
+    fn now(&self) -> (FmiState, f64) {
         header(&self.fmu.state_bytes())
     }
 
@@ -436,7 +436,7 @@ impl Machine<'_> {
                 }
             }
             Op::PlausibleStep => {
-                let names = md::INPUT_NAMES;
+                let names = INPUT_NAMES;
                 let vrs: Vec<c_uint> = names.iter().map(|n| vr(n)).collect();
                 let mut v = [0.0; 7];
                 for (k, x) in v.iter_mut().enumerate() {
@@ -590,7 +590,7 @@ impl Machine<'_> {
             Op::Reset => {
                 let s = self.call("fmi2Reset", |c| unsafe { c::fmi2Reset(c) });
                 assert_eq!(s, OK, "fmi2Reset is allowed in every state");
-                assert_eq!(self.now(), (crate::fmi::state_code::INSTANTIATED, 0.0));
+                assert_eq!(self.now(), (FmiState::Instantiated, 0.0));
             }
             Op::CancelStep => {
                 self.call("fmi2CancelStep", |c| unsafe { c::fmi2CancelStep(c) });

@@ -103,7 +103,9 @@ pub const LOG_CATEGORIES: &[LogCategory] = &[
 /// The GUID of this interface, `{xxxxxxxx-xxxx-xxxx-xxxx-xxxxxxxxxxxx}`: a 128-bit FNV-1a
 /// hash of the complete model description (every attribute of every variable, the units,
 /// the log categories, the capability flags and the default experiment) written without
-/// its `guid` attribute. Computed once per process.
+/// its `guid` attribute. Computed once per process here (for `modelDescription.xml` and the
+/// tools); the FMU does not compute it: its `build.rs` calls this function and compiles the
+/// result in as `emlog_ins_fmu::GUID`.
 pub fn guid() -> &'static str {
     static GUID: OnceLock<String> = OnceLock::new();
     GUID.get_or_init(|| guid_for(variables()))

@@ -1,0 +1,154 @@
+//! `fmi2Get*` and `fmi2Set*`: the arrays checked here, the values by the model.
+
+use super::M;
+use crate::fmi::call::{call, slice, slice_mut};
+use crate::fmi::machine::mask;
+use crate::fmi::Model;
+use crate::fmi2::*;
+
+/// `fmi2GetReal`: inputs, parameters and Real outputs (outputs in Initialization Mode are
+/// those of the filter built from the current parameters).
+///
+/// # Safety
+/// `c` is NULL or a living instance; `vr` and `value` point at `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    call::<M>(c, "fmi2GetReal", mask::GET, |inst| {
+        let vrs = slice(vr, nvr, "vr[]")?;
+        let out = slice_mut(value, nvr, "value[]")?;
+        inst.sim.model.get_real(inst.sim.state, vrs, out)
+    })
+}
+
+/// `fmi2GetInteger`: the Integer outputs (`kf.updates`, `kf.rejected`, `kf.status`).
+///
+/// # Safety
+/// `c` is NULL or a living instance; `vr` and `value` point at `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    call::<M>(c, "fmi2GetInteger", mask::GET, |inst| {
+        let vrs = slice(vr, nvr, "vr[]")?;
+        let out = slice_mut(value, nvr, "value[]")?;
+        inst.sim.model.get_integer(inst.sim.state, vrs, out)
+    })
+}
+
+/// `fmi2GetBoolean`: `log.valid`.
+///
+/// # Safety
+/// `c` is NULL or a living instance; `vr` and `value` point at `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    call::<M>(c, "fmi2GetBoolean", mask::GET, |inst| {
+        let vrs = slice(vr, nvr, "vr[]")?;
+        let out = slice_mut(value, nvr, "value[]")?;
+        inst.sim.model.get_boolean(inst.sim.state, vrs, out)
+    })
+}
+
+/// `fmi2GetString`: there are no String variables (any value reference is refused).
+///
+/// # Safety
+/// `c` is NULL or a living instance; `vr` and `value` point at `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    call::<M>(c, "fmi2GetString", mask::GET, |inst| {
+        let vrs = slice(vr, nvr, "vr[]")?;
+        let out = slice_mut(value, nvr, "value[]")?;
+        inst.sim.model.get_string(inst.sim.state, vrs, out)
+    })
+}
+
+/// `fmi2SetReal`: inputs (finite, within `imu.max_gyro`/`imu.max_accel`) at any time before
+/// termination; parameters (finite) before `fmi2ExitInitializationMode`. All or nothing: a
+/// refused call changes no value.
+///
+/// # Safety
+/// `c` is NULL or a living instance; `vr` and `value` point at `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    call::<M>(c, "fmi2SetReal", mask::SET, |inst| {
+        let vrs = slice(vr, nvr, "vr[]")?;
+        let values = slice(value, nvr, "value[]")?;
+        inst.sim.model.set_real(inst.sim.state, vrs, values)
+    })
+}
+
+/// `fmi2SetInteger`: there are no Integer variables that can be set.
+///
+/// # Safety
+/// `c` is NULL or a living instance; `vr` and `value` point at `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
+    call::<M>(c, "fmi2SetInteger", mask::SET, |inst| {
+        let vrs = slice(vr, nvr, "vr[]")?;
+        let values = slice(value, nvr, "value[]")?;
+        inst.sim.model.set_integer(inst.sim.state, vrs, values)
+    })
+}
+
+/// `fmi2SetBoolean`: `log.valid`.
+///
+/// # Safety
+/// `c` is NULL or a living instance; `vr` and `value` point at `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
+    call::<M>(c, "fmi2SetBoolean", mask::SET, |inst| {
+        let vrs = slice(vr, nvr, "vr[]")?;
+        let values = slice(value, nvr, "value[]")?;
+        inst.sim.model.set_boolean(inst.sim.state, vrs, values)
+    })
+}
+
+/// `fmi2SetString`: there are no String variables (any value reference is refused).
+///
+/// # Safety
+/// `c` is NULL or a living instance; `vr` and `value` point at `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
+    call::<M>(c, "fmi2SetString", mask::SET, |inst| {
+        let vrs = slice(vr, nvr, "vr[]")?;
+        let values = slice(value, nvr, "value[]")?;
+        inst.sim.model.set_string(inst.sim.state, vrs, values)
+    })
+}

@@ -1,0 +1,231 @@
+//! The model: the core's [`Filter`] with its parameters and held inputs, its variables
+//! reached by value reference through the model-description table, and its part of a
+//! serialized state. Driven by the generic layer through [`Model`].
+
+mod outputs;
+mod variables;
+
+use crate::fmi::{FmiState, Model, Outcome, Reader, Refusal, Writer};
+use crate::fmi2::{fmi2Boolean, fmi2Integer, fmi2ValueReference};
+use emlog_ins_core::config::{Config, PARAMETERS};
+use emlog_ins_core::filter::{check_inputs, INPUT_NAMES};
+use emlog_ins_core::Filter;
+use emlog_ins_model_description::{self as md, Role};
+use outputs::FilterSlot;
+
+/// Number of Real inputs (`imu.gyro_*`, `imu.accel_*`, `log.speed`).
+const N_INPUTS: usize = INPUT_NAMES.len();
+
+/// The start values of the Real inputs (from the variable table).
+fn input_starts() -> [f64; N_INPUTS] {
+    let mut s = [0.0; N_INPUTS];
+    for v in md::variables() {
+        if let (Role::Input(k), Some(md::Start::Real(x))) = (v.role, v.start) {
+            s[k] = x;
+        }
+    }
+    s
+}
+
+/// The start value of `log.valid` (from the variable table).
+fn log_valid_start() -> bool {
+    md::variables()
+        .iter()
+        .find_map(|v| match (v.role, v.start) {
+            (Role::LogValid, Some(md::Start::Boolean(b))) => Some(b),
+            _ => None,
+        })
+        .unwrap_or(true)
+}
+
+/// The EmLogIns model.
+#[derive(Clone, Debug)]
+pub(crate) struct EmLogIns {
+    /// Parameters being edited (before `fmi2ExitInitializationMode`) or in use.
+    config: Config,
+    /// Held Real inputs, [`INPUT_NAMES`] order.
+    inputs: [f64; N_INPUTS],
+    /// Held `log.valid`.
+    log_valid: bool,
+    /// The filter, built at `fmi2ExitInitializationMode`, with its outputs cached.
+    filter: FilterSlot,
+}
+
+/// Checks held inputs against `config` (at a nominal step of 1 s, which is always valid).
+fn check_held(i: &[f64; N_INPUTS], config: &Config) -> Result<(), String> {
+    check_inputs(1.0, &[i[0], i[1], i[2]], &[i[3], i[4], i[5]], i[6], config)
+        .map_err(|e| e.to_string())
+}
+
+impl Model for EmLogIns {
+    const GUID: &'static str = crate::GUID;
+
+    fn new() -> Self {
+        EmLogIns {
+            config: Config::default(),
+            inputs: input_starts(),
+            log_valid: log_valid_start(),
+            filter: FilterSlot::default(),
+        }
+    }
+
+    fn get_real(
+        &mut self,
+        state: FmiState,
+        vrs: &[fmi2ValueReference],
+        out: &mut [f64],
+    ) -> Outcome {
+        self.get_real_into(state, vrs, out)
+    }
+
+    fn get_integer(
+        &mut self,
+        state: FmiState,
+        vrs: &[fmi2ValueReference],
+        out: &mut [fmi2Integer],
+    ) -> Outcome {
+        self.get_integer_into(state, vrs, out)
+    }
+
+    fn get_boolean(
+        &mut self,
+        _: FmiState,
+        vrs: &[fmi2ValueReference],
+        out: &mut [fmi2Boolean],
+    ) -> Outcome {
+        self.get_boolean_into(vrs, out)
+    }
+
+    fn set_real(&mut self, state: FmiState, vrs: &[fmi2ValueReference], values: &[f64]) -> Outcome {
+        self.set_reals(state, vrs, values)
+    }
+
+    fn set_integer(
+        &mut self,
+        _: FmiState,
+        vrs: &[fmi2ValueReference],
+        _: &[fmi2Integer],
+    ) -> Outcome {
+        self.set_integers(vrs)
+    }
+
+    fn set_boolean(
+        &mut self,
+        _: FmiState,
+        vrs: &[fmi2ValueReference],
+        values: &[fmi2Boolean],
+    ) -> Outcome {
+        self.set_booleans(vrs, values)
+    }
+
+    /// Validates the parameters and the held inputs and builds the filter.
+    fn exit_initialization(&mut self) -> Outcome<&'static str> {
+        let stays = "the FMU stays in Initialization Mode so that it can be corrected";
+        let filter =
+            Filter::new(&self.config).map_err(|e| Refusal::error(format!("{e}; {stays}")))?;
+        check_held(&self.inputs, &self.config)
+            .map_err(|e| Refusal::error(format!("held {e}; {stays}")))?;
+        self.filter = FilterSlot::new(Some(filter));
+        Ok("filter built")
+    }
+
+    /// Advances the filter by `h` with the held inputs.
+    fn do_step(&mut self, h: f64) -> Outcome {
+        let i = self.inputs;
+        let filter = self
+            .filter
+            .get_mut()
+            .ok_or_else(|| Refusal::error("no filter (internal error)"))?;
+        filter
+            .step(
+                h,
+                &[i[0], i[1], i[2]],
+                &[i[3], i[4], i[5]],
+                i[6],
+                self.log_valid,
+            )
+            .map_err(|e| Refusal::error(format!("{e}; the step was not done")))
+    }
+
+    /// 7 × f64 held inputs ([`INPUT_NAMES`] order) · u8 `log.valid` · u32 parameter count +
+    /// f64 per parameter ([`PARAMETERS`] order) · u8 filter present [+ u64 length + the
+    /// core's `Filter::to_bytes()`].
+    fn write_state(&self, w: &mut Writer) {
+        for &x in &self.inputs {
+            w.f64(x);
+        }
+        w.flag(self.log_valid);
+        w.u32(PARAMETERS.len() as u32);
+        for p in PARAMETERS {
+            w.f64((p.get)(&self.config));
+        }
+        match self.filter.get() {
+            None => w.u8(0),
+            Some(filter) => {
+                w.u8(1);
+                let b = filter.to_bytes();
+                w.u64(b.len() as u64);
+                w.bytes(&b);
+            }
+        }
+    }
+
+    fn read_state(r: &mut Reader<'_>) -> Result<Self, String> {
+        let mut inputs = [0.0; N_INPUTS];
+        for (k, x) in inputs.iter_mut().enumerate() {
+            *x = r.f64(&format!("held input {}", INPUT_NAMES[k]))?;
+        }
+        let log_valid = r.flag("log.valid")?;
+        let m = r.u32("parameter count")? as usize;
+        if m != PARAMETERS.len() {
+            return Err(format!(
+                "the state has {m} parameters, this FMU has {}",
+                PARAMETERS.len()
+            ));
+        }
+        let mut config = Config::default();
+        for p in PARAMETERS {
+            (p.set)(&mut config, r.f64(&format!("parameter {}", p.name))?);
+        }
+        let filter = if r.flag("filter present")? {
+            let len = r.u64("filter length")?;
+            let len =
+                usize::try_from(len).map_err(|_| format!("filter length {len} is implausible"))?;
+            let b = r.take(len, "filter")?;
+            Some(Filter::from_bytes(b).map_err(|e| e.to_string())?)
+        } else {
+            None
+        };
+        Ok(EmLogIns {
+            config,
+            inputs,
+            log_valid,
+            filter: FilterSlot::new(filter),
+        })
+    }
+
+    /// A filter exactly in Step Complete and Terminated (either in Error), built from the
+    /// instance's parameters.
+    fn check_state(&self, state: FmiState) -> Result<(), String> {
+        let filter = self.filter.get();
+        let needs_filter = matches!(state, FmiState::StepComplete | FmiState::Terminated);
+        let forbids_filter = matches!(state, FmiState::Instantiated | FmiState::InitializationMode);
+        if (needs_filter && filter.is_none()) || (forbids_filter && filter.is_some()) {
+            return Err(format!(
+                "state {state} {} a filter",
+                if needs_filter { "needs" } else { "cannot have" }
+            ));
+        }
+        if let Some(f) = filter {
+            for p in PARAMETERS {
+                if (p.get)(f.config()).to_bits() != (p.get)(&self.config).to_bits() {
+                    return Err(format!(
+                        "the filter's parameter {} differs from the instance's",
+                        p.name
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,254 @@
+//! The model's variables by value reference, through the role tables of the
+//! model-description crate (the table that also writes `modelDescription.xml`). Every call is
+//! all or nothing: each reference is resolved (and each value checked) before anything is
+//! written.
+
+use super::outputs::output;
+use super::{check_held, EmLogIns, N_INPUTS};
+use crate::fmi::{FmiState, Outcome, Refusal};
+use crate::fmi2::{fmi2Boolean, fmi2False, fmi2Integer, fmi2True, fmi2ValueReference};
+use emlog_ins_core::config::{Config, PARAMETERS};
+use emlog_ins_model_description::{self as md, lookup, Causality, Role, VarType, Variable};
+
+impl EmLogIns {
+    /// Reads Real variables into `out` (no allocation; the outputs' groups computed at most
+    /// once per filter state).
+    pub(super) fn get_real_into(
+        &mut self,
+        state: FmiState,
+        vrs: &[fmi2ValueReference],
+        out: &mut [f64],
+    ) -> Outcome {
+        let roles = md::roles(VarType::Real);
+        let mut wanted = Wanted::default();
+        for &vr in vrs {
+            match role_in(roles, vr) {
+                Some(Role::Output(i)) => wanted.add(i),
+                Some(_) => {}
+                None => return Err(why_not(VarType::Real, vr)),
+            }
+        }
+        let values = if wanted.any() {
+            Some(self.filter.values(&self.config, state, wanted)?)
+        } else {
+            None
+        };
+        for (o, &vr) in out.iter_mut().zip(vrs) {
+            *o = match (role_in(roles, vr), &values) {
+                (Some(Role::Input(k)), _) => self.inputs[k],
+                (Some(Role::Parameter(i)), _) => (PARAMETERS[i].get)(&self.config),
+                (Some(Role::Output(i)), Some(values)) => output(values, i),
+                // Not reached: every reference was resolved as Real above.
+                _ => f64::NAN,
+            };
+        }
+        Ok(())
+    }
+
+    /// Reads Integer variables (the integer outputs; exact in the f64 accessor) into `out`.
+    pub(super) fn get_integer_into(
+        &mut self,
+        state: FmiState,
+        vrs: &[fmi2ValueReference],
+        out: &mut [fmi2Integer],
+    ) -> Outcome {
+        let roles = md::roles(VarType::Integer);
+        let mut wanted = Wanted::default();
+        for &vr in vrs {
+            match role_in(roles, vr) {
+                Some(Role::Output(i)) => wanted.add(i),
+                // Not reached: the only Integer variables are outputs.
+                Some(_) => {}
+                None => return Err(why_not(VarType::Integer, vr)),
+            }
+        }
+        if vrs.is_empty() {
+            return Ok(());
+        }
+        let values = self.filter.values(&self.config, state, wanted)?;
+        for (o, &vr) in out.iter_mut().zip(vrs) {
+            *o = match role_in(roles, vr) {
+                // Saturating conversion (a counter past 2^31 would need 200 years of updates).
+                Some(Role::Output(i)) => output(&values, i) as fmi2Integer,
+                _ => 0,
+            };
+        }
+        Ok(())
+    }
+
+    /// Reads Boolean variables (`log.valid`) into `out`.
+    pub(super) fn get_boolean_into(
+        &self,
+        vrs: &[fmi2ValueReference],
+        out: &mut [fmi2Boolean],
+    ) -> Outcome {
+        let roles = md::roles(VarType::Boolean);
+        for &vr in vrs {
+            if role_in(roles, vr).is_none() {
+                return Err(why_not(VarType::Boolean, vr));
+            }
+        }
+        for o in out.iter_mut() {
+            // The only Boolean variable is log.valid.
+            *o = if self.log_valid { fmi2True } else { fmi2False };
+        }
+        Ok(())
+    }
+
+    /// Writes Real variables. Inputs must be finite and (gyro, accelerometer) within
+    /// `imu.max_gyro`/`imu.max_accel` of the parameters as they will be; parameters must be
+    /// finite and may be set only before `fmi2ExitInitializationMode` (their ranges are
+    /// checked there); outputs cannot be set.
+    pub(super) fn set_reals(
+        &mut self,
+        state: FmiState,
+        vrs: &[fmi2ValueReference],
+        values: &[f64],
+    ) -> Outcome {
+        let roles = md::roles(VarType::Real);
+        for &vr in vrs {
+            if role_in(roles, vr).is_none() {
+                return Err(why_not(VarType::Real, vr));
+            }
+        }
+        let mut config = self.config;
+        let mut inputs = self.inputs;
+        let mut set_inputs = [false; N_INPUTS];
+        for (&vr, &x) in vrs.iter().zip(values) {
+            match role_in(roles, vr) {
+                Some(Role::Input(k)) => {
+                    inputs[k] = x;
+                    set_inputs[k] = true;
+                }
+                Some(Role::Parameter(i)) => {
+                    let v = var(VarType::Real, vr)?;
+                    check_parameter_settable(state, v)?;
+                    if !x.is_finite() {
+                        return Err(Refusal::error(format!(
+                            "parameter {} = {x} is not finite",
+                            v.name
+                        )));
+                    }
+                    (PARAMETERS[i].set)(&mut config, x);
+                }
+                _ => return Err(not_settable(var(VarType::Real, vr)?)),
+            }
+        }
+        // Check the inputs set by this call against the parameters as they will be (the ones
+        // not set are replaced by 0, which is always within range).
+        if set_inputs.contains(&true) {
+            check_set_inputs(&inputs, &set_inputs, &config)?;
+        }
+        self.config = config;
+        self.inputs = inputs;
+        Ok(())
+    }
+
+    /// Writes Integer variables (there are none that can be set).
+    pub(super) fn set_integers(&mut self, vrs: &[fmi2ValueReference]) -> Outcome {
+        let vars = resolve(VarType::Integer, vrs)?;
+        match vars.first() {
+            Some(v) => Err(not_settable(v)),
+            None => Ok(()),
+        }
+    }
+
+    /// Writes Boolean variables (`log.valid`).
+    pub(super) fn set_booleans(
+        &mut self,
+        vrs: &[fmi2ValueReference],
+        values: &[fmi2Boolean],
+    ) -> Outcome {
+        let roles = md::roles(VarType::Boolean);
+        for &vr in vrs {
+            if role_in(roles, vr).is_none() {
+                return Err(why_not(VarType::Boolean, vr));
+            }
+        }
+        let mut log_valid = self.log_valid;
+        for (&vr, &b) in vrs.iter().zip(values) {
+            match role_in(roles, vr) {
+                Some(Role::LogValid) => log_valid = b != fmi2False,
+                _ => return Err(not_settable(var(VarType::Boolean, vr)?)),
+            }
+        }
+        self.log_valid = log_valid;
+        Ok(())
+    }
+}
+
+/// Which outputs a call reads (their groups are what must be computed).
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Wanted {
+    /// Bit `g` set: an output of group `g` is read.
+    pub groups: u8,
+}
+
+impl Wanted {
+    fn add(&mut self, output: usize) {
+        self.groups |= super::outputs::group_bit(output);
+    }
+    fn any(self) -> bool {
+        self.groups != 0
+    }
+}
+
+fn check_set_inputs(
+    inputs: &[f64; N_INPUTS],
+    set_inputs: &[bool; N_INPUTS],
+    config: &Config,
+) -> Outcome {
+    let masked: [f64; N_INPUTS] =
+        std::array::from_fn(|k| if set_inputs[k] { inputs[k] } else { 0.0 });
+    check_held(&masked, config)
+        .map_err(|e| Refusal::error(format!("{e}; the held value is unchanged")))
+}
+
+fn check_parameter_settable(state: FmiState, v: &Variable) -> Outcome {
+    match state {
+        FmiState::Instantiated | FmiState::InitializationMode => Ok(()),
+        s => Err(Refusal::error(format!(
+            "parameter {} is fixed: it cannot be set after initialization (state {s}); the value is unchanged",
+            v.name
+        ))),
+    }
+}
+
+fn not_settable(v: &Variable) -> Refusal {
+    let what = match v.causality {
+        Causality::Output => "an output",
+        Causality::Parameter => "a parameter",
+        Causality::Input => "an input",
+    };
+    Refusal::error(format!(
+        "{} (value reference {}) is {what} and cannot be set",
+        v.name, v.value_reference
+    ))
+}
+
+/// The role of `vr` in the role table `roles` of its type.
+#[inline]
+fn role_in(roles: &[Option<Role>], vr: fmi2ValueReference) -> Option<Role> {
+    roles.get(vr as usize).copied().flatten()
+}
+
+/// The variable of type `t` with reference `vr`, or the refusal that says why there is none.
+fn var(t: VarType, vr: fmi2ValueReference) -> Outcome<&'static Variable> {
+    lookup(t, vr).map_err(|e| Refusal::error(e.to_string()))
+}
+
+/// Why `vr` has no role of type `t` (the role table and [`lookup`] agree, so this is
+/// [`lookup`]'s reason).
+#[cold]
+fn why_not(t: VarType, vr: fmi2ValueReference) -> Refusal {
+    match var(t, vr) {
+        Err(r) => r,
+        Ok(v) => Refusal::error(format!("{} has no role (internal error)", v.name)),
+    }
+}
+
+/// The variables of `vrs`, all of type `t`; the first unknown or mistyped reference refuses
+/// the whole call.
+fn resolve(t: VarType, vrs: &[fmi2ValueReference]) -> Outcome<Vec<&'static Variable>> {
+    vrs.iter().map(|&vr| var(t, vr)).collect()
+}
