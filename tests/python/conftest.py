@@ -3,25 +3,20 @@ core crate's own run of each (``emlog-ins-tools replay``), to compare the FMU ag
 
 from __future__ import annotations
 
-import subprocess
 from pathlib import Path
 
 import pytest
-from helpers import FMU, PAPER_DURATION, PAPER_SEED, ROOT, SO, TOOLS, Package, Scenario, make_scenario, run
+from helpers import PAPER_DURATION, PAPER_SEED, TOOLS, Package, Scenario, built_fmu, make_scenario, run
 
 
 @pytest.fixture(scope="session")
 def fmu_path() -> Path:
     """target/fmu/EmLogIns.fmu, from the current sources.
 
-    tools/build-fmu is always called (cargo makes it a ~1 s no-op when nothing changed, and
-    the packaging is byte-reproducible): the FMU and the tools binary of :func:`tools_bin`
-    must be built from the same core, or the comparisons with the core's run would compare
-    two versions of the filter."""
-    run([ROOT / "tools" / "build-fmu"], stdout=subprocess.DEVNULL)
-    assert FMU.is_file(), f"{FMU} was not built"
-    assert SO.stat().st_mtime <= FMU.stat().st_mtime
-    return FMU
+    tools/build-fmu is always called once a session (:func:`helpers.built_fmu`): the FMU and
+    the tools binary of :func:`tools_bin` must be built from the same core, or the comparisons
+    with the core's run would compare two versions of the filter."""
+    return built_fmu()
 
 
 @pytest.fixture(scope="session")

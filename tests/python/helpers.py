@@ -1,21 +1,25 @@
-"""Helpers of the FMU tests (shared by conftest.py and the test modules)."""
+"""Helpers of the FMU tests (shared by conftest.py and the test modules).
+
+The tools under test are the installed package ``emlog_ins_tools`` (tools/python, installed
+editable into .venv by tools/venv). Variable names come from the FMU's model description
+(:func:`model`), which builds the FMU first when needed: test modules that parametrize over
+the FMU's variables read it at collection time."""
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import subprocess
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from emlog_ins_tools import fmu as emlog_fmu
+from emlog_ins_tools import model_description
+from emlog_ins_tools.fmu import Instance, Package
 
 ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "tools"))
-
-import emlog_fmu  # noqa: E402
-from emlog_fmu import Instance, Package  # noqa: E402
 
 TARGET = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
 FMU = TARGET / "fmu" / "EmLogIns.fmu"
@@ -32,7 +36,7 @@ class Scenario:
     """A simulated scenario and the core crate's replay of it."""
 
     dir: Path
-    inputs: np.ndarray  # (n, 10): time, dt, 7 real inputs, log.valid
+    inputs: np.ndarray  # (n, 2 + inputs): time, dt, every input of the FMU (model() order)
     params: dict[str, float]  # the filter's parameters by dotted name
     scenario: dict  # scenario.json
     ref_names: list[str]  # replay columns: time + every output (the core's OUTPUTS order)
@@ -50,6 +54,22 @@ class Scenario:
 
 def run(cmd: list[str | Path], **kw) -> subprocess.CompletedProcess:
     return subprocess.run([str(c) for c in cmd], check=True, cwd=ROOT, **kw)
+
+
+@functools.cache
+def built_fmu() -> Path:
+    """target/fmu/EmLogIns.fmu, from the current sources (tools/build-fmu, once a session:
+    cargo makes it a ~1 s no-op when nothing changed, and the packaging is byte-reproducible)."""
+    run([ROOT / "tools" / "build-fmu"], stdout=subprocess.DEVNULL)
+    assert FMU.is_file(), f"{FMU} was not built"
+    assert SO.stat().st_mtime <= FMU.stat().st_mtime
+    return FMU
+
+
+@functools.cache
+def model() -> model_description.ModelDescription:
+    """The model description of the built FMU: the variable names and units of the tests."""
+    return model_description.read(built_fmu())
 
 
 def json_exact(x: float) -> float:
@@ -96,7 +116,9 @@ def make_scenario(tools_bin: Path, out: Path, seed: int, duration: float, sets: 
     )
     scenario = emlog_fmu.read_scenario(out / "scenario.json")
     names, ref = emlog_fmu.read_table(out / "replay.csv")
-    return Scenario(out, emlog_fmu.read_inputs(out / "inputs.csv"), scenario["parameters"], scenario, names, ref)
+    columns = emlog_fmu.TIME_COLUMNS + tuple(model().names("input"))
+    inputs = emlog_fmu.read_inputs(out / "inputs.csv", columns)
+    return Scenario(out, inputs, scenario["parameters"], scenario, names, ref)
 
 
 def start(package: Package, sc: Scenario, name: str = "emlog", **kw) -> Instance:

@@ -6,28 +6,40 @@ the core's."""
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable
 
-import emlog_fmu
 import numpy as np
 import pytest
-from emlog_fmu import INPUT_REALS, Instance, InstantiateError
+from emlog_ins_tools import fmu as emlog_fmu
+from emlog_ins_tools.fmu import Instance, InstantiateError
 from fmpy.fmi1 import FMICallException
-from helpers import assert_matches, start
+from helpers import assert_matches, model, start
 
 FMI2_ERROR = 3
 N_BEFORE = 300  # steps run before the bad call (6 s: two log updates)
 N_AFTER = 300  # steps run after it, compared with the core's run
 
-#: The core's defaults of imu.max_gyro [rad/s] and imu.max_accel [m/s²] (used when the FMU
-#: does not expose them as parameters).
-DEFAULT_MAX_GYRO = 10.0
-DEFAULT_MAX_ACCEL = 160.0
+#: The FMU's Real inputs (model-description order: the inputs.csv columns after time, dt).
+REAL_INPUTS = model().names("input", "Real")
+INPUTS = model().names("input")
+#: The Real inputs whose description bounds them by a parameter ("|value| <= imu.max_gyro"),
+#: with that parameter.
+BOUNDED = [
+    (name, m.group(1))
+    for name in REAL_INPUTS
+    if (m := re.search(r"<=\s*([A-Za-z_][\w.]*)", model()[name].description))
+]
 
 
-def _limit(package, name: str, default: float) -> float:
-    v = package.variables.get(name)
-    return float(v.start) if v is not None and v.start is not None else default
+def _limit(package, name: str) -> float:
+    """The start value of the limit parameter ``name``."""
+    return float(package.var(name).start)
+
+
+def _column(name: str) -> int:
+    """The inputs.csv column of input ``name``."""
+    return len(emlog_fmu.TIME_COLUMNS) + INPUTS.index(name)
 
 
 def expect_refused(inst: Instance, action: Callable[[], object], mentions: tuple[str, ...]) -> list[str]:
@@ -62,9 +74,9 @@ def running(package, short_scenario):
     inst.close()
 
 
-def _bad_row(sc, k: int, value: float) -> list[float]:
+def _bad_row(sc, name: str, value: float) -> list[float]:
     row = sc.inputs[N_BEFORE].tolist()
-    row[2 + k] = value
+    row[_column(name)] = value
     return row
 
 
@@ -72,45 +84,46 @@ def _bad_row(sc, k: int, value: float) -> list[float]:
 
 
 @pytest.mark.parametrize("value", [math.nan, math.inf, -math.inf], ids=["nan", "inf", "-inf"])
-@pytest.mark.parametrize("k", range(len(INPUT_REALS)), ids=list(INPUT_REALS))
-def test_non_finite_input_is_refused(running, package, short_scenario, k, value):
+@pytest.mark.parametrize("name", REAL_INPUTS)
+def test_non_finite_input_is_refused(running, package, short_scenario, name, value):
     sc = short_scenario
-    row = _bad_row(sc, k, value)
+    row = _bad_row(sc, name, value)
 
     def step():
         running.set_input_row(row)
         running.do_step(row[0], row[1])
 
-    expect_refused(running, step, (INPUT_REALS[k],))
+    expect_refused(running, step, (name,))
     continue_and_compare(running, sc, package.outputs)
 
 
-@pytest.mark.parametrize("k,sign", [(0, 1), (1, -1), (2, 1), (3, -1), (4, 1), (5, 1)],
-                         ids=[f"{INPUT_REALS[k]}" for k in range(6)])  # fmt: skip
-def test_imu_sample_beyond_its_range_is_refused(running, package, short_scenario, k, sign):
+def test_the_imu_inputs_state_their_bounds():
+    """The gyro and accelerometer inputs name their limit parameter in their description."""
+    assert len(BOUNDED) >= 6, BOUNDED
+
+
+@pytest.mark.parametrize("k", range(len(BOUNDED)), ids=[name for name, _ in BOUNDED])
+def test_imu_sample_beyond_its_range_is_refused(running, package, short_scenario, k):
     sc = short_scenario
-    limit = (
-        _limit(package, "imu.max_gyro", DEFAULT_MAX_GYRO)
-        if k < 3
-        else _limit(package, "imu.max_accel", DEFAULT_MAX_ACCEL)
-    )
-    row = _bad_row(sc, k, sign * 2.0 * limit)
+    name, limit_name = BOUNDED[k]
+    sign = 1 if k % 2 == 0 else -1
+    row = _bad_row(sc, name, sign * 2.0 * _limit(package, limit_name))
 
     def step():
         running.set_input_row(row)
         running.do_step(row[0], row[1])
 
-    expect_refused(running, step, (INPUT_REALS[k],))
+    expect_refused(running, step, (name,))
     continue_and_compare(running, sc, package.outputs)
 
 
 def test_input_just_inside_its_range_is_accepted(package, short_scenario):
     """The range check is not over-eager: a sample at 0.99 of the limit is stepped."""
     sc = short_scenario
-    limit = _limit(package, "imu.max_gyro", DEFAULT_MAX_GYRO)
+    name, limit_name = BOUNDED[0]
     with start(package, sc) as inst:
         row = sc.inputs[0].tolist()
-        row[2] = 0.99 * limit
+        row[_column(name)] = 0.99 * _limit(package, limit_name)
         inst.set_input_row(row)
         inst.do_step(row[0], row[1])
         assert not [r for r in inst.log if r.status >= FMI2_ERROR]
@@ -271,8 +284,9 @@ def test_errors_are_logged_with_logging_off(package, short_scenario):
     inst = Instance(package, logging_on=False)
     with inst:
         inst.initialize(sc.params, start=0.0, stop=sc.stop)
-        row = _bad_row(sc, 0, math.nan)
-        expect_refused(inst, lambda: (inst.set_input_row(row), inst.do_step(row[0], row[1])), ("imu.gyro_x",))
+        name = REAL_INPUTS[0]
+        row = _bad_row(sc, name, math.nan)
+        expect_refused(inst, lambda: (inst.set_input_row(row), inst.do_step(row[0], row[1])), (name,))
 
 
 # -- instantiation ---------------------------------------------------------------------------
@@ -311,13 +325,14 @@ def test_model_exchange_and_empty_name_give_null(package):
 def test_instances_do_not_share_a_log(package, short_scenario):
     sc = short_scenario
     with start(package, sc, "good") as good, start(package, sc, "bad") as bad:
-        row = _bad_row(sc, 3, math.inf)
+        name = REAL_INPUTS[3]
+        row = _bad_row(sc, name, math.inf)
         with pytest.raises(FMICallException):
             bad.set_input_row(row)
             bad.do_step(row[0], row[1])
         good.set_input_row(sc.inputs[0])
         good.do_step(sc.inputs[0, 0], sc.inputs[0, 1])
-        assert any("imu.accel_x" in m for m in bad.messages(FMI2_ERROR))
+        assert any(name in m for m in bad.messages(FMI2_ERROR))
         assert not good.messages(FMI2_ERROR)
         assert all(r.instance_name == "bad" for r in bad.log if r.status >= FMI2_ERROR)
         assert np.isfinite(good.outputs()).all()

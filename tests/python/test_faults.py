@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from emlog_fmu import Instance
+from emlog_ins_tools.fmu import Instance
 from helpers import start
 
 STATUS_NORMAL, STATUS_COASTING, STATUS_REJECTED, STATUS_INFLATED = 0, 1, 2, 3

@@ -4,7 +4,7 @@ FMU would run it: validation, start values, input table, default logging."""
 from __future__ import annotations
 
 import numpy as np
-from emlog_fmu import INPUT_REALS, INPUT_VALID
+from emlog_ins_tools.fmu import TIME_COLUMNS
 from fmpy import simulate_fmu
 
 
@@ -12,12 +12,14 @@ def test_simulate_fmu_runs_the_scenario(fmu_path, package, short_scenario):
     sc = short_scenario
     n = 3000  # 60 s
     rows = sc.inputs[:n]
-    dtype = [("time", np.float64)] + [(name, np.float64) for name in INPUT_REALS] + [(INPUT_VALID, np.bool_)]
+    dtype = [("time", np.float64)] + [
+        (name, np.bool_ if package.var(name).type == "Boolean" else np.float64) for name in package.inputs
+    ]
     signals = np.zeros(n, dtype=dtype)
     signals["time"] = rows[:, 0]
-    for k, name in enumerate(INPUT_REALS):
-        signals[name] = rows[:, 2 + k]
-    signals[INPUT_VALID] = rows[:, 9] != 0.0
+    for k, name in enumerate(package.inputs):
+        col = rows[:, len(TIME_COLUMNS) + k]
+        signals[name] = col != 0.0 if package.var(name).type == "Boolean" else col
     messages = []
 
     def logger(component, instance_name, status, category, message):

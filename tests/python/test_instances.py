@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import threading
 
-import emlog_fmu
 import numpy as np
+from emlog_ins_tools import fmu as emlog_fmu
 from helpers import assert_matches, start
 
 

@@ -12,8 +12,8 @@ import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
-import fmu_package
 import pytest
+from emlog_ins_tools import fmu_package
 from helpers import ROOT, TARGET
 
 #: The 34 functions an FMI 2.0 Co-Simulation binary must export (25 common + 9 CS).

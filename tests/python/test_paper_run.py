@@ -1,15 +1,15 @@
-"""The paper's scenario through the FMU with fmpy (tools/fmu_run.py, the Python half of
-tools/run-paper) against the core crate's own run of the same inputs."""
+"""The paper's scenario through the FMU with fmpy (emlog_ins_tools.paper_run, the Python half
+of tools/run-paper) against the core crate's own run of the same inputs."""
 
 from __future__ import annotations
 
 import json
 import time
 
-import emlog_fmu
-import fmu_run
 import numpy as np
 import pytest
+from emlog_ins_tools import fmu as emlog_fmu
+from emlog_ins_tools import paper_run as paper_module
 from helpers import PAPER_DURATION, assert_matches, start
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -25,10 +25,10 @@ FIGURES = (
 
 @pytest.fixture(scope="module")
 def paper_run(fmu_path, paper_scenario, tmp_path_factory):
-    """tools/fmu_run.py on the full 1500 s paper scenario (75,000 steps), with the figures."""
+    """emlog_ins_tools.paper_run on the full 1500 s paper scenario (75,000 steps), with the figures."""
     out = tmp_path_factory.mktemp("paper_out")
     t0 = time.perf_counter()
-    summary = fmu_run.run(fmu_path, paper_scenario.dir, out, figures=True)
+    summary = paper_module.run(fmu_path, paper_scenario.dir, out, figures=True)
     return out, summary, time.perf_counter() - t0
 
 
@@ -49,7 +49,7 @@ def test_paper_summary_follows_the_contract(paper_run, paper_scenario, package):
     on_disk = json.loads((out / "summary.json").read_text())
     assert on_disk == json.loads(json.dumps(summary))
     assert set(on_disk) >= {"estimation_percent", "paper", "assumptions"}
-    keys = set(emlog_fmu.SUMMARY_KEYS)
+    keys = set(paper_module.SUMMARY_KEYS)
     assert set(on_disk["estimation_percent"]) == {"500", "1200"}
     for t in ("500", "1200"):
         assert set(on_disk["estimation_percent"][t]) == keys
@@ -83,7 +83,7 @@ def test_paper_summary_follows_the_contract(paper_run, paper_scenario, package):
             expect = 100.0 * (1.0 - sc.ref[k, col[f"sigma.{key}"]] / sigma0[f"sigma.{key}"])
             assert on_disk["estimation_percent"][str(t)][key] == pytest.approx(expect, abs=1e-3), (t, key)
     # The table prints every key against the paper.
-    table = emlog_fmu.paper_table(on_disk)
+    table = paper_module.paper_table(on_disk)
     for key in keys:
         assert key in table
     assert "paper 500" in table and "ours 1200" in table

@@ -1,7 +1,7 @@
 """Soak test of the packaged FMU (skipped unless ``EMLOG_INS_SOAK=1``; run by ``tools/soak``).
 
 24 h of simulated time at 50 Hz (4.32 million ``fmi2DoStep`` calls) through
-``target/fmu/EmLogIns.fmu`` with fmpy's FMU2Slave (the project's :class:`emlog_fmu.Instance`
+``target/fmu/EmLogIns.fmu`` with fmpy's FMU2Slave (the project's :class:`emlog_ins_tools.fmu.Instance`
 wrapper). The inputs are synthesized on the fly in one-hour chunks with numpy (24 h of CSV
 would be ~600 MB): a vehicle running north at 4.572 m/s (15 ft/s, the paper's speed) on the
 WGS-84 ellipsoid, level, from 37° N, with the exact kinematic IMU signals of that motion
@@ -131,7 +131,7 @@ def test_soak_24h_at_50hz_through_fmpy(package):
             x = chunk_inputs(k, n, rng)
             for j in range(n):
                 row = x[j]
-                inst.set_inputs(row[0:3], row[3:6], row[6], row[7] != 0.0)
+                inst.set_inputs(row[0:7], (row[7] != 0.0,))  # gyro, accel, log speed; log valid
                 inst.do_step(tc, DT)  # raises on any status but OK / Warning
                 tc = (k + j + 1) * DT  # the FMU's time, as it accumulates (no drift)
                 inst.outputs_into(out)

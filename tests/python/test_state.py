@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import ctypes
 
-import emlog_fmu
 import numpy as np
 import pytest
-from emlog_fmu import Instance
+from emlog_ins_tools import fmu as emlog_fmu
+from emlog_ins_tools.fmu import Instance
 from fmpy.fmi1 import FMICallException
 from helpers import assert_matches, start
 

@@ -1,9 +1,9 @@
-#!/usr/bin/env python3
 """Zips a staged FMU directory into a reproducible ``.fmu`` archive.
 
-Usage: ``python3 tools/fmu_package.py STAGING_DIR OUT.fmu``
+Usage: ``python3 -m emlog_ins_tools.fmu_package STAGING_DIR OUT.fmu``
 
-Standard library only (it runs on the system ``python3``, without the project's venv).
+Standard library only: ``tools/build-fmu`` runs it on the system ``python3`` from the source
+tree (``PYTHONPATH=tools/python/src``), without the project's venv.
 
 The archive follows the FMI 2.0 distribution rules (FMI 2.0.5 §2.3, and FMI-NOTES.md):
 deflate compression, forward slashes, no entry that starts with ``.`` or ``/``, no links, no
@@ -21,9 +21,10 @@ from __future__ import annotations
 import os
 import stat
 import sys
-import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
+
+from . import model_description
 
 #: The timestamp of every entry (the zip format's epoch).
 FIXED_DATE_TIME = (1980, 1, 1, 0, 0, 0)
@@ -39,22 +40,16 @@ class PackagingError(Exception):
 
 def check_staging(staging: Path) -> tuple[str, str]:
     """Checks the staged tree; returns (guid, modelIdentifier)."""
-    md_path = staging / "modelDescription.xml"
+    md_path = staging / model_description.FILE_NAME
     if not md_path.is_file():
         raise PackagingError(f"{md_path} is missing")
     try:
-        root = ET.parse(md_path).getroot()
-    except ET.ParseError as e:
-        raise PackagingError(f"{md_path}: not well-formed XML: {e}") from e
-    if root.tag != "fmiModelDescription" or root.get("fmiVersion") != "2.0":
-        raise PackagingError(f"{md_path}: not an FMI 2.0 model description")
-    guid = root.get("guid")
-    if not guid:
-        raise PackagingError(f"{md_path}: no guid attribute")
-    cs = root.find("CoSimulation")
-    if cs is None or not cs.get("modelIdentifier"):
+        md = model_description.read(md_path)
+    except model_description.ModelDescriptionError as e:
+        raise PackagingError(str(e)) from e
+    guid, ident = md.guid, md.model_identifier
+    if not ident:
         raise PackagingError(f"{md_path}: no <CoSimulation modelIdentifier=...>")
-    ident = cs.get("modelIdentifier")
     binary = staging / "binaries" / "linux64" / f"{ident}.so"
     if not binary.is_file():
         raise PackagingError(f"{binary} is missing (modelIdentifier {ident!r})")
@@ -100,7 +95,7 @@ def write_fmu(staging: Path, out: Path) -> str:
 
 def main(argv: list[str]) -> int:
     if len(argv) != 3:
-        print(__doc__.strip().splitlines()[2], file=sys.stderr)
+        print("usage: python3 -m emlog_ins_tools.fmu_package STAGING_DIR OUT.fmu", file=sys.stderr)
         return 2
     try:
         guid = write_fmu(Path(argv[1]), Path(argv[2]))

@@ -5,7 +5,7 @@
  *
  *     bench_peak [SECONDS_PER_KIND]
  *
- * Build: cc -O3 -march=native tools/bench_peak.c -o bench_peak
+ * Build: cc -O3 -march=native tools/bench-hosts/bench_peak.c -o bench_peak
  *
  * Each kind runs `acc[i] = acc[i] * a + b` on 12 independent accumulators (more than FMA
  * latency × FMA ports), 2 flops per lane per multiply-add, repeated for about

@@ -22,7 +22,7 @@
  * Prints one JSON object with both series and the final outputs' position (all repeats must
  * agree).
  *
- * Build: cc -O2 -std=c99 tools/bench_fmu_host.c -ldl -o bench_fmu_host
+ * Build: cc -O2 -std=c99 tools/bench-hosts/bench_fmu_host.c -ldl -o bench_fmu_host
  */
 #include "bench_common.h"
 

@@ -1,9 +1,8 @@
-#!/usr/bin/env python3
 """The paper's scenario through EmLogIns.fmu (the Python half of ``tools/run-paper``).
 
 Usage::
 
-    .venv/bin/python tools/fmu_run.py --fmu target/fmu/EmLogIns.fmu \
+    .venv/bin/python -m emlog_ins_tools.paper_run --fmu target/fmu/EmLogIns.fmu \
         --scenario out/paper/scenario --out out/paper [--no-figures]
 
 Reads ``SCENARIO/inputs.csv``, ``truth.csv`` and ``scenario.json`` (written by
@@ -15,7 +14,7 @@ writes into OUT:
 * ``timeseries.csv``: ``time`` (end of each step, s) and every output of the FMU, SI;
 * ``summary.json``: the contract of the core's ``paper`` command — ``estimation_percent``
   at 500 s and 1200 s from the FMU's ``sigma.*`` outputs, ``paper``, ``assumptions``;
-* the figures (``tools/plot_paper.py``);
+* the figures (:mod:`emlog_ins_tools.plots`);
 
 and prints the table against the paper.
 """
@@ -27,14 +26,99 @@ import json
 import sys
 import tempfile
 import time
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
+from . import fmu as emlog_fmu
+from . import model_description
+from .fmu import Instance, Package
 
-import emlog_fmu  # noqa: E402
-from emlog_fmu import Instance, Package  # noqa: E402
+# The summary's keys, the paper's figures, the percentage rule and the table are those of the
+# core and of the CLI's ``paper`` command (src/analysis.rs: SUMMARY_KEYS, PAPER_PERCENT,
+# estimation_percent; tools/cli/src/commands.rs: paper, round3, paper_table), repeated here
+# until the CLI can compute them from an FMU run's time series (see tools/README.md, "Left").
+
+
+#: The estimation-percentage keys of the paper's summary (the core's ``analysis::SUMMARY_KEYS``).
+SUMMARY_KEYS = (
+    "gyro_bias_x",
+    "gyro_bias_y",
+    "gyro_bias_z",
+    "accel_bias_x",
+    "accel_bias_y",
+    "current_north",
+    "current_east",
+    "log_scale_factor",
+    "log_bias",
+    "roll",
+    "pitch",
+    "heading",
+)
+#: The paper's only numbers (the core's ``analysis::PAPER_PERCENT``): (key, time [s], percent).
+PAPER_PERCENT = (
+    ("gyro_bias_x", 500, 90.0),
+    ("gyro_bias_y", 500, 90.0),
+    ("current_north", 500, 50.0),
+    ("current_east", 500, 50.0),
+    ("accel_bias_x", 500, 33.0),
+    ("accel_bias_y", 500, 33.0),
+    ("gyro_bias_z", 500, 10.0),
+    ("gyro_bias_z", 1200, 50.0),
+)
+
+
+def estimation_percent(
+    times: np.ndarray,
+    outputs: np.ndarray,
+    names: Sequence[str],
+    sigma0: np.ndarray,
+    at: Iterable[float] = (500.0, 1200.0),
+) -> dict[str, dict[str, float]]:
+    """100·(1 − σ(t)/σ(0)) of every :data:`SUMMARY_KEYS` quantity from the ``sigma.*``
+    outputs, at the recorded time nearest each of ``at`` (rounded to 0.001 %, like the
+    core's ``paper`` command)."""
+    idx = {n: i for i, n in enumerate(names)}
+    res: dict[str, dict[str, float]] = {}
+    for t in at:
+        if not (times[0] - 1.0 <= t <= times[-1] + 1.0):
+            raise ValueError(f"the run covers {times[0]:g}..{times[-1]:g} s, not t = {t:g} s (use --duration >= 1200)")
+        k = int(np.argmin(np.abs(times - t)))
+        m = {}
+        for key in SUMMARY_KEYS:
+            j = idx[f"sigma.{key}"]
+            pct = 100.0 * (1.0 - outputs[k, j] / sigma0[j])
+            m[key] = round(pct * 1000.0) / 1000.0
+        res[f"{t:g}"] = m
+    return res
+
+
+def paper_percent() -> dict[str, dict[str, float]]:
+    """The paper's figures as a summary.json "paper" object."""
+    res: dict[str, dict[str, float]] = {"500": {}, "1200": {}}
+    for key, t, p in PAPER_PERCENT:
+        res[str(t)][key] = p
+    return res
+
+
+def paper_table(summary: dict) -> str:
+    """The table 'quantity / paper 500 / ours 500 / paper 1200 / ours 1200' of a summary."""
+
+    def cell(src: str, t: str, k: str) -> str:
+        v = summary.get(src, {}).get(t, {}).get(k)
+        return "-" if v is None else f"{v:.1f}"
+
+    lines = [
+        "Estimation 100*(1 - sigma(t)/sigma(0)) [%], the paper's scenario through EmLogIns.fmu",
+        f"{'quantity':<18} {'paper 500':>10} {'ours 500':>10} {'paper 1200':>10} {'ours 1200':>10}",
+    ]
+    for k in SUMMARY_KEYS:
+        lines.append(
+            f"{k:<18} {cell('paper', '500', k):>10} {cell('estimation_percent', '500', k):>10} "
+            f"{cell('paper', '1200', k):>10} {cell('estimation_percent', '1200', k):>10}"
+        )
+    return "\n".join(lines) + "\n"
 
 
 def write_timeseries(path: Path, times: np.ndarray, names: list[str], outputs: np.ndarray) -> None:
@@ -66,7 +150,8 @@ def _drive(fmu: Path, unzipdir: Path, params: dict, duration: float, inputs: np.
 
 def run(fmu: Path, scenario_dir: Path, out_dir: Path, figures: bool = True) -> dict:
     """Runs the scenario through the FMU and writes OUT; returns the summary."""
-    inputs = emlog_fmu.read_inputs(scenario_dir / "inputs.csv")
+    columns = emlog_fmu.TIME_COLUMNS + tuple(model_description.read(fmu).names("input"))
+    inputs = emlog_fmu.read_inputs(scenario_dir / "inputs.csv", columns)
     scenario = emlog_fmu.read_scenario(scenario_dir / "scenario.json")
     params = scenario["parameters"]
     duration = float(scenario.get("duration_s", inputs[-1, 0] + inputs[-1, 1]))
@@ -84,8 +169,8 @@ def run(fmu: Path, scenario_dir: Path, out_dir: Path, figures: bool = True) -> d
 
     dts = np.unique(inputs[:, 1])
     summary = {
-        "estimation_percent": emlog_fmu.estimation_percent(times, outputs, names, sigma0),
-        "paper": emlog_fmu.paper_percent(),
+        "estimation_percent": estimation_percent(times, outputs, names, sigma0),
+        "paper": paper_percent(),
         "assumptions": {
             "method": (
                 "running filter through EmLogIns.fmu (fmpy FMU2Slave): sigma(t) is the FMU's "
@@ -116,10 +201,10 @@ def run(fmu: Path, scenario_dir: Path, out_dir: Path, figures: bool = True) -> d
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
 
     if figures:
-        import plot_paper
+        from . import plots
 
         truth_names, truth = emlog_fmu.read_table(scenario_dir / "truth.csv")
-        plot_paper.make_figures(out_dir, times, names, outputs, sigma0, truth_names, truth, scenario, summary)
+        plots.make_figures(out_dir, package, times, outputs, sigma0, truth_names, truth, scenario, summary)
     print(f"FMU run: {len(inputs)} steps of {summary['assumptions']['step_size_s']:g} s in {wall:.1f} s (fmpy)")
     return summary
 
@@ -134,9 +219,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         summary = run(a.fmu, a.scenario, a.out, figures=not a.no_figures)
     except (OSError, ValueError, KeyError) as e:
-        print(f"fmu_run: {e}", file=sys.stderr)
+        print(f"paper_run: {e}", file=sys.stderr)
         return 2
-    print(emlog_fmu.paper_table(summary), end="")
+    print(paper_table(summary), end="")
     print(f"wrote {a.out / 'summary.json'}, {a.out / 'timeseries.csv'}" + ("" if a.no_figures else " and the figures"))
     return 0
 

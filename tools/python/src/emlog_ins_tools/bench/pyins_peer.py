@@ -1,8 +1,7 @@
-#!/usr/bin/env python3
 """Times the peer a user would pick instead of emlog-ins: python-ins (``pyins``) on the
 paper's scenario, for tools/bench.
 
-    out/bench/venv-pyins/bin/python tools/bench_pyins.py INPUTS.csv SCENARIO.json SECONDS[,S2...] \
+    PYTHONPATH=tools/python/src out/bench/venv-pyins/bin/python -m emlog_ins_tools.bench.pyins_peer INPUTS.csv SCENARIO.json SECONDS[,S2...] \
         [--with-bias-states]
 
 Runs ``pyins.filters.run_feedback_filter`` (pyins' feedback, i.e. extended, Kalman filter

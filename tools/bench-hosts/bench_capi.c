@@ -15,7 +15,7 @@
  * the final solution's position and heading (all repeats must agree: the filter is
  * deterministic).
  *
- * Build: cc -O2 -std=c99 -I capi/include tools/bench_capi.c target/release/libemlog_ins.a \
+ * Build: cc -O2 -std=c99 -I capi/include tools/bench-hosts/bench_capi.c target/release/libemlog_ins.a \
  *            -lpthread -ldl -lm
  */
 #include "bench_common.h"

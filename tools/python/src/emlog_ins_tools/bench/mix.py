@@ -1,8 +1,7 @@
-#!/usr/bin/env python3
 """Function costs, executed instruction mix and measured flop count from a callgrind
 profile, for tools/bench.
 
-    python3 tools/bench_mix.py CALLGRIND.out SAMPLES [BINARY] > mix.json
+    .venv/bin/python -m emlog_ins_tools.bench.mix CALLGRIND.out SAMPLES [BINARY] > mix.json
 
 CALLGRIND.out must come from ``valgrind --tool=callgrind --compress-pos=no
 --compress-strings=no`` (plain names and positions). Per function (all its inlined code

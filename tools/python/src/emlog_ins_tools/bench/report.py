@@ -1,8 +1,11 @@
-#!/usr/bin/env python3
 """Assembles out/bench/report.md and out/bench/report.json from the raw measurements that
-tools/bench leaves in out/bench/raw/ and target/criterion/ (system python3, no packages).
+tools/bench leaves in out/bench/raw/ and target/criterion/ (standard library only).
 
-    python3 tools/bench_report.py --root REPO [--started ISO] [--elapsed S] [--pyins-seconds S,..]
+    .venv/bin/python -m emlog_ins_tools.bench.report --root REPO [--started ISO] [--elapsed S] \
+        [--pyins-seconds S,..] --core-step PATTERN
+
+PATTERN is the callgrind name (wildcards * and ?) of the core's Filter::step, the function
+the core profile was collected under (tools/bench passes the one it gave valgrind).
 
 Every figure carries its unit and how it was measured. Targets are those of the performance
 issue; "met?" compares the measured value with them. The flop counts are counted by hand
@@ -11,6 +14,7 @@ describe the code as of the date in the table and must be recounted when the alg
 changes.
 """
 import argparse
+import fnmatch
 import json
 import os
 import platform
@@ -258,6 +262,7 @@ def main():
     ap.add_argument("--started", default="")
     ap.add_argument("--elapsed", type=float, default=float("nan"))
     ap.add_argument("--pyins-seconds", default="")
+    ap.add_argument("--core-step", required=True)
     args = ap.parse_args()
     root = args.root
     out = os.path.join(root, "out", "bench")
@@ -370,7 +375,7 @@ def main():
         add("C ABI", name + "_rtf",
             f"emlog_ins_step from C, 1500 s, {rate} Hz: real-time factor", rtf,
             "x real time",
-            "tools/bench_capi.c: inputs in memory, one emlog_ins_step per sample, "
+            "tools/bench-hosts/bench_capi.c: inputs in memory, one emlog_ins_step per sample, "
             "CLOCK_MONOTONIC, best of 5")
         add("C ABI", name + "_ns", f"emlog_ins_step from C, {rate} Hz: time per sample",
             t / r["samples"] * 1e9, "ns", "best time / samples")
@@ -391,7 +396,7 @@ def main():
             "FMU through a C host (SetReal 7, SetBoolean, DoStep h = 0.01 s, "
             f"GetReal {fh['real_outputs']}, GetInteger {fh['integer_outputs']}): "
             "real-time factor", rtf, "x real time",
-            "tools/bench_fmu_host.c: dlopen EmLogIns.so, CLOCK_MONOTONIC, best of 5",
+            "tools/bench-hosts/bench_fmu_host.c: dlopen EmLogIns.so, CLOCK_MONOTONIC, best of 5",
             ">= 50,000", rtf >= 50_000)
         add("FMU", "fmu_host_us", "FMU through a C host: time per step (all 5 calls)",
             fmu_host_step_s * 1e6, "us", "best time / steps")
@@ -408,7 +413,7 @@ def main():
         per = t / fp["samples"]
         add("FMU", "fmpy_rtf", f"FMU through fmpy {fp.get('fmpy_version', '')} FMU2Slave: "
             "real-time factor", fp["simulated_s"] / t, "x real time",
-            "tools/bench_fmpy.py: the same loop with FMU2Slave methods, best of 2")
+            "emlog_ins_tools.bench.fmpy_loop: the same loop with FMU2Slave methods, best of 2")
         add("FMU", "fmpy_us", "FMU through fmpy: time per step", per * 1e6, "us",
             "best time / steps")
         if fmu_host_step_s:
@@ -430,7 +435,7 @@ def main():
                 f"python-ins {pi['version']} run_feedback_filter + BodyVelocity, defaults, "
                 f"first {r['simulated_s']:.0f} s: real-time factor", r["real_time_factor"],
                 "x real time",
-                f"tools/bench_pyins.py: wall time of run_feedback_filter over the first "
+                f"emlog_ins_tools.bench.pyins_peer: wall time of run_feedback_filter over the first "
                 f"{r['simulated_s']:.0f} s of the 100 Hz scenario ({r['samples']:,} samples, "
                 f"{r['measurements']} body-velocity updates), after an untimed warm-up run; "
                 "OPENBLAS_NUM_THREADS=1")
@@ -454,7 +459,7 @@ def main():
     fl_prop = flop_total("propagation")
     fl_upd = flop_total("update")
     add("Limit", "flops_mechanization", "flops of one mechanization step", fl_mech, "flop",
-        "counted by hand from src/strapdown.rs (method in tools/bench_report.py); no sin_cos "
+        "counted by hand from src/strapdown.rs (method in emlog_ins_tools.bench.report); no sin_cos "
         "(the latitude memo refills once per 2^-16 rad, about 100 m)")
     add("Limit", "flops_propagation", "flops of one covariance propagation step (grid point)",
         fl_prop, "flop", "by hand: system_matrix, noise, propagate_blocked, projection (the "
@@ -471,13 +476,13 @@ def main():
         add("Limit", "flops_per_sample_measured",
             "flops per IMU sample at 100 Hz, measured", mix["flops_per_sample"], "flop",
             "executed add/sub/mul/div/sqrt (packed x2) under Filter::step, callgrind "
-            "--dump-instr + objdump (tools/bench_mix.py); excludes libm's sin_cos")
+            "--dump-instr + objdump (emlog_ins_tools.bench.mix); excludes libm's sin_cos")
         fps100 = mix["flops_per_sample"]
     if peak is not None and native_rate_100:
         achieved = fps100 * native_rate_100 / 1e9
         add("Limit", "peak_gflops", "machine peak, one core (best FMA loop)",
             peak["peak_gflops"], "GFLOP/s",
-            "tools/bench_peak.c (-O3 -march=native), 12 independent accumulators, best of 5")
+            "tools/bench-hosts/bench_peak.c (-O3 -march=native), 12 independent accumulators, best of 5")
         for k, label in [
             ("avx512_fma_gflops", "AVX-512 FMA"),
             ("avx2_fma_gflops", "AVX2 FMA"),
@@ -487,7 +492,7 @@ def main():
         ]:
             if k in peak:
                 add("Limit", "peak_" + k, f"peak, {label}", peak[k], "GFLOP/s",
-                    "tools/bench_peak.c")
+                    "tools/bench-hosts/bench_peak.c")
         add("Limit", "achieved_gflops", "emlog-ins achieved (100 Hz, 1500 s)", achieved,
             "GFLOP/s", ("measured" if mix else "hand-counted") +
             " flops per sample x native samples/s")
@@ -554,7 +559,7 @@ def main():
             "(+ outage, rejections, sub-steps, NaN input) — " + al["summary"], "0",
             bool(al["test_passed"]))
 
-    # ---- profiles (tools/bench_mix.py over the callgrind profiles)
+    # ---- profiles (emlog_ins_tools.bench.mix over the callgrind profiles)
     profiles = {}
     roots = re.compile(r"^(\(below main\)|main|__libc_start_main.*|0x[0-9a-f]+|emlog_ins_step)$")
     for k, title in [
@@ -582,7 +587,8 @@ def main():
             "inclusive": inclusive,
             "self": [row(f["function"], f["self"], f["self_per_sample"]) for f in own][:14],
         }
-        step_files = m["self_by_file"].get("emlog_ins::filter::Filter::step")
+        step_names = sorted(fnmatch.filter(m["self_by_file"], args.core_step))
+        step_files = m["self_by_file"][step_names[0]] if len(step_names) == 1 else None
         if k == "core" and step_files:
             prof["step_by_file"] = [
                 {"instructions": r["self"], "percent": 100 * r["self"] / total,
@@ -605,13 +611,13 @@ def main():
                 "instructions per sample / cycles per sample")
     if mix is not None:
         add("Profile", "div_per_sample", "divisions per IMU sample (divsd + 2 x divpd)",
-            mix["divisions_per_sample"], "div", "tools/bench_mix.py (executed instructions)")
+            mix["divisions_per_sample"], "div", "emlog_ins_tools.bench.mix (executed instructions)")
         add("Profile", "sqrt_per_sample", "square roots per IMU sample",
-            mix["square_roots_per_sample"], "sqrt", "tools/bench_mix.py")
+            mix["square_roots_per_sample"], "sqrt", "emlog_ins_tools.bench.mix")
         other = mix.get("other_objects_instructions_per_sample", {})
         add("Profile", "libm_per_sample", "libm instructions per IMU sample (sin_cos etc.)",
             sum(v for k2, v in other.items() if "libm" in k2), "instructions",
-            "tools/bench_mix.py")
+            "emlog_ins_tools.bench.mix")
         tops = mix["top_mnemonics_per_sample"]
         moves = sum(v for m, v in tops.items() if re.match(r"v?(mov|unpck|shuf|perm|broadcast|insert|extract)", m))
         add("Profile", "moves_share", "share of moves and shuffles (of the top 25 mnemonics)",
@@ -720,7 +726,7 @@ def main():
             md.append(f"- {part}: {n:,}")
         md.append("")
     if mix is not None:
-        md.append("## Executed instruction mix, core (tools/bench_mix.py)\n")
+        md.append("## Executed instruction mix, core (emlog_ins_tools.bench.mix)\n")
         md.append("Per IMU sample at 100 Hz: "
                   + ", ".join(f"`{m}` {v:g}" for m, v in mix["top_mnemonics_per_sample"].items())
                   + ".\n")

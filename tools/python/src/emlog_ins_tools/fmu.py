@@ -1,14 +1,17 @@
 """Drives EmLogIns.fmu through fmpy: the one Python wrapper of the FMU, used by
-``tools/fmu_run.py`` (the paper run) and by ``tests/python``.
+:mod:`emlog_ins_tools.paper_run` (the paper run), the fmpy bench and ``tests/python``.
 
 * :class:`Package` extracts an FMU and indexes its model description (value references,
-  types, causalities) by variable name.
+  types, causalities) by variable name; its inputs and outputs, in model-description order,
+  are the only variable names this module knows.
 * :class:`Instance` is one FMI 2.0 Co-Simulation instance (``fmpy.fmi2.FMU2Slave``) with its
   own log: every message the FMU logs is kept in :attr:`Instance.log` (see :class:`LogRecord`).
   A failing FMI call raises ``fmpy.fmi1.FMICallException`` (``.status`` is the fmi2Status);
   a NULL from ``fmi2Instantiate`` raises :class:`InstantiateError`.
-* :func:`read_inputs` / :func:`read_scenario` read what ``emlog-ins-tools simulate`` writes;
-  :func:`run_inputs` runs a whole input table through an instance.
+* :func:`read_inputs` / :func:`read_scenario` read what ``emlog-ins-tools simulate`` writes
+  (an ``inputs.csv`` has the columns ``time``, ``dt`` and every input of the FMU, in
+  model-description order: :attr:`Package.input_columns`); :func:`run_inputs` runs a whole
+  input table through an instance.
 
 Units are SI throughout (rad, rad/s, m/s, m/s²), as in the FMU's interface.
 """
@@ -18,9 +21,10 @@ from __future__ import annotations
 import ctypes
 import itertools
 import json
+import operator
 import sys
 import threading
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -39,46 +43,11 @@ from fmpy.fmi2 import (
     fmi2ValueReference,
 )
 
-#: The real inputs of the FMU, in the order of the core's ``Filter::step`` arguments.
-INPUT_REALS = (
-    "imu.gyro_x",
-    "imu.gyro_y",
-    "imu.gyro_z",
-    "imu.accel_x",
-    "imu.accel_y",
-    "imu.accel_z",
-    "log.speed",
-)
-#: The Boolean input.
-INPUT_VALID = "log.valid"
-#: The columns of an ``inputs.csv`` (as written by ``emlog-ins-tools simulate``).
-INPUT_COLUMNS = ("time", "dt") + INPUT_REALS + (INPUT_VALID,)
-#: The estimation-percentage keys of the paper's summary (the core's ``analysis::SUMMARY_KEYS``).
-SUMMARY_KEYS = (
-    "gyro_bias_x",
-    "gyro_bias_y",
-    "gyro_bias_z",
-    "accel_bias_x",
-    "accel_bias_y",
-    "current_north",
-    "current_east",
-    "log_scale_factor",
-    "log_bias",
-    "roll",
-    "pitch",
-    "heading",
-)
-#: The paper's only numbers (the core's ``analysis::PAPER_PERCENT``): (key, time [s], percent).
-PAPER_PERCENT = (
-    ("gyro_bias_x", 500, 90.0),
-    ("gyro_bias_y", 500, 90.0),
-    ("current_north", 500, 50.0),
-    ("current_east", 500, 50.0),
-    ("accel_bias_x", 500, 33.0),
-    ("accel_bias_y", 500, 33.0),
-    ("gyro_bias_z", 500, 10.0),
-    ("gyro_bias_z", 1200, 50.0),
-)
+from . import model_description
+
+#: The first two columns of an ``inputs.csv``: the step's start time and its length [s]; the
+#: FMU's inputs follow.
+TIME_COLUMNS = ("time", "dt")
 
 FMI2_STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 
@@ -160,6 +129,16 @@ class Package:
         self.outputs = [v.name for v in self.md.modelVariables if v.causality == "output"]
         self.inputs = [v.name for v in self.md.modelVariables if v.causality == "input"]
         self.parameters = [v.name for v in self.md.modelVariables if v.causality == "parameter"]
+        #: Real and Boolean inputs in model-description order.
+        self.real_inputs = [n for n in self.inputs if self.variables[n].type == "Real"]
+        self.boolean_inputs = [n for n in self.inputs if self.variables[n].type == "Boolean"]
+        other = [n for n in self.inputs if n not in self.real_inputs and n not in self.boolean_inputs]
+        if other:
+            raise ValueError(f"inputs of unsupported type: {other}")
+        #: The columns of an ``inputs.csv`` for this FMU.
+        self.input_columns = TIME_COLUMNS + tuple(self.inputs)
+        #: Units, display units and descriptions (:mod:`emlog_ins_tools.model_description`).
+        self.description = model_description.read(self.fmu_path)
 
     def var(self, name: str):
         """The model variable called ``name`` (KeyError naming it if there is none)."""
@@ -203,10 +182,15 @@ class Instance:
             raise InstantiateError(f"fmi2Instantiate returned NULL ({e})", list(self.log)) from None
         self._closed = False
         p = package
-        self._in_vr = (fmi2ValueReference * 7)(*[p.vr(n) for n in INPUT_REALS])
-        self._in_val = (fmi2Real * 7)()
-        self._valid_vr = (fmi2ValueReference * 1)(p.vr(INPUT_VALID))
-        self._valid_val = (fmi2Boolean * 1)()
+        n_real, n_bool = len(p.real_inputs), len(p.boolean_inputs)
+        self._in_vr = (fmi2ValueReference * n_real)(*[p.vr(n) for n in p.real_inputs])
+        self._in_val = (fmi2Real * n_real)()
+        self._bool_vr = (fmi2ValueReference * n_bool)(*[p.vr(n) for n in p.boolean_inputs])
+        self._bool_val = (fmi2Boolean * n_bool)()
+        # inputs.csv columns of the Real and of the Boolean inputs.
+        col = {n: len(TIME_COLUMNS) + i for i, n in enumerate(p.inputs)}
+        self._real_cols = _getter([col[n] for n in p.real_inputs])
+        self._bool_cols = [col[n] for n in p.boolean_inputs]
         real_out = [n for n in p.outputs if p.var(n).type == "Real"]
         int_out = [n for n in p.outputs if p.var(n).type == "Integer"]
         other = [n for n in p.outputs if n not in real_out and n not in int_out]
@@ -266,19 +250,25 @@ class Instance:
 
     # -- stepping ------------------------------------------------------------------------
 
-    def set_inputs(self, gyro: Sequence[float], accel: Sequence[float], log_speed: float, log_valid: bool) -> None:
-        """Sets the 7 real inputs (rad/s, m/s², m/s) and ``log.valid``."""
-        v = self._in_val
-        v[0], v[1], v[2] = gyro[0], gyro[1], gyro[2]
-        v[3], v[4], v[5] = accel[0], accel[1], accel[2]
-        v[6] = log_speed
-        self.slave.fmi2SetReal(self.slave.component, self._in_vr, 7, v)
-        self._valid_val[0] = 1 if log_valid else 0
-        self.slave.fmi2SetBoolean(self.slave.component, self._valid_vr, 1, self._valid_val)
+    def set_inputs(self, reals: Sequence[float], booleans: Sequence[bool]) -> None:
+        """Sets the Real inputs (:attr:`Package.real_inputs` order, SI) and the Boolean ones
+        (:attr:`Package.boolean_inputs` order)."""
+        self._in_val[:] = reals
+        self.slave.fmi2SetReal(self.slave.component, self._in_vr, len(self._in_val), self._in_val)
+        self._bool_val[:] = [1 if b else 0 for b in booleans]
+        self.slave.fmi2SetBoolean(self.slave.component, self._bool_vr, len(self._bool_val), self._bool_val)
 
     def set_input_row(self, row: Sequence[float]) -> None:
-        """Sets the inputs from an ``inputs.csv`` row (:data:`INPUT_COLUMNS`)."""
-        self.set_inputs(row[2:5], row[5:8], row[8], row[9] != 0.0)
+        """Sets the inputs from an ``inputs.csv`` row (:attr:`Package.input_columns`; a
+        Boolean is true when its column is not 0)."""
+        c = self.slave.component
+        v = self._in_val
+        v[:] = self._real_cols(row)
+        self.slave.fmi2SetReal(c, self._in_vr, len(v), v)
+        b = self._bool_val
+        for k, i in enumerate(self._bool_cols):
+            b[k] = 1 if row[i] != 0.0 else 0
+        self.slave.fmi2SetBoolean(c, self._bool_vr, len(b), b)
 
     def do_step(self, t: float, h: float) -> None:
         """fmi2DoStep(t, h)."""
@@ -343,20 +333,31 @@ class Instance:
         return [r.message for r in self.log if r.status >= min_status]
 
 
+def _getter(idx: list[int]):
+    """``row -> (row[i] for i in idx)``, as a tuple (also for one index or none)."""
+    if len(idx) >= 2:
+        return operator.itemgetter(*idx)
+    return lambda row: tuple(row[i] for i in idx)
+
+
 # ---------------------------------------------------------------------------------------
 # Scenario files.
 
 
-def read_inputs(path: str | Path) -> np.ndarray:
-    """An ``inputs.csv`` as an (n, 10) float64 array with columns :data:`INPUT_COLUMNS`."""
+def read_inputs(path: str | Path, columns: Sequence[str] | None = None) -> np.ndarray:
+    """An ``inputs.csv`` as an (n, k) float64 array. Its header must be ``columns`` when
+    given (an FMU's :attr:`Package.input_columns`); it must start with :data:`TIME_COLUMNS`
+    in any case."""
     path = Path(path)
     with path.open() as f:
-        header = f.readline().strip()
-    if header != ",".join(INPUT_COLUMNS):
-        raise ValueError(f"{path}: header must be {','.join(INPUT_COLUMNS)}, not {header}")
+        header = f.readline().strip().split(",")
+    if columns is not None and header != list(columns):
+        raise ValueError(f"{path}: header must be {','.join(columns)}, not {','.join(header)}")
+    if tuple(header[: len(TIME_COLUMNS)]) != TIME_COLUMNS:
+        raise ValueError(f"{path}: header must start with {','.join(TIME_COLUMNS)}, not {','.join(header)}")
     data = np.loadtxt(path, delimiter=",", skiprows=1, dtype=np.float64, ndmin=2)
-    if data.shape[1] != len(INPUT_COLUMNS):
-        raise ValueError(f"{path}: expected {len(INPUT_COLUMNS)} columns")
+    if data.shape[1] != len(header):
+        raise ValueError(f"{path}: expected {len(header)} columns")
     return data
 
 
@@ -375,7 +376,7 @@ def read_scenario(path: str | Path) -> dict:
 
 
 def run_inputs(inst: Instance, inputs: np.ndarray, record: bool = True) -> np.ndarray | None:
-    """Runs every row of ``inputs`` through an initialized instance: per row, set the 8
+    """Runs every row of ``inputs`` through an initialized instance: per row, set the
     inputs and ``doStep(time, dt)``. Returns the (n, n_outputs) outputs after each step
     (``None`` if not ``record``)."""
     n_out = len(inst.package.outputs)
@@ -388,55 +389,3 @@ def run_inputs(inst: Instance, inputs: np.ndarray, record: bool = True) -> np.nd
         if record:
             inst.outputs_into(out[i])
     return out
-
-
-def estimation_percent(
-    times: np.ndarray,
-    outputs: np.ndarray,
-    names: Sequence[str],
-    sigma0: np.ndarray,
-    at: Iterable[float] = (500.0, 1200.0),
-) -> dict[str, dict[str, float]]:
-    """100·(1 − σ(t)/σ(0)) of every :data:`SUMMARY_KEYS` quantity from the ``sigma.*``
-    outputs, at the recorded time nearest each of ``at`` (rounded to 0.001 %, like the
-    core's ``paper`` command)."""
-    idx = {n: i for i, n in enumerate(names)}
-    res: dict[str, dict[str, float]] = {}
-    for t in at:
-        if not (times[0] - 1.0 <= t <= times[-1] + 1.0):
-            raise ValueError(f"the run covers {times[0]:g}..{times[-1]:g} s, not t = {t:g} s (use --duration >= 1200)")
-        k = int(np.argmin(np.abs(times - t)))
-        m = {}
-        for key in SUMMARY_KEYS:
-            j = idx[f"sigma.{key}"]
-            pct = 100.0 * (1.0 - outputs[k, j] / sigma0[j])
-            m[key] = round(pct * 1000.0) / 1000.0
-        res[f"{t:g}"] = m
-    return res
-
-
-def paper_percent() -> dict[str, dict[str, float]]:
-    """The paper's figures as a summary.json "paper" object."""
-    res: dict[str, dict[str, float]] = {"500": {}, "1200": {}}
-    for key, t, p in PAPER_PERCENT:
-        res[str(t)][key] = p
-    return res
-
-
-def paper_table(summary: dict) -> str:
-    """The table 'quantity / paper 500 / ours 500 / paper 1200 / ours 1200' of a summary."""
-
-    def cell(src: str, t: str, k: str) -> str:
-        v = summary.get(src, {}).get(t, {}).get(k)
-        return "-" if v is None else f"{v:.1f}"
-
-    lines = [
-        "Estimation 100*(1 - sigma(t)/sigma(0)) [%], the paper's scenario through EmLogIns.fmu",
-        f"{'quantity':<18} {'paper 500':>10} {'ours 500':>10} {'paper 1200':>10} {'ours 1200':>10}",
-    ]
-    for k in SUMMARY_KEYS:
-        lines.append(
-            f"{k:<18} {cell('paper', '500', k):>10} {cell('estimation_percent', '500', k):>10} "
-            f"{cell('paper', '1200', k):>10} {cell('estimation_percent', '1200', k):>10}"
-        )
-    return "\n".join(lines) + "\n"

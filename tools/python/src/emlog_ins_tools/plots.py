@@ -1,6 +1,6 @@
 """The figures of the paper's run through EmLogIns.fmu (matplotlib, Agg backend).
 
-Called by ``tools/fmu_run.py``; writes into the output directory:
+Called by :mod:`emlog_ins_tools.paper_run`; writes into the output directory:
 
 * ``fig1_roll_sigma.png``, ``fig2_pitch_sigma.png``, ``fig3_heading_sigma.png`` — the roll,
   pitch and heading 1σ in arcmin against time (the paper's Figures 1–3; initial 60/60/300');
@@ -11,12 +11,22 @@ Called by ``tools/fmu_run.py``; writes into the output directory:
   with the paper's figures marked.
 
 The vehicle's turns (|heading rate| > 0.5 °/s in the truth) are shaded in every time plot.
+
+What is plotted comes from the FMU's model description: the attitude states are the
+``sigma.*`` outputs in rad that have a ``nav.*`` output (roll, pitch, heading), the sensor-error
+and current states the ``est.*`` outputs that have a ``sigma.*`` output, in model-description
+order, titled by their description; each is shown in the display unit of :data:`PLOT_UNITS`
+for its SI unit, else in its own display unit from the model description. The truth of an
+``est.KEY`` is the truth.csv column KEY, else scenario.json's ``injected`` KEY, or element
+x/y/z of ``injected`` BASE for KEY = BASE_x/_y/_z.
 """
 
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib
@@ -26,22 +36,74 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 ARCMIN = math.pi / (180.0 * 60.0)  # rad
-DEG_PER_HOUR = math.pi / 180.0 / 3600.0  # rad/s
 G0 = 9.80665  # m/s²
-MILLI_G = G0 / 1000.0  # m/s²
 
-#: Sensor-error and current states: (key, title, unit label, SI per display unit).
-SENSOR_STATES = (
-    ("gyro_bias_x", "gyro bias x", "deg/h", DEG_PER_HOUR),
-    ("gyro_bias_y", "gyro bias y", "deg/h", DEG_PER_HOUR),
-    ("gyro_bias_z", "gyro bias z", "deg/h", DEG_PER_HOUR),
-    ("accel_bias_x", "accelerometer bias x", "mg", MILLI_G),
-    ("accel_bias_y", "accelerometer bias y", "mg", MILLI_G),
-    ("log_scale_factor", "log scale-factor error", "%", 0.01),
-    ("log_bias", "log bias", "m/s", 1.0),
-    ("current_north", "sea current north", "m/s", 1.0),
-    ("current_east", "sea current east", "m/s", 1.0),
-)
+#: The figures' display units where they are not the model description's: SI unit ->
+#: (label, SI per display unit). Angles in arcmin as in the paper's Figures 1-3.
+PLOT_UNITS = {
+    "rad": ("arcmin", ARCMIN),
+    "m/s2": ("mg", G0 / 1000.0),
+    "1": ("%", 0.01),
+}
+
+
+@dataclass(frozen=True)
+class State:
+    """A plotted state: its key (``sigma.KEY``), title and display unit."""
+
+    key: str
+    title: str
+    unit: str
+    scale: float  # SI per display unit
+
+
+def _title(description: str) -> str:
+    """'estimated gyro bias, body x (measured = true + bias)' -> 'gyro bias, body x'."""
+    t = re.sub(r"^estimated\s+", "", description)
+    return re.sub(r"\s*\(measured.*\)$", "", t).strip()
+
+
+def _state(md, key: str, title: str) -> State:
+    v = md[f"sigma.{key}"]
+    if v.unit in PLOT_UNITS:
+        unit, scale = PLOT_UNITS[v.unit]
+    elif v.display_unit:
+        unit, scale = v.display_unit, 1.0 / md.display_factor(v.name)
+    else:
+        unit, scale = v.unit or "", 1.0
+    return State(key, title, unit, scale)
+
+
+def attitude_states(md) -> list[State]:
+    """roll, pitch, heading: the ``sigma.*`` outputs in rad with a ``nav.*`` output."""
+    outputs = md.names("output")
+    return [
+        _state(md, n[len("sigma.") :], n[len("sigma.") :])
+        for n in outputs
+        if n.startswith("sigma.") and md[n].unit == "rad" and "nav." + n[len("sigma.") :] in outputs
+    ]
+
+
+def sensor_states(md) -> list[State]:
+    """The sensor-error and current states: the ``est.*`` outputs with a ``sigma.*`` output."""
+    outputs = md.names("output")
+    return [
+        _state(md, n[len("est.") :], _title(md[n].description))
+        for n in outputs
+        if n.startswith("est.") and "sigma." + n[len("est.") :] in outputs
+    ]
+
+
+def injected_truth(key: str, injected: dict, truth: np.ndarray, tcol: dict[str, int]):
+    """The true value of ``est.KEY``: a truth.csv column, or what scenario.json injected."""
+    if key in tcol:
+        return truth[:, tcol[key]]
+    if key in injected:
+        return injected[key]
+    m = re.fullmatch(r"(.+)_([xyz])", key)
+    if m and m.group(1) in injected:
+        return injected[m.group(1)]["xyz".index(m.group(2))]
+    raise KeyError(f"no truth for est.{key} in truth.csv or scenario.json's injected values")
 
 
 def _wrap_pi(x: np.ndarray) -> np.ndarray:
@@ -71,8 +133,8 @@ def _shade(ax, spans, label: bool) -> None:
 
 def make_figures(
     out_dir: Path,
+    package,
     times: np.ndarray,
-    names: Sequence[str],
     outputs: np.ndarray,
     sigma0: np.ndarray,
     truth_names: Sequence[str],
@@ -80,9 +142,13 @@ def make_figures(
     scenario: dict,
     summary: dict,
 ) -> list[Path]:
-    """Writes every figure; returns their paths."""
+    """Writes every figure of a run of ``package`` (an :class:`emlog_ins_tools.fmu.Package`:
+    ``outputs`` has its outputs' columns); returns their paths."""
     out_dir = Path(out_dir)
-    col = {n: i for i, n in enumerate(names)}
+    md = package.description
+    col = {n: i for i, n in enumerate(package.outputs)}
+    attitude = attitude_states(md)
+    sensors = sensor_states(md)
     tcol = {n: i for i, n in enumerate(truth_names)}
     if len(truth) != len(times) or not np.allclose(truth[:, tcol["time"]], times, rtol=0, atol=1e-6):
         raise ValueError("truth.csv and the FMU run are not on the same time grid")
@@ -104,16 +170,17 @@ def make_figures(
         written.append(p)
 
     # Figures 1-3: attitude 1-sigma in arcmin.
-    for num, (key, label) in enumerate((("roll", "Roll"), ("pitch", "Pitch"), ("heading", "Heading")), start=1):
+    for num, st in enumerate(attitude, start=1):
+        key, label = st.key, st.key.capitalize()
         fig, ax = plt.subplots(figsize=(8, 4.5), layout="constrained")
-        s = y(f"sigma.{key}") / ARCMIN
+        s = y(f"sigma.{key}") / st.scale
         _shade(ax, spans, label=True)
         ax.plot(t_all, s, color="C0", label=f"1σ {key} error (FMU sigma.{key})")
         ax.set_xlim(0, t[-1])
         ax.set_ylim(0, s[0] * 1.05)
         ax.set_xlabel("time [s]")
-        ax.set_ylabel(f"{key} error 1σ [arcmin]")
-        ax.set_title(f"Figure {num}: {label} error estimation, 1σ (initial {s[0]:.0f} arcmin)\n{src}")
+        ax.set_ylabel(f"{key} error 1σ [{st.unit}]")
+        ax.set_title(f"Figure {num}: {label} error estimation, 1σ (initial {s[0]:.0f} {st.unit})\n{src}")
         ax.grid(True, alpha=0.4)
         for tt in (500.0, 1200.0):
             k = int(np.argmin(np.abs(t - tt)))
@@ -129,14 +196,15 @@ def make_figures(
         save(fig, f"fig{num}_{key}_sigma.png")
 
     # Actual attitude error with its +-3 sigma band.
-    fig, axes = plt.subplots(3, 1, figsize=(9, 9), sharex=True, layout="constrained")
-    for ax, key in zip(axes, ("roll", "pitch", "heading"), strict=True):
-        err = _wrap_pi(outputs[:, col[f"nav.{key}"]] - truth[:, tcol[key]]) / ARCMIN
-        s3 = 3.0 * outputs[:, col[f"sigma.{key}"]] / ARCMIN
-        _shade(ax, spans, label=(key == "roll"))
+    fig, axes = plt.subplots(len(attitude), 1, figsize=(9, 3 * len(attitude)), sharex=True, layout="constrained")
+    for ax, st in zip(axes, attitude, strict=True):
+        key = st.key
+        err = _wrap_pi(outputs[:, col[f"nav.{key}"]] - truth[:, tcol[key]]) / st.scale
+        s3 = 3.0 * outputs[:, col[f"sigma.{key}"]] / st.scale
+        _shade(ax, spans, label=(st is attitude[0]))
         ax.fill_between(t, -s3, s3, color="C0", alpha=0.2, label="±3σ (FMU)")
         ax.plot(t, err, color="C3", lw=1.0, label="error = estimate − truth")
-        ax.set_ylabel(f"{key} error [arcmin]")
+        ax.set_ylabel(f"{key} error [{st.unit}]")
         lim = max(np.max(np.abs(err[len(err) // 10 :])), np.max(s3[len(s3) // 10 :])) * 1.3
         ax.set_ylim(-lim, lim)
         ax.set_title(f"{key}", loc="left", fontsize=10)
@@ -149,22 +217,17 @@ def make_figures(
 
     # Sensor errors and current: estimate - injected truth.
     inj = scenario.get("injected", {})
-    truth_value = {
-        "gyro_bias_x": inj["gyro_bias"][0],
-        "gyro_bias_y": inj["gyro_bias"][1],
-        "gyro_bias_z": inj["gyro_bias"][2],
-        "accel_bias_x": inj["accel_bias"][0],
-        "accel_bias_y": inj["accel_bias"][1],
-        "log_scale_factor": inj["log_scale_factor"],
-        "log_bias": inj["log_bias"],
-        "current_north": truth[:, tcol["current_north"]],
-        "current_east": truth[:, tcol["current_east"]],
-    }
-    fig, axes = plt.subplots(3, 3, figsize=(14, 10), sharex=True, layout="constrained")
-    for ax, (key, title, unit, scale) in zip(axes.flat, SENSOR_STATES, strict=True):
-        err = (outputs[:, col[f"est.{key}"]] - truth_value[key]) / scale
+    ncols = 3
+    nrows = -(-len(sensors) // ncols)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(14, 10 * nrows / 3), sharex=True, squeeze=False,
+                             layout="constrained")  # fmt: skip
+    for ax in axes.flat[len(sensors) :]:
+        ax.set_visible(False)
+    for ax, st in zip(axes.flat, sensors, strict=False):
+        key, title, unit, scale = st.key, st.title, st.unit, st.scale
+        err = (outputs[:, col[f"est.{key}"]] - injected_truth(key, inj, truth, tcol)) / scale
         s3 = 3.0 * outputs[:, col[f"sigma.{key}"]] / scale
-        _shade(ax, spans, label=(key == "gyro_bias_x"))
+        _shade(ax, spans, label=(st is sensors[0]))
         ax.fill_between(t, -s3, s3, color="C0", alpha=0.2, label="±3σ (FMU)")
         ax.plot(t, err, color="C3", lw=1.0, label="estimate − truth")
         ax.set_title(title, fontsize=10)
@@ -182,7 +245,8 @@ def make_figures(
     _shade(ax, spans, label=True)
     paper = summary.get("paper", {})
     colour = {}
-    for k, (key, title, _, _) in enumerate(SENSOR_STATES):
+    for k, st in enumerate(sensors):
+        key, title = st.key, st.title
         colour[key] = f"C{k}"
         s = y(f"sigma.{key}")
         pct = 100.0 * (1.0 - s / s[0])

@@ -1,10 +1,9 @@
-#!/usr/bin/env python3
 """Times EmLogIns.fmu driven by fmpy (``fmpy.fmi2.FMU2Slave``) over a simulated scenario.
 
-    .venv/bin/python tools/bench_fmpy.py FMU_DIR INPUTS.csv PARAMS.txt [REPEATS [MAX_SAMPLES]]
+    .venv/bin/python -m emlog_ins_tools.bench.fmpy_loop FMU_DIR INPUTS.csv PARAMS.txt [REPEATS [MAX_SAMPLES]]
 
-The same loop as tools/bench_fmu_host.c: for every row of INPUTS.csv (read into memory
-first) ``setReal`` of the 7 inputs, ``setBoolean`` of log.valid, ``doStep(t, h = the row's
+The same loop as tools/bench-hosts/bench_fmu_host.c: for every row of INPUTS.csv (read into
+memory first) ``setReal`` of the Real inputs, ``setBoolean`` of the Boolean one (log.valid), ``doStep(t, h = the row's
 dt)``, ``getReal`` of every Real output and ``getInteger`` of every Integer output. PARAMS.txt
 has "name value" lines (dotted parameter names, SI units). FMU_DIR is the unzipped FMU.
 
@@ -24,30 +23,15 @@ import ctypes
 import json
 import sys
 import time
-import xml.etree.ElementTree as ET
 
-import numpy as np
 from fmpy.fmi2 import FMU2Slave
 
-import emlog_fmu  # tools/emlog_fmu.py, beside this script
-
-# The FMU's input names and the inputs.csv reader of the project's fmpy helpers.
-INPUT_NAMES = emlog_fmu.INPUT_REALS
+from .. import fmu as emlog_fmu
+from .. import model_description
 
 
-def read_model(fmu_dir):
-    """GUID, modelIdentifier and {name: (vr, causality, type)} of modelDescription.xml."""
-    root = ET.parse(f"{fmu_dir}/modelDescription.xml").getroot()
-    variables = {}
-    for sv in root.iter("ScalarVariable"):
-        kind = next(c.tag for c in sv if c.tag in ("Real", "Integer", "Boolean", "String"))
-        variables[sv.get("name")] = (int(sv.get("valueReference")), sv.get("causality"), kind)
-    ident = root.find("CoSimulation").get("modelIdentifier")
-    return root.get("guid"), ident, variables
-
-
-def read_inputs(path, max_samples):
-    data = emlog_fmu.read_inputs(path)
+def read_inputs(path, columns, max_samples):
+    data = emlog_fmu.read_inputs(path, columns)
     return data[:max_samples] if max_samples else data
 
 
@@ -67,18 +51,27 @@ def main():
     fmu_dir, inputs_path, params_path = sys.argv[1:4]
     repeats = int(sys.argv[4]) if len(sys.argv) > 4 else 2
     max_samples = int(sys.argv[5]) if len(sys.argv) > 5 else 0
-    guid, ident, variables = read_model(fmu_dir)
-    data = read_inputs(inputs_path, max_samples)
+    md = model_description.read(fmu_dir)
+    guid, ident = md.guid, md.model_identifier
+    inputs = md.names("input")
+    columns = emlog_fmu.TIME_COLUMNS + tuple(inputs)
+    data = read_inputs(inputs_path, columns, max_samples)
     params = read_params(params_path)
-    in_vr = [variables[n][0] for n in INPUT_NAMES]
-    valid_vr = [variables["log.valid"][0]]
-    real_out = [v[0] for v in variables.values() if v[1] == "output" and v[2] == "Real"]
-    int_out = [v[0] for v in variables.values() if v[1] == "output" and v[2] == "Integer"]
-    lat_index = real_out.index(variables["nav.latitude"][0])
-    par_vr = [variables[n][0] for n in params]
+    real_in, bool_in = md.names("input", "Real"), md.names("input", "Boolean")
+    in_vr = [md[n].value_reference for n in real_in]
+    valid_vr = [md[n].value_reference for n in bool_in]
+    if len(valid_vr) != 1:
+        raise SystemExit(f"expected one Boolean input, not {bool_in}")
+    real_out = [md[n].value_reference for n in md.names("output", "Real")]
+    int_out = [md[n].value_reference for n in md.names("output", "Integer")]
+    # The final value compared between the loops (and reported).
+    lat_index = md.names("output", "Real").index("nav.latitude")
+    par_vr = [md[n].value_reference for n in params]
     par_val = list(params.values())
-    rows_inputs = [list(map(float, r[2:9])) for r in data]
-    rows_valid = [[int(r[9] != 0.0)] for r in data]
+    real_cols = [columns.index(n) for n in real_in]
+    valid_col = columns.index(bool_in[0])
+    rows_inputs = [[float(r[j]) for j in real_cols] for r in data]
+    rows_valid = [[int(r[valid_col] != 0.0)] for r in data]
     rows_dt = [float(r[1]) for r in data]
     n = len(rows_dt)
 
@@ -116,11 +109,12 @@ def main():
 
     def loop_ctypes():
         c = slave.component
-        vr_in = (ctypes.c_uint * 7)(*in_vr)
+        vr_in = (ctypes.c_uint * len(in_vr))(*in_vr)
         vr_valid = (ctypes.c_uint * 1)(*valid_vr)
         vr_real = (ctypes.c_uint * len(real_out))(*real_out)
         vr_int = (ctypes.c_uint * len(int_out))(*int_out)
-        val_in = (ctypes.c_double * 7)()
+        val_in = (ctypes.c_double * len(in_vr))()
+        n_in = len(in_vr)
         val_valid = (ctypes.c_int * 1)()
         val_real = (ctypes.c_double * len(real_out))()
         val_int = (ctypes.c_int * len(int_out))()
@@ -130,7 +124,7 @@ def main():
             val_in[:] = rows_inputs[k]
             val_valid[0] = rows_valid[k][0]
             if (
-                set_real(c, vr_in, 7, val_in)
+                set_real(c, vr_in, n_in, val_in)
                 or set_bool(c, vr_valid, 1, val_valid)
                 or do_step(c, t, rows_dt[k], 1)
                 or get_real(c, vr_real, n_real, val_real)

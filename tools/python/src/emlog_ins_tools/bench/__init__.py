@@ -1,0 +1,1 @@
+"""The Python parts of ``tools/bench``: drivers (:mod:`.fmpy_loop`, :mod:`.pyins_peer`), the callgrind analysis (:mod:`.mix`), the inputs of the C hosts (:mod:`.prepare`) and the report (:mod:`.report`). The C hosts are in ``tools/bench-hosts``."""
