@@ -7,7 +7,9 @@ use criterion::{black_box, criterion_group, criterion_main, BatchSize, Criterion
 use emlog_ins_core::aiding::{log_measurement, LogEstimates};
 use emlog_ins_core::analysis::{draw_scenario, paper_truth};
 use emlog_ins_core::config::{Config, QuaternionBlock};
-use emlog_ins_core::error_model::{discretize, process_noise_density, system_matrix, Mat15, Nominal};
+use emlog_ins_core::error_model::{
+    discretize, process_noise_density, system_matrix, Mat15, Nominal,
+};
 use emlog_ins_core::kalman;
 use emlog_ins_core::sim::{Sample, SensorSim, TruthState};
 use emlog_ins_core::strapdown::{self, LatitudeMemo, NavState};
@@ -253,10 +255,11 @@ const MC_RUNS: usize = 8;
 /// Simulated duration of each Monte Carlo run \[s\].
 const MC_DURATION: f64 = 300.0;
 
-/// A Monte Carlo campaign of independent runs on 1 and on 2 worker threads.
+/// A Monte Carlo campaign of independent runs on 1 and on 2 worker threads (the runs of
+/// `analysis::monte_carlo_run`; the command line runs them on a rayon pool).
 fn bench_monte_carlo(c: &mut Criterion) {
     use criterion::SamplingMode;
-    use emlog_ins_core::analysis::{monte_carlo, McSettings, ScenarioOptions};
+    use emlog_ins_core::analysis::{monte_carlo, monte_carlo_run, McSettings, ScenarioOptions};
     use std::time::Duration;
 
     let cfg = Config::default();
@@ -266,20 +269,38 @@ fn bench_monte_carlo(c: &mut Criterion) {
         .sampling_mode(SamplingMode::Flat)
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(3));
-    for threads in [1usize, 2] {
-        let settings = McSettings {
-            runs: MC_RUNS,
-            seed: 1,
-            duration: MC_DURATION,
-            record_every: 10.0,
-            threads,
-            options: ScenarioOptions::default(),
-        };
-        group.bench_function(
-            format!("runs_{MC_RUNS}x{MC_DURATION}s_threads_{threads}"),
-            |b| b.iter(|| monte_carlo(&cfg, black_box(&settings)).unwrap()),
-        );
-    }
+    let settings = McSettings {
+        runs: MC_RUNS,
+        seed: 1,
+        duration: MC_DURATION,
+        record_every: 10.0,
+        options: ScenarioOptions::default(),
+    };
+    let settings = black_box(&settings);
+    let name = |threads: usize| format!("runs_{MC_RUNS}x{MC_DURATION}s_threads_{threads}");
+    group.bench_function(name(1), |b| b.iter(|| monte_carlo(&cfg, settings).unwrap()));
+    // Two workers, each taking every other run.
+    group.bench_function(name(2), |b| {
+        b.iter(|| {
+            std::thread::scope(|s| {
+                let workers: Vec<_> = (0..2)
+                    .map(|w| {
+                        let cfg = &cfg;
+                        s.spawn(move || {
+                            (w..MC_RUNS)
+                                .step_by(2)
+                                .map(|i| monte_carlo_run(cfg, settings, i).unwrap())
+                                .collect::<Vec<_>>()
+                        })
+                    })
+                    .collect();
+                workers
+                    .into_iter()
+                    .map(|h| h.join().expect("worker"))
+                    .collect::<Vec<_>>()
+            })
+        })
+    });
     group.finish();
 }
 

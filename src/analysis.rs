@@ -175,8 +175,6 @@ pub struct McSettings {
     pub duration: f64,
     /// Record interval \[s\].
     pub record_every: f64,
-    /// Worker threads.
-    pub threads: usize,
     /// What the truth contains beyond the drawn sensor errors.
     pub options: ScenarioOptions,
 }
@@ -379,35 +377,30 @@ where
         .map_or(f64::NAN, |inv| (e.transpose() * inv * e)[(0, 0)])
 }
 
-/// Runs a Monte Carlo campaign; returns the records of each run.
+/// Run `i` of a Monte Carlo campaign: its scenario drawn with [`run_seed`]`(settings.seed, i)`
+/// and its records. A run depends only on `(cfg, settings, i)`, so the runs of a campaign
+/// can be computed in any order, on any number of threads.
+pub fn monte_carlo_run(
+    cfg: &Config,
+    settings: &McSettings,
+    i: usize,
+) -> Result<Vec<McRecord>, ConfigError> {
+    cfg.validate()?;
+    let sc = draw_scenario_with(
+        cfg,
+        run_seed(settings.seed, i),
+        settings.duration,
+        &settings.options,
+    );
+    run_scenario(&sc, settings.duration, settings.record_every)
+}
+
+/// Runs a Monte Carlo campaign one run after the other; returns the records of each run.
+/// (`emlog-ins-tools montecarlo` runs the same [`monte_carlo_run`]s on a thread pool.)
 pub fn monte_carlo(cfg: &Config, settings: &McSettings) -> Result<Vec<Vec<McRecord>>, ConfigError> {
     cfg.validate()?;
-    let threads = settings.threads.max(1).min(settings.runs.max(1));
-    let mut results: Vec<Option<Result<Vec<McRecord>, ConfigError>>> = vec![None; settings.runs];
-    std::thread::scope(|scope| {
-        let chunks: Vec<_> = results
-            .chunks_mut(settings.runs.div_ceil(threads).max(1))
-            .enumerate()
-            .collect();
-        let chunk_len = settings.runs.div_ceil(threads).max(1);
-        for (c, chunk) in chunks {
-            scope.spawn(move || {
-                for (j, slot) in chunk.iter_mut().enumerate() {
-                    let i = c * chunk_len + j;
-                    let sc = draw_scenario_with(
-                        cfg,
-                        run_seed(settings.seed, i),
-                        settings.duration,
-                        &settings.options,
-                    );
-                    *slot = Some(run_scenario(&sc, settings.duration, settings.record_every));
-                }
-            });
-        }
-    });
-    results
-        .into_iter()
-        .map(|r| r.expect("every run executed"))
+    (0..settings.runs)
+        .map(|i| monte_carlo_run(cfg, settings, i))
         .collect()
 }
 

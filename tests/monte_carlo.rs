@@ -1,7 +1,7 @@
 //! A short Monte Carlo of the full nonlinear filter on simulated sensors (the long one is
 //! `emlog-ins-tools montecarlo --runs 50`): the filter's sigmas must describe its errors.
 
-use emlog_ins_core::analysis::{consistency, monte_carlo, McSettings};
+use emlog_ins_core::analysis::{consistency, monte_carlo, monte_carlo_run, McSettings};
 use emlog_ins_core::config::Config;
 
 #[test]
@@ -11,7 +11,6 @@ fn short_monte_carlo_is_consistent_after_600_s() {
         seed: 2024,
         duration: 900.0,
         record_every: 10.0,
-        threads: 2,
         options: Default::default(),
     };
     let runs = monte_carlo(&Config::default(), &settings).unwrap();
@@ -36,6 +35,37 @@ fn short_monte_carlo_is_consistent_after_600_s() {
             g.band
         );
     }
+}
+
+#[test]
+fn a_run_depends_only_on_the_seed_and_its_index() {
+    let settings = McSettings {
+        runs: 3,
+        seed: 99,
+        duration: 60.0,
+        record_every: 10.0,
+        options: Default::default(),
+    };
+    let cfg = Config::default();
+    let campaign = monte_carlo(&cfg, &settings).unwrap();
+    // The runs computed alone and in reverse order are the campaign's, bit for bit.
+    for i in (0..settings.runs).rev() {
+        let run = monte_carlo_run(&cfg, &settings, i).unwrap();
+        let bits = |r: &[emlog_ins_core::analysis::McRecord]| -> Vec<u64> {
+            r.iter()
+                .flat_map(|m| {
+                    [m.t]
+                        .into_iter()
+                        .chain(m.error)
+                        .chain(m.sigma)
+                        .chain(m.nees)
+                })
+                .map(f64::to_bits)
+                .collect()
+        };
+        assert_eq!(bits(&run), bits(&campaign[i]), "run {i}");
+    }
+    assert_ne!(campaign[0], campaign[1]);
 }
 
 #[test]

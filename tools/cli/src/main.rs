@@ -2,21 +2,37 @@
 //!
 //! ```text
 //! emlog-ins-tools paper --out DIR [--set NAME=VALUE]... [--printed-eq12] [--duration S]
-//! emlog-ins-tools montecarlo --runs N --seed S --out DIR [--duration S] [--threads K] [--set NAME=VALUE]...
+//! emlog-ins-tools montecarlo --runs N --seed S --out DIR [--duration S] [--threads K] [--sideslip SIGMA] [--set NAME=VALUE]...
 //! emlog-ins-tools simulate --out DIR [--seed S] [--duration S] [--rate HZ] [--ideal] [--set NAME=VALUE]...
 //! emlog-ins-tools replay --inputs FILE --params FILE --out FILE
 //! ```
+//!
+//! `emlog-ins-tools COMMAND --help` describes each option. A usage error exits with status 2
+//! (clap's), and so does an error while running.
 
-mod commands;
+mod cli;
+mod inputs;
+mod io;
+mod montecarlo;
+mod paper;
+mod replay;
+mod simulate;
 
+use clap::Parser;
+use cli::{Cli, Command};
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    match commands::run(&args) {
+    let result = match Cli::parse().command {
+        Command::Paper(a) => paper::run(&a),
+        Command::Montecarlo(a) => montecarlo::run(&a),
+        Command::Simulate(a) => simulate::run(&a),
+        Command::Replay(a) => replay::run(&a),
+    };
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
+            eprintln!("error: {e:#}");
             ExitCode::from(2)
         }
     }

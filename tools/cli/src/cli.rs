@@ -1,0 +1,161 @@
+//! The command line: the subcommands and their options (clap).
+
+use anyhow::Result;
+use clap::{Args, Parser, Subcommand};
+use emlog_ins_core::config::{find_parameter, Config};
+use std::path::PathBuf;
+
+/// The command-line front end of emlog-ins.
+#[derive(Debug, Parser)]
+#[command(
+    name = "emlog-ins-tools",
+    version,
+    propagate_version = true,
+    arg_required_else_help = true,
+    // As before clap: an option given twice takes its last value.
+    args_override_self = true
+)]
+pub struct Cli {
+    /// What to run.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// The paper's covariance analysis: summary.json, sigma.csv, paper_table.txt in --out and
+    /// the table on stdout.
+    Paper(PaperArgs),
+    /// Monte Carlo of the running filter: runs.csv and consistency.json in --out.
+    Montecarlo(MontecarloArgs),
+    /// Simulated inputs (inputs.csv), truth (truth.csv) and the filter configuration with the
+    /// drawn misalignment (scenario.json) in --out.
+    Simulate(SimulateArgs),
+    /// The core filter on an inputs CSV: every output after every step, into --out.
+    Replay(ReplayArgs),
+}
+
+/// The configuration options shared by `paper`, `montecarlo` and `simulate`.
+#[derive(Debug, Args)]
+pub struct ConfigArgs {
+    /// Sets a parameter by its dotted name, in SI units (repeatable; applied in order to the
+    /// defaults).
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_set)]
+    pub set: Vec<(String, f64)>,
+}
+
+impl ConfigArgs {
+    /// The default configuration with every `--set` applied, validated.
+    pub fn config(&self) -> Result<Config> {
+        let mut cfg = Config::default();
+        for (name, value) in &self.set {
+            cfg.set(name, *value)?;
+        }
+        cfg.validate()?;
+        Ok(cfg)
+    }
+}
+
+/// Parses `NAME=VALUE` of a known parameter.
+fn parse_set(s: &str) -> Result<(String, f64), String> {
+    let (name, value) = s
+        .split_once('=')
+        .ok_or_else(|| "expected NAME=VALUE".to_owned())?;
+    if find_parameter(name).is_none() {
+        return Err(format!("unknown parameter {name:?}"));
+    }
+    let value = value
+        .parse()
+        .map_err(|_| format!("{name}: cannot parse {value:?}"))?;
+    Ok((name.to_owned(), value))
+}
+
+/// Options of `paper`.
+#[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
+pub struct PaperArgs {
+    /// Output directory (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Simulated duration [s], at least 1200 (the paper reports 500 s and 1200 s).
+    #[arg(long, value_name = "S", default_value_t = 1500.0)]
+    pub duration: f64,
+    /// The eq. (12) quaternion block as printed instead of the derived linearisation.
+    #[arg(long)]
+    pub printed_eq12: bool,
+    #[command(flatten)]
+    pub config: ConfigArgs,
+}
+
+/// Options of `montecarlo`.
+#[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
+pub struct MontecarloArgs {
+    /// Number of runs, at least 2.
+    #[arg(long, value_name = "N")]
+    pub runs: usize,
+    /// Seed of the campaign (run i draws from a seed derived from it and i).
+    #[arg(long, value_name = "S")]
+    pub seed: u64,
+    /// Output directory (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Simulated duration of each run [s], more than 600 (statistics start at 600 s).
+    #[arg(long, value_name = "S", default_value_t = 1500.0)]
+    pub duration: f64,
+    /// Worker threads (results do not depend on it) [default: the available parallelism].
+    #[arg(long, value_name = "K")]
+    pub threads: Option<usize>,
+    /// 1-sigma of a white sideslip at the update times [m/s]; 0 for none.
+    #[arg(long, value_name = "SIGMA", default_value_t = 0.0)]
+    pub sideslip: f64,
+    #[command(flatten)]
+    pub config: ConfigArgs,
+}
+
+impl MontecarloArgs {
+    /// The number of worker threads.
+    pub fn threads(&self) -> usize {
+        self.threads
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+            .max(1)
+    }
+}
+
+/// Options of `simulate`.
+#[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
+pub struct SimulateArgs {
+    /// Output directory (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Seed of the drawn scenario (ignored with --ideal).
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    pub seed: u64,
+    /// Simulated duration [s].
+    #[arg(long, value_name = "S", default_value_t = 1500.0)]
+    pub duration: f64,
+    /// Sample rate [Hz] [default: 1 / imu.max_step].
+    #[arg(long, value_name = "HZ")]
+    pub rate: Option<f64>,
+    /// Ideal sensors on the paper's exact truth, the filter started on the truth.
+    #[arg(long)]
+    pub ideal: bool,
+    #[command(flatten)]
+    pub config: ConfigArgs,
+}
+
+/// Options of `replay`.
+#[derive(Debug, Args)]
+pub struct ReplayArgs {
+    /// Inputs CSV, as `simulate` writes it.
+    #[arg(long, value_name = "FILE")]
+    pub inputs: PathBuf,
+    /// Parameters: a JSON object of parameters by name, or a scenario.json.
+    #[arg(long, value_name = "FILE")]
+    pub params: PathBuf,
+    /// Output CSV.
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+}

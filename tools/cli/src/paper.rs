@@ -1,0 +1,176 @@
+//! `paper`: the paper's covariance analysis.
+
+use crate::cli::PaperArgs;
+use crate::io::{out_dir, params_json, plain, sci, write_json, write_text, CsvOut};
+use anyhow::{ensure, Result};
+use emlog_ins_core::analysis::{
+    covariance_analysis, estimation_percent, record_at, sigma_by_key, sigma_quantities,
+    summary_keys, SigmaRecord, PAPER_PERCENT,
+};
+use emlog_ins_core::config::{Config, Quantity, QuaternionBlock};
+use emlog_ins_core::solution::{QuantityKind, QuantitySpec};
+use emlog_ins_core::units::{ARCMIN, DEG, DEG_PER_HOUR, FOOT};
+use serde_json::{json, Map, Value};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// The times of the paper's table \[s\].
+const TABLE_TIMES: [u32; 2] = [500, 1200];
+
+/// Runs `paper`.
+pub fn run(args: &PaperArgs) -> Result<()> {
+    let dir = out_dir(&args.out)?;
+    let mut cfg = args.config.config()?;
+    if args.printed_eq12 {
+        cfg.quaternion_block = QuaternionBlock::AsPrinted;
+    }
+    ensure!(
+        args.duration >= 1200.0,
+        "--duration must be at least 1200 s (the paper reports 500 s and 1200 s)"
+    );
+    let records = covariance_analysis(&cfg, args.duration, 1.0)?;
+    let summary = summary(&cfg, &records);
+    let table = paper_table(&summary);
+    let paths = ["summary.json", "sigma.csv", "paper_table.txt"].map(|f| dir.join(f));
+    write_json(&paths[0], &summary)?;
+    write_sigma_csv(&paths[1], &records)?;
+    write_text(&paths[2], &table)?;
+    print!("{table}");
+    println!(
+        "wrote {}, {} and {}",
+        paths[0].display(),
+        paths[1].display(),
+        paths[2].display()
+    );
+    Ok(())
+}
+
+/// The summary.json document: our estimation percentages, the paper's, the assumptions.
+fn summary(cfg: &Config, records: &[SigmaRecord]) -> Value {
+    let s0 = records[0].sigma;
+    let mut est = Map::new();
+    for t in TABLE_TIMES {
+        let r = record_at(records, t as f64);
+        let mut m = Map::new();
+        for k in summary_keys() {
+            let p = estimation_percent(
+                sigma_by_key(&s0, k).expect("key"),
+                sigma_by_key(&r.sigma, k).expect("key"),
+            );
+            m.insert(k.to_owned(), json!(round3(p)));
+        }
+        est.insert(t.to_string(), Value::Object(m));
+    }
+    let mut paper = Map::new();
+    for t in TABLE_TIMES {
+        let mut m = Map::new();
+        for (k, tt, p) in PAPER_PERCENT {
+            if tt == t {
+                m.insert(k.to_owned(), json!(p));
+            }
+        }
+        paper.insert(t.to_string(), Value::Object(m));
+    }
+    json!({
+        "estimation_percent": est,
+        "paper": paper,
+        "assumptions": assumptions(cfg),
+    })
+}
+
+fn round3(x: f64) -> f64 {
+    (x * 1000.0).round() / 1000.0
+}
+
+fn assumptions(cfg: &Config) -> Value {
+    json!({
+        "method": "covariance analysis along the exact truth (ideal sensors, filter started on the truth)",
+        "latitude_deg": cfg.init_latitude / DEG,
+        "longitude_deg": cfg.init_longitude / DEG,
+        "initial_heading_deg": cfg.init_heading / DEG,
+        "speed_m_s": 15.0 * FOOT,
+        "imu_rate_hz": 1.0 / cfg.imu_max_step,
+        "kf_period_s": cfg.kf_period,
+        "covariance_grid_s": cfg.kf_period / (cfg.kf_period - 1e-9).ceil().max(1.0),
+        "current_correlation_distance_m": cfg.current_correlation_distance,
+        "noise_accel": "white-noise density, m/s^2/sqrt(Hz) (paper: 3e-5 g)",
+        "noise_gyro": "white-noise density, rad/s/sqrt(Hz) (paper: 0.3 deg/h)",
+        "noise_log": "1-sigma per update per body axis, m/s (paper: 1 ft/s)",
+        "sigma0_velocity_m_s": cfg.sigma0_velocity,
+        "quaternion_block": match cfg.quaternion_block {
+            QuaternionBlock::Derived => "derived linearisation 1/2(R(w_ib) - L(w_in))",
+            QuaternionBlock::AsPrinted => "eq. (12) block as printed (not a valid linearisation)",
+        },
+        "parameters": params_json(cfg),
+    })
+}
+
+/// The table of ours next to the paper's numbers (from a summary.json value): what `paper`
+/// prints and writes to paper_table.txt.
+pub fn paper_table(summary: &Value) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "Estimation 100*(1 - sigma(t)/sigma(0)) [%], the paper's scenario"
+    );
+    let _ = writeln!(
+        s,
+        "{:<18} {:>10} {:>10} {:>10} {:>10}",
+        "quantity", "paper 500", "ours 500", "paper 1200", "ours 1200"
+    );
+    for k in summary_keys() {
+        let cell = |src: &str, t: &str| {
+            summary[src][t][k]
+                .as_f64()
+                .map_or("-".to_owned(), |v| format!("{v:.1}"))
+        };
+        let _ = writeln!(
+            s,
+            "{:<18} {:>10} {:>10} {:>10} {:>10}",
+            k,
+            cell("paper", "500"),
+            cell("estimation_percent", "500"),
+            cell("paper", "1200"),
+            cell("estimation_percent", "1200")
+        );
+    }
+    s
+}
+
+/// The display units of sigma.csv's extra columns, after the SI ones: every sigma of a
+/// quantity listed here again in its display unit, by `{}` of `sigma / factor`.
+const DISPLAY_UNITS: [(Quantity, &str, f64); 2] = [
+    (Quantity::Angle, "arcmin", ARCMIN),
+    (Quantity::AngularRate, "deg_per_h", DEG_PER_HOUR),
+];
+
+/// The sigma.csv column of a quantity in a unit (`sigma_roll_rad`; `/` spelled `_per_`).
+fn sigma_column(q: &QuantitySpec, unit: &str) -> String {
+    format!("sigma_{}_{}", q.short_name(), unit.replace('/', "_per_"))
+}
+
+fn write_sigma_csv(path: &Path, records: &[SigmaRecord]) -> Result<()> {
+    let si: Vec<&QuantitySpec> = sigma_quantities().collect();
+    let display: Vec<(&QuantitySpec, &str, f64)> = DISPLAY_UNITS
+        .iter()
+        .flat_map(|&(quantity, unit, factor)| {
+            sigma_quantities()
+                .filter(move |q| q.kind == QuantityKind::Real(quantity))
+                .map(move |q| (q, unit, factor))
+        })
+        .collect();
+    let header = ["t_s".to_owned()]
+        .into_iter()
+        .chain(si.iter().map(|q| sigma_column(q, q.unit())))
+        .chain(display.iter().map(|(q, unit, _)| sigma_column(q, unit)));
+    let mut out = CsvOut::create(path, header)?;
+    for r in records {
+        let sigma = |q: &QuantitySpec| sigma_by_key(&r.sigma, q.short_name()).expect("key");
+        let fields = [plain(r.t)]
+            .into_iter()
+            .chain(si.iter().map(|q| sci(sigma(q))))
+            .chain(display.iter().map(|(q, _, f)| plain(sigma(q) / f)));
+        out.record(fields)?;
+    }
+    out.finish()
+}

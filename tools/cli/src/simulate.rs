@@ -1,0 +1,90 @@
+//! `simulate`: simulated inputs, truth and the filter configuration of one scenario.
+
+use crate::cli::SimulateArgs;
+use crate::inputs;
+use crate::io::{out_dir, params_json, plain, write_json, CsvOut};
+use anyhow::{ensure, Result};
+use emlog_ins_core::analysis::{draw_scenario, paper_truth};
+use emlog_ins_core::earth::wrap_pi;
+use emlog_ins_core::sim::{SensorErrors, SensorSim, TruthState};
+
+/// Reads one truth quantity.
+type Get = fn(&TruthState) -> f64;
+
+/// truth.csv after its `time` column: name and value of the truth at the end of each sample.
+const TRUTH_COLUMNS: [(&str, Get); 11] = [
+    ("latitude", |s| s.lat),
+    ("longitude", |s| s.lon),
+    ("height", |s| s.h),
+    ("v_north", |s| s.v_n[0]),
+    ("v_east", |s| s.v_n[1]),
+    ("v_down", |s| s.v_n[2]),
+    ("roll", |s| s.euler[0]),
+    ("pitch", |s| s.euler[1]),
+    ("heading", |s| s.euler[2]),
+    ("current_north", |s| s.current[0]),
+    ("current_east", |s| s.current[1]),
+];
+
+/// Runs `simulate`.
+pub fn run(args: &SimulateArgs) -> Result<()> {
+    let dir = out_dir(&args.out)?;
+    let cfg = args.config.config()?;
+    let (seed, duration) = (args.seed, args.duration);
+    let rate = args.rate.unwrap_or(1.0 / cfg.imu_max_step);
+    ensure!(
+        duration > 0.0 && rate > 0.0 && duration * rate <= 1e8,
+        "--duration and --rate must be positive (at most 1e8 samples)"
+    );
+    let (truth, errors, filter_cfg, noise_seed) = if args.ideal {
+        let (truth, fc) = paper_truth(&cfg, duration);
+        (truth, SensorErrors::default(), fc, 0)
+    } else {
+        let sc = draw_scenario(&cfg, seed, duration);
+        (sc.truth, sc.errors, sc.filter_cfg, sc.noise_seed)
+    };
+    let n = (duration * rate).round() as usize;
+    let inputs_csv = dir.join("inputs.csv");
+    let mut inputs_out = CsvOut::create(&inputs_csv, inputs::columns())?;
+    let mut truth_out = CsvOut::create(
+        &dir.join("truth.csv"),
+        ["time"].into_iter().chain(TRUTH_COLUMNS.map(|(c, _)| c)),
+    )?;
+    for s in SensorSim::new(&truth, errors, rate, noise_seed).take(n) {
+        inputs_out.record(inputs::record(&s))?;
+        let t = s.t + s.dt;
+        let ts = truth.state(t);
+        truth_out.record(
+            [plain(t)]
+                .into_iter()
+                .chain(TRUTH_COLUMNS.map(|(_, get)| plain(get(&ts)))),
+        )?;
+    }
+    inputs_out.finish()?;
+    truth_out.finish()?;
+    let t0 = truth.state(0.0);
+    let scenario = serde_json::json!({
+        "seed": seed,
+        "ideal": args.ideal,
+        "duration_s": duration,
+        "rate_hz": rate,
+        "parameters": params_json(&filter_cfg),
+        "injected": {
+            "gyro_bias": errors.gyro_bias.as_slice(),
+            "accel_bias": errors.accel_bias.as_slice(),
+            "gyro_noise_density": errors.gyro_noise,
+            "accel_noise_density": errors.accel_noise,
+            "log_scale_factor": errors.log_scale_factor,
+            "log_bias": errors.log_bias,
+            "log_noise": errors.log_noise,
+        },
+        "initial_misalignment_rad": {
+            "roll": filter_cfg.init_roll - t0.euler[0],
+            "pitch": filter_cfg.init_pitch - t0.euler[1],
+            "heading": wrap_pi(filter_cfg.init_heading - t0.euler[2]),
+        },
+    });
+    write_json(&dir.join("scenario.json"), &scenario)?;
+    println!("wrote {n} samples to {}", inputs_csv.display());
+    Ok(())
+}
