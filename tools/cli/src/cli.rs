@@ -12,7 +12,7 @@ use std::path::PathBuf;
     version,
     propagate_version = true,
     arg_required_else_help = true,
-    // As before clap: an option given twice takes its last value.
+    // An option given twice takes its last value (as the hand-written parser did).
     args_override_self = true
 )]
 pub struct Cli {
