@@ -5,7 +5,6 @@
 //! what the paper leaves open: latitude 37° N, longitude 127° E, initial heading 0 (north),
 //! initial velocity 4.572 m/s north known exactly, correlation distance 20 km, IMU at 50 Hz.
 
-use crate::units::{DEG, DEG_PER_HOUR, FOOT, G0};
 use std::fmt;
 
 /// Which quaternion-error block of eq. (12) the error model uses.
@@ -18,117 +17,6 @@ pub enum QuaternionBlock {
     /// Eq. (12)'s 4×4 block exactly as printed (no ½, entries (2,3) and (3,2) as printed).
     /// Not a valid linearisation; kept to show where the paper's numbers come from.
     AsPrinted,
-}
-
-/// All filter parameters, SI units. Field names are the parameter names with `_` for `.`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Config {
-    /// Initial geodetic latitude \[rad\].
-    pub init_latitude: f64,
-    /// Initial longitude \[rad\].
-    pub init_longitude: f64,
-    /// Initial (and held) height above the ellipsoid \[m\]; negative below the surface.
-    pub init_height: f64,
-    /// Initial north velocity [m/s].
-    pub init_v_north: f64,
-    /// Initial east velocity [m/s].
-    pub init_v_east: f64,
-    /// Initial roll of the INS solution \[rad\].
-    pub init_roll: f64,
-    /// Initial pitch of the INS solution \[rad\].
-    pub init_pitch: f64,
-    /// Initial heading of the INS solution \[rad\].
-    pub init_heading: f64,
-    /// Initial 1σ of the north and east velocity errors [m/s].
-    pub sigma0_velocity: f64,
-    /// Initial 1σ of the roll error \[rad\].
-    pub sigma0_roll: f64,
-    /// Initial 1σ of the pitch error \[rad\].
-    pub sigma0_pitch: f64,
-    /// Initial 1σ of the heading error \[rad\].
-    pub sigma0_heading: f64,
-    /// Initial 1σ of the accelerometer bias, body x and y [m/s²].
-    pub sigma0_accel_bias: f64,
-    /// Initial 1σ of the gyro bias, body x, y and z [rad/s].
-    pub sigma0_gyro_bias: f64,
-    /// Initial 1σ of the log scale-factor error [-].
-    pub sigma0_log_scale_factor: f64,
-    /// Initial 1σ of the log bias [m/s].
-    pub sigma0_log_bias: f64,
-    /// Initial (and stationary) 1σ of the sea current, north and east [m/s].
-    pub sigma0_current: f64,
-    /// Accelerometer white-noise density, each body axis [m/s²/√Hz].
-    pub noise_accel: f64,
-    /// Gyro white-noise density, each body axis [rad/s/√Hz].
-    pub noise_gyro: f64,
-    /// Log white noise, 1σ per update per body axis (forward and lateral) [m/s].
-    pub noise_log: f64,
-    /// Correlation distance d of the sea current, τ = d/v \[m\].
-    pub current_correlation_distance: f64,
-    /// Speed floor for τ = d/max(v, floor) as the log speed goes to zero [m/s].
-    pub current_min_speed: f64,
-    /// Kalman update period \[s\].
-    pub kf_period: f64,
-    /// Largest mechanization sub-step \[s\].
-    pub imu_max_step: f64,
-    /// Innovation gate: an update whose NIS exceeds it is rejected [-] (χ², 2 dof).
-    pub kf_gate: f64,
-    /// Gate that ends a run of rejections: while the previous update was rejected, an update
-    /// is accepted only with NIS below this (and below `kf_gate`) [-].
-    pub kf_recovery_gate: f64,
-    /// Consecutive rejections after which the log-bias and current variances are given back
-    /// their initial values and the update is retried (the recovery rule) [-].
-    pub kf_max_rejections: f64,
-    /// Time constant of the low-pass filter on the log reading whose output linearises H and
-    /// sets τ = d/v \[s\].
-    pub log_smoothing_time: f64,
-    /// Largest plausible |ω_ib^b| component; a larger sample is rejected [rad/s].
-    pub imu_max_gyro: f64,
-    /// Largest plausible |f^b| component; a larger sample is rejected [m/s²].
-    pub imu_max_accel: f64,
-    /// Largest plausible |log reading|; a larger one is rejected [m/s].
-    pub log_max_speed: f64,
-    /// Which eq. (12) quaternion block to use (analysis option; not an FMU parameter).
-    pub quaternion_block: QuaternionBlock,
-}
-
-impl Default for Config {
-    fn default() -> Self {
-        Config {
-            init_latitude: 37.0 * DEG,
-            init_longitude: 127.0 * DEG,
-            init_height: 0.0,
-            init_v_north: 15.0 * FOOT,
-            init_v_east: 0.0,
-            init_roll: 0.0,
-            init_pitch: 0.0,
-            init_heading: 0.0,
-            sigma0_velocity: 0.0,
-            sigma0_roll: 1.0 * DEG,
-            sigma0_pitch: 1.0 * DEG,
-            sigma0_heading: 5.0 * DEG,
-            sigma0_accel_bias: 6e-4 * G0,
-            sigma0_gyro_bias: 4.0 * DEG_PER_HOUR,
-            sigma0_log_scale_factor: 0.05,
-            sigma0_log_bias: 1.0 * FOOT,
-            sigma0_current: 2.0 * FOOT,
-            noise_accel: 3e-5 * G0,
-            noise_gyro: 0.3 * DEG_PER_HOUR,
-            noise_log: 1.0 * FOOT,
-            current_correlation_distance: 20_000.0,
-            current_min_speed: 0.5,
-            kf_period: 3.0,
-            imu_max_step: 0.02,
-            kf_gate: CHI2_2DOF_999,
-            kf_recovery_gate: CHI2_2DOF_95,
-            kf_max_rejections: 20.0,
-            log_smoothing_time: 30.0,
-            imu_max_gyro: 10.0,
-            imu_max_accel: 160.0,
-            log_max_speed: 50.0,
-            quaternion_block: QuaternionBlock::Derived,
-        }
-    }
 }
 
 /// What kind of quantity a parameter is (drives FMI units and display units).
@@ -209,63 +97,100 @@ impl Quantity {
     }
 }
 
-macro_rules! param {
-    ($name:literal, $field:ident, $q:ident, $min:expr, $max:expr, $desc:literal) => {
-        ParamSpec {
-            name: $name,
-            quantity: Quantity::$q,
-            description: $desc,
-            min: $min,
-            max: $max,
-            get: |c| c.$field,
-            set: |c, v| c.$field = v,
-        }
-    };
-}
-
-const PI: f64 = std::f64::consts::PI;
-
 /// The 95 % point of χ²(2): −2 ln(0.05).
 pub const CHI2_2DOF_95: f64 = 5.991_464_547_107_979;
 
 /// The 99.9 % point of χ²(2): −2 ln(0.001).
 pub const CHI2_2DOF_999: f64 = 13.815_510_557_964_274;
 
-/// Every filter parameter, in a fixed order (the FMU's value references follow it).
+/// The one list of filter parameters, from which [`Config`] (its fields and defaults),
+/// [`PARAMETERS`] and the C library's `EmLogInsConfig` are written: calls the macro
+/// `$callback` with one row per parameter, in the fixed order of [`PARAMETERS`],
+///
+/// `(field, "dotted.name", Quantity, min, max, default, "description"),`
+///
+/// where `field` is the dotted name with `_` for `.`, `Quantity` a variant of [`Quantity`],
+/// and `min`, `max` and `default` SI values (expressions of this crate).
+#[macro_export]
 #[rustfmt::skip]
-pub const PARAMETERS: &[ParamSpec] = &[
-    param!("init.latitude", init_latitude, Angle, -85.0 * DEG, 85.0 * DEG, "initial geodetic latitude"),
-    param!("init.longitude", init_longitude, Angle, -PI, PI, "initial longitude"),
-    param!("init.height", init_height, Length, -12_000.0, 10_000.0, "initial (and held) height above the WGS-84 ellipsoid, negative below the surface"),
-    param!("init.v_north", init_v_north, Velocity, -100.0, 100.0, "initial north velocity of the INS"),
-    param!("init.v_east", init_v_east, Velocity, -100.0, 100.0, "initial east velocity of the INS"),
-    param!("init.roll", init_roll, Angle, -PI, PI, "initial roll of the INS solution (includes the misalignment to be removed)"),
-    param!("init.pitch", init_pitch, Angle, -85.0 * DEG, 85.0 * DEG, "initial pitch of the INS solution (includes the misalignment to be removed)"),
-    param!("init.heading", init_heading, Angle, -PI, PI, "initial heading of the INS solution (includes the misalignment to be removed)"),
-    param!("sigma0.velocity", sigma0_velocity, Velocity, 0.0, 100.0, "initial 1-sigma of the north and east velocity errors"),
-    param!("sigma0.roll", sigma0_roll, Angle, 0.0, 30.0 * DEG, "initial 1-sigma of the roll error"),
-    param!("sigma0.pitch", sigma0_pitch, Angle, 0.0, 30.0 * DEG, "initial 1-sigma of the pitch error"),
-    param!("sigma0.heading", sigma0_heading, Angle, 0.0, PI, "initial 1-sigma of the heading error"),
-    param!("sigma0.accel_bias", sigma0_accel_bias, Acceleration, 0.0, 10.0, "initial 1-sigma of the accelerometer bias, body x and y"),
-    param!("sigma0.gyro_bias", sigma0_gyro_bias, AngularRate, 0.0, 0.1, "initial 1-sigma of the gyro bias, body x, y and z"),
-    param!("sigma0.log_scale_factor", sigma0_log_scale_factor, Ratio, 0.0, 0.5, "initial 1-sigma of the log scale-factor error"),
-    param!("sigma0.log_bias", sigma0_log_bias, Velocity, 0.0, 10.0, "initial 1-sigma of the log bias"),
-    param!("sigma0.current", sigma0_current, Velocity, 0.0, 10.0, "initial and stationary 1-sigma of the sea current, north and east"),
-    param!("noise.accel", noise_accel, AccelDensity, 0.0, 1.0, "accelerometer white-noise density, each body axis"),
-    param!("noise.gyro", noise_gyro, RateDensity, 0.0, 0.01, "gyro white-noise density, each body axis"),
-    param!("noise.log", noise_log, Velocity, 1e-4, 10.0, "log white noise, 1-sigma per update per body axis (forward and lateral)"),
-    param!("current.correlation_distance", current_correlation_distance, Length, 1.0, 1e8, "correlation distance d of the sea current, tau = d/v"),
-    param!("current.min_speed", current_min_speed, Velocity, 1e-3, 100.0, "speed floor in tau = d/max(v, floor) as the log speed goes to zero"),
-    param!("kf.period", kf_period, Time, 0.01, 3600.0, "Kalman update period (log measurement)"),
-    param!("kf.gate", kf_gate, Ratio, 0.1, 1e6, "innovation gate on the NIS (chi-square, 2 dof); default the 99.9 % point"),
-    param!("kf.recovery_gate", kf_recovery_gate, Ratio, 0.1, 1e6, "NIS below which an update ends a run of rejections (hysteresis); default the 95 % point"),
-    param!("kf.max_rejections", kf_max_rejections, Ratio, 1.0, 1e6, "consecutive rejections after which the log-bias and current variances are re-inflated to their initial values and the update retried"),
-    param!("log.smoothing_time", log_smoothing_time, Time, 0.01, 1e5, "time constant of the low-pass filter on the log reading that linearises H and sets tau"),
-    param!("imu.max_step", imu_max_step, Time, 1e-4, 1.0, "largest mechanization sub-step"),
-    param!("imu.max_gyro", imu_max_gyro, AngularRate, 1e-3, 1e3, "largest plausible gyro sample per axis; larger samples are rejected"),
-    param!("imu.max_accel", imu_max_accel, Acceleration, 1.0, 1e4, "largest plausible accelerometer sample per axis; larger samples are rejected"),
-    param!("log.max_speed", log_max_speed, Velocity, 0.1, 1e3, "largest plausible log reading in magnitude; larger readings are rejected"),
-];
+macro_rules! parameter_table {
+    ($callback:ident) => {
+        $callback! {
+            (init_latitude, "init.latitude", Angle, -85.0 * $crate::units::DEG, 85.0 * $crate::units::DEG, 37.0 * $crate::units::DEG, "initial geodetic latitude"),
+            (init_longitude, "init.longitude", Angle, -::core::f64::consts::PI, ::core::f64::consts::PI, 127.0 * $crate::units::DEG, "initial longitude"),
+            (init_height, "init.height", Length, -12_000.0, 10_000.0, 0.0, "initial (and held) height above the WGS-84 ellipsoid, negative below the surface"),
+            (init_v_north, "init.v_north", Velocity, -100.0, 100.0, 15.0 * $crate::units::FOOT, "initial north velocity of the INS"),
+            (init_v_east, "init.v_east", Velocity, -100.0, 100.0, 0.0, "initial east velocity of the INS"),
+            (init_roll, "init.roll", Angle, -::core::f64::consts::PI, ::core::f64::consts::PI, 0.0, "initial roll of the INS solution (includes the misalignment to be removed)"),
+            (init_pitch, "init.pitch", Angle, -85.0 * $crate::units::DEG, 85.0 * $crate::units::DEG, 0.0, "initial pitch of the INS solution (includes the misalignment to be removed)"),
+            (init_heading, "init.heading", Angle, -::core::f64::consts::PI, ::core::f64::consts::PI, 0.0, "initial heading of the INS solution (includes the misalignment to be removed)"),
+            (sigma0_velocity, "sigma0.velocity", Velocity, 0.0, 100.0, 0.0, "initial 1-sigma of the north and east velocity errors"),
+            (sigma0_roll, "sigma0.roll", Angle, 0.0, 30.0 * $crate::units::DEG, 1.0 * $crate::units::DEG, "initial 1-sigma of the roll error"),
+            (sigma0_pitch, "sigma0.pitch", Angle, 0.0, 30.0 * $crate::units::DEG, 1.0 * $crate::units::DEG, "initial 1-sigma of the pitch error"),
+            (sigma0_heading, "sigma0.heading", Angle, 0.0, ::core::f64::consts::PI, 5.0 * $crate::units::DEG, "initial 1-sigma of the heading error"),
+            (sigma0_accel_bias, "sigma0.accel_bias", Acceleration, 0.0, 10.0, 6e-4 * $crate::units::G0, "initial 1-sigma of the accelerometer bias, body x and y"),
+            (sigma0_gyro_bias, "sigma0.gyro_bias", AngularRate, 0.0, 0.1, 4.0 * $crate::units::DEG_PER_HOUR, "initial 1-sigma of the gyro bias, body x, y and z"),
+            (sigma0_log_scale_factor, "sigma0.log_scale_factor", Ratio, 0.0, 0.5, 0.05, "initial 1-sigma of the log scale-factor error"),
+            (sigma0_log_bias, "sigma0.log_bias", Velocity, 0.0, 10.0, 1.0 * $crate::units::FOOT, "initial 1-sigma of the log bias"),
+            (sigma0_current, "sigma0.current", Velocity, 0.0, 10.0, 2.0 * $crate::units::FOOT, "initial and stationary 1-sigma of the sea current, north and east"),
+            (noise_accel, "noise.accel", AccelDensity, 0.0, 1.0, 3e-5 * $crate::units::G0, "accelerometer white-noise density, each body axis"),
+            (noise_gyro, "noise.gyro", RateDensity, 0.0, 0.01, 0.3 * $crate::units::DEG_PER_HOUR, "gyro white-noise density, each body axis"),
+            (noise_log, "noise.log", Velocity, 1e-4, 10.0, 1.0 * $crate::units::FOOT, "log white noise, 1-sigma per update per body axis (forward and lateral)"),
+            (current_correlation_distance, "current.correlation_distance", Length, 1.0, 1e8, 20_000.0, "correlation distance d of the sea current, tau = d/v"),
+            (current_min_speed, "current.min_speed", Velocity, 1e-3, 100.0, 0.5, "speed floor in tau = d/max(v, floor) as the log speed goes to zero"),
+            (kf_period, "kf.period", Time, 0.01, 3600.0, 3.0, "Kalman update period (log measurement)"),
+            (kf_gate, "kf.gate", Ratio, 0.1, 1e6, $crate::config::CHI2_2DOF_999, "innovation gate on the NIS (chi-square, 2 dof); default the 99.9 % point"),
+            (kf_recovery_gate, "kf.recovery_gate", Ratio, 0.1, 1e6, $crate::config::CHI2_2DOF_95, "NIS below which an update ends a run of rejections (hysteresis); default the 95 % point"),
+            (kf_max_rejections, "kf.max_rejections", Ratio, 1.0, 1e6, 20.0, "consecutive rejections after which the log-bias and current variances are re-inflated to their initial values and the update retried"),
+            (log_smoothing_time, "log.smoothing_time", Time, 0.01, 1e5, 30.0, "time constant of the low-pass filter on the log reading that linearises H and sets tau"),
+            (imu_max_step, "imu.max_step", Time, 1e-4, 1.0, 0.02, "largest mechanization sub-step"),
+            (imu_max_gyro, "imu.max_gyro", AngularRate, 1e-3, 1e3, 10.0, "largest plausible gyro sample per axis; larger samples are rejected"),
+            (imu_max_accel, "imu.max_accel", Acceleration, 1.0, 1e4, 160.0, "largest plausible accelerometer sample per axis; larger samples are rejected"),
+            (log_max_speed, "log.max_speed", Velocity, 0.1, 1e3, 50.0, "largest plausible log reading in magnitude; larger readings are rejected"),
+        }
+    };
+}
+
+/// Writes [`Config`], its [`Default`] and [`PARAMETERS`] from the rows of [`parameter_table!`].
+macro_rules! define_parameters {
+    ($(($field:ident, $name:literal, $q:ident, $min:expr, $max:expr, $default:expr, $desc:literal)),+ $(,)?) => {
+        /// All filter parameters, SI units: one field per row of [`PARAMETERS`], named like
+        /// the parameter with `_` for `.`, plus the analysis-only `quaternion_block`.
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct Config {
+            $(
+                #[doc = concat!("`", $name, "` (", stringify!($q), "): ", $desc, ".")]
+                pub $field: f64,
+            )+
+            /// Which eq. (12) quaternion block to use (analysis option; not an FMU parameter).
+            pub quaternion_block: QuaternionBlock,
+        }
+
+        impl Default for Config {
+            fn default() -> Self {
+                Config {
+                    $($field: $default,)+
+                    quaternion_block: QuaternionBlock::Derived,
+                }
+            }
+        }
+
+        /// Every filter parameter, in a fixed order (the FMU's value references follow it).
+        pub const PARAMETERS: &[ParamSpec] = &[$(
+            ParamSpec {
+                name: $name,
+                quantity: Quantity::$q,
+                description: $desc,
+                min: $min,
+                max: $max,
+                get: |c| c.$field,
+                set: |c, v| c.$field = v,
+            },
+        )+];
+    };
+}
+
+parameter_table!(define_parameters);
 
 /// A configuration that cannot build a filter.
 #[derive(Clone, Debug, PartialEq)]
