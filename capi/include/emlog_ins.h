@@ -135,7 +135,7 @@ typedef enum EmLogInsStatus {
     EMLOG_INS_ERROR_PANIC = 10,
     /**
      * The step would take the solution out of its valid domain (a non-finite value, or a
-     * latitude beyond ±89.5°); it was refused and the filter is unchanged.
+     * latitude beyond 89.5 deg in magnitude); it was refused and the filter is unchanged.
      */
     EMLOG_INS_ERROR_DIVERGED = 11,
 } EmLogInsStatus;
@@ -147,8 +147,9 @@ typedef enum EmLogInsStatus {
 typedef struct EmLogIns EmLogIns;
 
 /**
- * The filter parameters, SI units, one field per parameter of the core (and of the FMU),
- * named like the parameter with `_` for `.` (`init.latitude` is `init_latitude`).
+ * The filter parameters, SI units: one field per parameter of the core (and of the FMU), in
+ * the core's order, named like the parameter with `_` for `.` (`init.latitude` is
+ * `init_latitude`).
  *
  * Get one with the paper's defaults from `emlog_ins_config_default()`, change fields, then
  * pass it to `emlog_ins_new()`, which validates every field against its range. Frames: body
@@ -162,306 +163,319 @@ typedef struct EmLogInsConfig {
      */
     uint32_t struct_size;
     /**
-     * `init.latitude`: initial geodetic latitude (WGS-84) [rad], in [-85 deg, 85 deg].
+     * `init.latitude`: initial geodetic latitude [rad], in [-85 deg, 85 deg].
      */
     double init_latitude;
     /**
-     * `init.longitude`: initial longitude [rad], in [-pi, pi].
+     * `init.longitude`: initial longitude [rad], in [-180 deg, 180 deg].
      */
     double init_longitude;
     /**
-     * `init.height`: initial (and held) height above the WGS-84 ellipsoid [m]; negative
-     * below the surface.
+     * `init.height`: initial (and held) height above the WGS-84 ellipsoid, negative below the
+     * surface [m], in [-12000, 10000].
      */
     double init_height;
     /**
-     * `init.v_north`: initial INS velocity over ground, north [m/s].
+     * `init.v_north`: initial north velocity of the INS [m/s], in [-100, 100].
      */
     double init_v_north;
     /**
-     * `init.v_east`: initial INS velocity over ground, east [m/s].
+     * `init.v_east`: initial east velocity of the INS [m/s], in [-100, 100].
      */
     double init_v_east;
     /**
-     * `init.roll`: initial roll of the INS solution, body x about NED [rad] (includes the
-     * misalignment the filter is to remove).
+     * `init.roll`: initial roll of the INS solution (includes the misalignment to be removed)
+     * [rad], in [-180 deg, 180 deg].
      */
     double init_roll;
     /**
-     * `init.pitch`: initial pitch of the INS solution [rad], in [-85 deg, 85 deg].
+     * `init.pitch`: initial pitch of the INS solution (includes the misalignment to be removed)
+     * [rad], in [-85 deg, 85 deg].
      */
     double init_pitch;
     /**
-     * `init.heading`: initial heading of the INS solution from north, positive east [rad].
+     * `init.heading`: initial heading of the INS solution (includes the misalignment to be
+     * removed) [rad], in [-180 deg, 180 deg].
      */
     double init_heading;
     /**
-     * `sigma0.velocity`: initial 1-sigma of the north and east velocity errors [m/s].
+     * `sigma0.velocity`: initial 1-sigma of the north and east velocity errors [m/s], in
+     * [0, 100].
      */
     double sigma0_velocity;
     /**
-     * `sigma0.roll`: initial 1-sigma of the roll error [rad].
+     * `sigma0.roll`: initial 1-sigma of the roll error [rad], in [0 deg, 30 deg].
      */
     double sigma0_roll;
     /**
-     * `sigma0.pitch`: initial 1-sigma of the pitch error [rad].
+     * `sigma0.pitch`: initial 1-sigma of the pitch error [rad], in [0 deg, 30 deg].
      */
     double sigma0_pitch;
     /**
-     * `sigma0.heading`: initial 1-sigma of the heading error [rad].
+     * `sigma0.heading`: initial 1-sigma of the heading error [rad], in [0 deg, 180 deg].
      */
     double sigma0_heading;
     /**
-     * `sigma0.accel_bias`: initial 1-sigma of the accelerometer bias, body x and y [m/s^2].
+     * `sigma0.accel_bias`: initial 1-sigma of the accelerometer bias, body x and y [m/s^2], in
+     * [0, 10].
      */
     double sigma0_accel_bias;
     /**
-     * `sigma0.gyro_bias`: initial 1-sigma of the gyro bias, body x, y and z [rad/s].
+     * `sigma0.gyro_bias`: initial 1-sigma of the gyro bias, body x, y and z [rad/s], in
+     * [0, 0.1].
      */
     double sigma0_gyro_bias;
     /**
-     * `sigma0.log_scale_factor`: initial 1-sigma of the log scale-factor error [1].
+     * `sigma0.log_scale_factor`: initial 1-sigma of the log scale-factor error [1], in [0, 0.5].
      */
     double sigma0_log_scale_factor;
     /**
-     * `sigma0.log_bias`: initial 1-sigma of the log bias [m/s].
+     * `sigma0.log_bias`: initial 1-sigma of the log bias [m/s], in [0, 10].
      */
     double sigma0_log_bias;
     /**
      * `sigma0.current`: initial and stationary 1-sigma of the sea current, north and east
-     * [m/s].
+     * [m/s], in [0, 10].
      */
     double sigma0_current;
     /**
-     * `noise.accel`: accelerometer white-noise density, each body axis [m/s^2/sqrt(Hz)].
+     * `noise.accel`: accelerometer white-noise density, each body axis [m/s^2/sqrt(Hz)], in
+     * [0, 1].
      */
     double noise_accel;
     /**
-     * `noise.gyro`: gyro white-noise density, each body axis [rad/s/sqrt(Hz)].
+     * `noise.gyro`: gyro white-noise density, each body axis [rad/s/sqrt(Hz)], in [0, 0.01].
      */
     double noise_gyro;
     /**
      * `noise.log`: log white noise, 1-sigma per update per body axis (forward and lateral)
-     * [m/s].
+     * [m/s], in [1e-4, 10].
      */
     double noise_log;
     /**
      * `current.correlation_distance`: correlation distance d of the sea current, tau = d/v
-     * [m].
+     * [m], in [1, 1e8].
      */
     double current_correlation_distance;
     /**
-     * `current.min_speed`: speed floor in tau = d/max(v, floor) as the log speed goes to
-     * zero [m/s].
+     * `current.min_speed`: speed floor in tau = d/max(v, floor) as the log speed goes to zero
+     * [m/s], in [0.001, 100].
      */
     double current_min_speed;
     /**
-     * `kf.period`: Kalman update period (log measurement) [s].
+     * `kf.period`: Kalman update period (log measurement) [s], in [0.01, 3600].
      */
     double kf_period;
     /**
-     * `kf.gate`: innovation gate on the normalised innovation squared (NIS): an update whose
-     * NIS exceeds it is rejected [1] (chi-square, 2 degrees of freedom; default its 99.9 %
-     * point).
+     * `kf.gate`: innovation gate on the NIS (chi-square, 2 dof); default the 99.9 % point
+     * [1], in [0.1, 1e6].
      */
     double kf_gate;
     /**
-     * `kf.recovery_gate`: after a rejection, an update ends the run of rejections only with
-     * an NIS below this (and below `kf_gate`) [1] (hysteresis; default the chi-square 2-dof
-     * 95 % point).
+     * `kf.recovery_gate`: NIS below which an update ends a run of rejections (hysteresis);
+     * default the 95 % point [1], in [0.1, 1e6].
      */
     double kf_recovery_gate;
     /**
-     * `kf.max_rejections`: consecutive rejections after which the log-bias and current
-     * variances are re-inflated to their initial values and the update retried (the
-     * recovery rule) [1].
+     * `kf.max_rejections`: consecutive rejections after which the log-bias and current variances
+     * are re-inflated to their initial values and the update retried [1], in [1, 1e6].
      */
     double kf_max_rejections;
     /**
-     * `log.smoothing_time`: time constant of the low-pass filter on the log reading whose
-     * output linearises the measurement model and sets tau = d/v [s].
+     * `log.smoothing_time`: time constant of the low-pass filter on the log reading that
+     * linearises H and sets tau [s], in [0.01, 1e5].
      */
     double log_smoothing_time;
     /**
-     * `imu.max_step`: largest mechanization sub-step [s]; `emlog_ins_step()` splits longer
-     * steps.
+     * `imu.max_step`: largest mechanization sub-step [s], in [1e-4, 1]. `emlog_ins_step()`
+     * splits longer steps.
      */
     double imu_max_step;
     /**
-     * `imu.max_gyro`: largest plausible magnitude of each gyro component; a larger sample is
-     * rejected by `emlog_ins_step()` [rad/s].
+     * `imu.max_gyro`: largest plausible gyro sample per axis; larger samples are rejected
+     * [rad/s], in [0.001, 1000]. `emlog_ins_step()` refuses such a sample with
+     * `EMLOG_INS_ERROR_OUT_OF_RANGE`.
      */
     double imu_max_gyro;
     /**
-     * `imu.max_accel`: largest plausible magnitude of each accelerometer component; a larger
-     * sample is rejected by `emlog_ins_step()` [m/s^2].
+     * `imu.max_accel`: largest plausible accelerometer sample per axis; larger samples are
+     * rejected [m/s^2], in [1, 10000]. `emlog_ins_step()` refuses such a sample with
+     * `EMLOG_INS_ERROR_OUT_OF_RANGE`.
      */
     double imu_max_accel;
     /**
-     * `log.max_speed`: largest plausible magnitude of the log reading; a larger one is
-     * rejected by `emlog_ins_step()` [m/s].
+     * `log.max_speed`: largest plausible log reading in magnitude; larger readings are rejected
+     * [m/s], in [0.1, 1000]. `emlog_ins_step()` refuses such a reading with
+     * `EMLOG_INS_ERROR_OUT_OF_RANGE`.
      */
     double log_max_speed;
 } EmLogInsConfig;
 
 /**
- * Navigation solution of the INS. Angles of the body frame b (x forward, y starboard,
- * z down) relative to local-level NED n.
+ * Navigation solution of the INS. Angles of the body frame b (x forward, y starboard, z
+ * down) relative to local-level NED n.
  */
 typedef struct EmLogInsNav {
     /**
-     * `nav.latitude`: geodetic latitude (WGS-84) [rad].
+     * `nav.latitude`: INS geodetic latitude (WGS-84) [rad].
      */
     double latitude;
     /**
-     * `nav.longitude`: longitude [rad].
+     * `nav.longitude`: INS longitude [rad].
      */
     double longitude;
     /**
-     * `nav.height`: height above the WGS-84 ellipsoid (held at `init_height`) [m].
+     * `nav.height`: INS height above the WGS-84 ellipsoid (held) [m].
      */
     double height;
     /**
-     * `nav.v_north`: velocity over ground, north [m/s].
+     * `nav.v_north`: INS velocity over ground, north [m/s].
      */
     double v_north;
     /**
-     * `nav.v_east`: velocity over ground, east [m/s].
+     * `nav.v_east`: INS velocity over ground, east [m/s].
      */
     double v_east;
     /**
-     * `nav.v_down`: velocity over ground, down (held at 0) [m/s].
+     * `nav.v_down`: INS velocity over ground, down (held at 0) [m/s].
      */
     double v_down;
     /**
-     * `nav.roll`: roll, rotation about body x [rad].
+     * `nav.roll`: INS roll (body x about NED) [rad].
      */
     double roll;
     /**
-     * `nav.pitch`: pitch [rad].
+     * `nav.pitch`: INS pitch [rad].
      */
     double pitch;
     /**
-     * `nav.heading`: heading from north, positive east, in (-pi, pi] [rad].
+     * `nav.heading`: INS heading from north, in (-pi, pi] [rad].
      */
     double heading;
     /**
-     * `nav.q0` ... `nav.q3`: body-to-NED attitude quaternion, scalar part first [1].
+     * `nav.q0` (`q[0]`): body-to-NED attitude quaternion, scalar part [1].
+     *
+     * `nav.q1` (`q[1]`): body-to-NED attitude quaternion, x part [1].
+     *
+     * `nav.q2` (`q[2]`): body-to-NED attitude quaternion, y part [1].
+     *
+     * `nav.q3` (`q[3]`): body-to-NED attitude quaternion, z part [1].
      */
     double q[4];
 } EmLogInsNav;
 
 /**
- * The filter's estimates of the sensor errors (measured = true + bias; for the log,
- * measured = (1 + scale factor) * true + bias) and of the sea current.
+ * The filter's estimates of the sensor errors (measured = true + bias; for the log, measured
+ * = (1 + scale factor) * true + bias) and of the sea current.
  */
 typedef struct EmLogInsEstimates {
     /**
-     * `est.accel_bias_x`: accelerometer bias, body x [m/s^2].
+     * `est.accel_bias_x`: estimated accelerometer bias, body x (measured = true + bias) [m/s^2].
      */
     double accel_bias_x;
     /**
-     * `est.accel_bias_y`: accelerometer bias, body y [m/s^2].
+     * `est.accel_bias_y`: estimated accelerometer bias, body y (measured = true + bias) [m/s^2].
      */
     double accel_bias_y;
     /**
-     * `est.gyro_bias_x`: gyro bias, body x [rad/s].
+     * `est.gyro_bias_x`: estimated gyro bias, body x (measured = true + bias) [rad/s].
      */
     double gyro_bias_x;
     /**
-     * `est.gyro_bias_y`: gyro bias, body y [rad/s].
+     * `est.gyro_bias_y`: estimated gyro bias, body y (measured = true + bias) [rad/s].
      */
     double gyro_bias_y;
     /**
-     * `est.gyro_bias_z`: gyro bias, body z [rad/s].
+     * `est.gyro_bias_z`: estimated gyro bias, body z (measured = true + bias) [rad/s].
      */
     double gyro_bias_z;
     /**
-     * `est.log_scale_factor`: log scale-factor error [1].
+     * `est.log_scale_factor`: estimated log scale-factor error (measured = (1 + sf) true + bias)
+     * [1].
      */
     double log_scale_factor;
     /**
-     * `est.log_bias`: log bias [m/s].
+     * `est.log_bias`: estimated log bias (measured = (1 + sf) true + bias) [m/s].
      */
     double log_bias;
     /**
-     * `est.current_north`: sea current (water over ground), north [m/s].
+     * `est.current_north`: estimated sea current (water over ground), north [m/s].
      */
     double current_north;
     /**
-     * `est.current_east`: sea current (water over ground), east [m/s].
+     * `est.current_east`: estimated sea current (water over ground), east [m/s].
      */
     double current_east;
 } EmLogInsEstimates;
 
 /**
- * The filter's 1-sigma of each error, same units as the quantity.
+ * The filter's 1-sigma of each error, in the unit of the quantity (attitude in rad).
  */
 typedef struct EmLogInsSigma {
     /**
-     * `sigma.v_north`: north velocity error [m/s].
+     * `sigma.v_north`: 1-sigma of the north velocity error [m/s].
      */
     double v_north;
     /**
-     * `sigma.v_east`: east velocity error [m/s].
+     * `sigma.v_east`: 1-sigma of the east velocity error [m/s].
      */
     double v_east;
     /**
-     * `sigma.roll`: roll error [rad].
+     * `sigma.roll`: 1-sigma of the roll error [rad].
      */
     double roll;
     /**
-     * `sigma.pitch`: pitch error [rad].
+     * `sigma.pitch`: 1-sigma of the pitch error [rad].
      */
     double pitch;
     /**
-     * `sigma.heading`: heading error [rad].
+     * `sigma.heading`: 1-sigma of the heading error [rad].
      */
     double heading;
     /**
-     * `sigma.accel_bias_x`: accelerometer bias x error [m/s^2].
+     * `sigma.accel_bias_x`: 1-sigma of the accelerometer bias x error [m/s^2].
      */
     double accel_bias_x;
     /**
-     * `sigma.accel_bias_y`: accelerometer bias y error [m/s^2].
+     * `sigma.accel_bias_y`: 1-sigma of the accelerometer bias y error [m/s^2].
      */
     double accel_bias_y;
     /**
-     * `sigma.gyro_bias_x`: gyro bias x error [rad/s].
+     * `sigma.gyro_bias_x`: 1-sigma of the gyro bias x error [rad/s].
      */
     double gyro_bias_x;
     /**
-     * `sigma.gyro_bias_y`: gyro bias y error [rad/s].
+     * `sigma.gyro_bias_y`: 1-sigma of the gyro bias y error [rad/s].
      */
     double gyro_bias_y;
     /**
-     * `sigma.gyro_bias_z`: gyro bias z error [rad/s].
+     * `sigma.gyro_bias_z`: 1-sigma of the gyro bias z error [rad/s].
      */
     double gyro_bias_z;
     /**
-     * `sigma.log_scale_factor`: log scale-factor error [1].
+     * `sigma.log_scale_factor`: 1-sigma of the log scale-factor error [1].
      */
     double log_scale_factor;
     /**
-     * `sigma.log_bias`: log bias error [m/s].
+     * `sigma.log_bias`: 1-sigma of the log bias error [m/s].
      */
     double log_bias;
     /**
-     * `sigma.current_north`: north current error [m/s].
+     * `sigma.current_north`: 1-sigma of the north current error [m/s].
      */
     double current_north;
     /**
-     * `sigma.current_east`: east current error [m/s].
+     * `sigma.current_east`: 1-sigma of the east current error [m/s].
      */
     double current_east;
 } EmLogInsSigma;
 
 /**
- * Kalman-filter counters, status and last innovation.
+ * Kalman-filter counters, status and the last innovation.
  */
 typedef struct EmLogInsKf {
     /**
-     * `kf.updates`: number of log updates applied.
+     * `kf.updates`: number of log updates applied (including those after the recovery rule).
      */
     uint64_t updates;
     /**
@@ -469,17 +483,18 @@ typedef struct EmLogInsKf {
      */
     uint64_t rejected;
     /**
-     * Consecutive rejections so far (reset by an applied update).
+     * `kf.consecutive_rejections`: log updates rejected in a row so far (0 after an applied
+     * update).
      */
     uint64_t consecutive_rejections;
     /**
-     * Number of covariance repairs so far.
+     * `kf.repairs`: number of covariance repairs so far.
      */
     uint64_t repairs;
     /**
-     * `kf.status`: outcome of the last scheduled update, one of `EMLOG_INS_KF_STATUS_*`:
-     * 0 normal, 1 coasting without log, 2 update rejected, 3 update accepted after the
-     * recovery rule (see `kf_max_rejections`), 4 covariance repaired.
+     * `kf.status`: 0 normal, 1 coasting without log, 2 update rejected, 3 update accepted after
+     * the recovery rule re-inflated the log-bias and current variances, 4 covariance repaired.
+     * One of the `EMLOG_INS_KF_STATUS_*` codes.
      */
     int32_t status;
     /**

@@ -29,8 +29,8 @@ pub mod config;
 pub mod solution;
 pub mod status;
 
-pub use config::{ConfigField, EmLogInsConfig, CONFIG_FIELDS};
-pub use solution::{EmLogInsEstimates, EmLogInsKf, EmLogInsNav, EmLogInsSigma, EmLogInsSolution};
+pub use config::EmLogInsConfig;
+pub use solution::EmLogInsSolution;
 pub use status::EmLogInsStatus;
 
 use config::CONFIG_SIZE;
@@ -273,13 +273,7 @@ pub unsafe extern "C" fn emlog_ins_config_set(
         check_size("cfg", cfg.struct_size, CONFIG_SIZE)?;
         // SAFETY: non-NULL and NUL-terminated, by the contract.
         let name = unsafe { read_name(name) }?;
-        let field = config::find_field(name).ok_or_else(|| {
-            Failure::new(
-                EMLOG_INS_ERROR_UNKNOWN_PARAMETER,
-                format!("unknown parameter {name:?}"),
-            )
-        })?;
-        (field.set)(cfg, value);
+        cfg.set(name, value)?;
         Ok(())
     })
 }
@@ -307,14 +301,9 @@ pub unsafe extern "C" fn emlog_ins_config_get(
         check_size("cfg", cfg.struct_size, CONFIG_SIZE)?;
         // SAFETY: non-NULL and NUL-terminated, by the contract.
         let name = unsafe { read_name(name) }?;
-        let field = config::find_field(name).ok_or_else(|| {
-            Failure::new(
-                EMLOG_INS_ERROR_UNKNOWN_PARAMETER,
-                format!("unknown parameter {name:?}"),
-            )
-        })?;
+        let v = cfg.get(name)?;
         // SAFETY: non-NULL, points to a double by the contract.
-        unsafe { value.write((field.get)(cfg)) };
+        unsafe { value.write(v) };
         Ok(())
     })
 }

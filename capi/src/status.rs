@@ -39,7 +39,7 @@ pub enum EmLogInsStatus {
     /// An internal error (a Rust panic) was caught; the handle is unchanged.
     EMLOG_INS_ERROR_PANIC = 10,
     /// The step would take the solution out of its valid domain (a non-finite value, or a
-    /// latitude beyond ±89.5°); it was refused and the filter is unchanged.
+    /// latitude beyond 89.5 deg in magnitude); it was refused and the filter is unchanged.
     EMLOG_INS_ERROR_DIVERGED = 11,
 }
 

@@ -9,9 +9,8 @@ use emlog_ins::status::ALL_STATUSES;
 use emlog_ins::EmLogInsStatus::*;
 use emlog_ins::*;
 use emlog_ins_core::config::{Config, PARAMETERS};
-use emlog_ins_core::filter::{EstimateSolution, KfSolution, NavSolution, SigmaSolution, Solution};
-use emlog_ins_core::solution::OUTPUTS;
 use emlog_ins_core::sim::Sample;
+use emlog_ins_core::solution::QUANTITIES;
 use emlog_ins_core::Filter;
 use std::ffi::{c_char, CStr};
 use std::mem::size_of;
@@ -443,86 +442,31 @@ fn bad_inputs_are_refused_and_leave_the_filter_exactly_as_before() {
     unsafe { emlog_ins_free(ins) };
 }
 
-/// A core solution with a distinct value in every field.
-fn distinct_solution() -> Solution {
-    let mut k = 0.0;
-    let mut next = || {
-        k += 1.0;
-        k * 0.125
-    };
-    Solution {
-        time: next(),
-        nav: NavSolution {
-            latitude: next(),
-            longitude: next(),
-            height: next(),
-            v_north: next(),
-            v_east: next(),
-            v_down: next(),
-            roll: next(),
-            pitch: next(),
-            heading: next(),
-            q: [next(), next(), next(), next()],
-        },
-        est: EstimateSolution {
-            accel_bias_x: next(),
-            accel_bias_y: next(),
-            gyro_bias_x: next(),
-            gyro_bias_y: next(),
-            gyro_bias_z: next(),
-            log_scale_factor: next(),
-            log_bias: next(),
-            current_north: next(),
-            current_east: next(),
-        },
-        sigma: SigmaSolution {
-            v_north: next(),
-            v_east: next(),
-            roll: next(),
-            pitch: next(),
-            heading: next(),
-            accel_bias_x: next(),
-            accel_bias_y: next(),
-            gyro_bias_x: next(),
-            gyro_bias_y: next(),
-            gyro_bias_z: next(),
-            log_scale_factor: next(),
-            log_bias: next(),
-            current_north: next(),
-            current_east: next(),
-        },
-        kf: KfSolution {
-            updates: (next() * 8.0) as u64,
-            rejected: (next() * 8.0) as u64,
-            consecutive_rejections: (next() * 8.0) as u64,
-            repairs: (next() * 8.0) as u64,
-            status: (next() * 8.0) as i32,
-            innovation_north: next(),
-            innovation_east: next(),
-            nis: next(),
-        },
-    }
+/// A C solution with a distinct value in every 8-byte slot: slot `k` holds the integer
+/// `k + 1` (a subnormal double in a double field).
+fn distinct_solution() -> EmLogInsSolution {
+    let slots: Vec<u64> = (1..=size_of::<EmLogInsSolution>() as u64 / 8).collect();
+    // SAFETY: `slots` holds exactly `size_of::<EmLogInsSolution>()` initialised, 8-aligned
+    // bytes, and the struct (integers and doubles) is valid for any bytes.
+    unsafe { slots.as_ptr().cast::<EmLogInsSolution>().read() }
 }
 
 #[test]
-fn the_c_solution_carries_every_output_of_the_core() {
-    let core = distinct_solution();
+fn the_c_solution_carries_every_quantity_of_the_core() {
+    let core = distinct_solution().to_core();
     let c = EmLogInsSolution::from_core(&core);
     assert_eq!(c.struct_size as usize, size_of::<EmLogInsSolution>());
+    assert_eq!(c.to_core(), core);
     let mut seen = std::collections::HashSet::new();
-    for o in OUTPUTS {
+    for q in QUANTITIES {
         let v = c
-            .get(o.name)
-            .unwrap_or_else(|| panic!("{} is not in the C solution", o.name));
-        assert_eq!(v, (o.get)(&core), "{}", o.name);
-        assert!(seen.insert(v.to_bits()), "{} duplicates a value", o.name);
+            .get(q.name)
+            .unwrap_or_else(|| panic!("{} is not in the C solution", q.name));
+        assert_eq!(v, (q.get)(&core), "{}", q.name);
+        assert!(seen.insert(v.to_bits()), "{} duplicates a value", q.name);
     }
-    assert_eq!(c.get("time"), Some(core.time));
-    assert_eq!(
-        c.get("kf.consecutive_rejections"),
-        Some(core.kf.consecutive_rejections as f64)
-    );
-    assert_eq!(c.get("kf.repairs"), Some(core.kf.repairs as f64));
+    // Every slot of the struct but struct_size's holds one quantity.
+    assert_eq!(seen.len(), size_of::<EmLogInsSolution>() / 8 - 1);
     assert_eq!(c.get("no.such"), None);
 }
 

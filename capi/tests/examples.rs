@@ -10,7 +10,7 @@ mod common;
 
 use emlog_ins::EmLogInsSolution;
 use emlog_ins_core::config::{Config, PARAMETERS};
-use emlog_ins_core::solution::OUTPUTS;
+use emlog_ins_core::solution::QUANTITIES;
 use emlog_ins_core::Filter;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -203,11 +203,10 @@ fn parse_output(text: &str) -> BTreeMap<String, f64> {
         .collect()
 }
 
-/// Checks an example's output against the reference: every output of the core's table plus
-/// time and the extra counters, within 1e-12 relative; returns how many are bit-identical.
+/// Checks an example's output against the reference: every quantity of the core's table,
+/// within 1e-12 relative; returns how many are bit-identical.
 fn compare(what: &str, got: &BTreeMap<String, f64>, want: &EmLogInsSolution) -> usize {
-    let mut names: Vec<&str> = OUTPUTS.iter().map(|o| o.name).collect();
-    names.extend(["time", "kf.consecutive_rejections", "kf.repairs"]);
+    let names: Vec<&str> = QUANTITIES.iter().map(|q| q.name).collect();
     assert_eq!(got.len(), names.len(), "{what}: {:?}", got.keys());
     let mut identical = 0;
     for name in names {
