@@ -12,12 +12,6 @@ mod input;
 #[path = "../../fuzz/src/capi_step.rs"]
 mod capi_step;
 
-/// The crates the shared fuzz modules use, under the names they expect.
-mod deps {
-    pub use emlog_ins as capi;
-    pub use emlog_ins_core as ins;
-}
-
 use capi_step::{check_load_state, check_mutated_state, run_records, warm_state};
 use capi_step::{StepRecord, MAX_DT, RECORD};
 use proptest::prelude::*;
@@ -152,10 +146,11 @@ fn regressions() -> Vec<(String, Vec<u8>)> {
     v
 }
 
-/// Known defect of the core found by `tools/fuzz` (see `fuzz/README-fragment.md`): samples
-/// that are each within range (a 9 rad/s pitch rate, below `imu_max_gyro` = 10 rad/s, in
-/// free fall) held for hours make the navigation solution NaN while every step returns
-/// `EMLOG_INS_OK`. Ignored until the core is fixed; then it must pass.
+/// Regression test of a defect of the core found by `tools/fuzz` (fixed; see
+/// `docs/fuzzing.md`): samples that are each within range (a 9 rad/s pitch rate, below
+/// `imu_max_gyro` = 10 rad/s, in free fall) held for hours made the navigation solution NaN
+/// while every step returned `EMLOG_INS_OK`. Now a step that would leave the valid domain is
+/// refused with the filter unchanged, and every output stays finite.
 #[test]
 fn regression_sustained_in_range_tumble_keeps_outputs_finite() {
     let r = StepRecord {
@@ -171,10 +166,11 @@ fn regression_sustained_in_range_tumble_keeps_outputs_finite() {
     run_records(true, &[r; 6]);
 }
 
-/// Known defect of the core found by `tools/fuzz`: the fuzz input
-/// `fuzz/regressions/capi_step/tumble-and-absurd-log-speed.bin` (a 9 rad/s pitch rate for
-/// 40 s, then a log speed of -2.7e29 m/s, which the recovery rule eventually accepts) makes
-/// the navigation solution NaN with status OK. Ignored until the core is fixed.
+/// Regression test of the defects of the core found by `tools/fuzz` (fixed; see
+/// `docs/fuzzing.md`): replays every reproducer in `fuzz/regressions/capi_step/`, e.g.
+/// `tumble-and-absurd-log-speed.bin` (a 9 rad/s pitch rate for 40 s, then a log speed of
+/// -2.7e29 m/s, which the recovery rule eventually accepted and which made the navigation
+/// solution NaN with status OK; now refused by `log_max_speed`).
 #[test]
 fn regression_fuzz_reproducers_pass() {
     for (name, data) in regressions() {
