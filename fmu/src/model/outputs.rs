@@ -10,8 +10,20 @@ use emlog_ins_core::solution::{Group, OUTPUTS};
 use emlog_ins_core::{Filter, Solution};
 use std::borrow::Cow;
 
+/// The accessor of each output ([`OUTPUTS`] order), in a static: indexing the `const` table
+/// at run time may copy it.
+static GETTERS: [fn(&Solution) -> f64; OUTPUTS.len()] = {
+    let mut g: [fn(&Solution) -> f64; OUTPUTS.len()] = [OUTPUTS[0].get; OUTPUTS.len()];
+    let mut i = 0;
+    while i < OUTPUTS.len() {
+        g[i] = OUTPUTS[i].get;
+        i += 1;
+    }
+    g
+};
+
 /// The cache bit of each output's group ([`OUTPUTS`] order).
-const GROUP_BITS: [u8; OUTPUTS.len()] = {
+static GROUP_BITS: [u8; OUTPUTS.len()] = {
     let mut b = [0u8; OUTPUTS.len()];
     let mut i = 0;
     while i < OUTPUTS.len() {
@@ -40,7 +52,7 @@ fn compute(filter: &Filter, groups: u8, s: &mut Solution) {
 /// exact).
 #[inline]
 pub(super) fn output(s: &Solution, i: usize) -> f64 {
-    (OUTPUTS[i].get)(s)
+    GETTERS[i](s)
 }
 
 /// The filter and its cached solution (`valid`: a bit per group whose values are those of
