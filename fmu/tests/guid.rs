@@ -1,7 +1,7 @@
 //! The GUID compiled into the binary (`build.rs`) is the one of the model description that
 //! `tools/build-fmu` packages, and the one `fmi2Instantiate` and the serialized states check.
 
-use emlog_ins_fmi_host::{header, Fmu, FmiState};
+use emlog_ins_fmi_host::{header, FmiState, Fmu};
 use emlog_ins_fmu::GUID;
 use emlog_ins_model_description::{guid, model_description_xml};
 
