@@ -88,13 +88,29 @@ fn guard<T>(on_panic: T, f: impl FnOnce() -> T) -> T {
     catch_unwind(AssertUnwindSafe(f)).unwrap_or(on_panic)
 }
 
+/// Runs `f`, a panic inside it becoming an `EMLOG_INS_ERROR_PANIC` failure with its message.
+fn caught(f: impl FnOnce() -> Result<(), Failure>) -> Result<(), Failure> {
+    catch_unwind(AssertUnwindSafe(f))
+        .unwrap_or_else(|p| Err(Failure::new(EMLOG_INS_ERROR_PANIC, panic_text(&*p))))
+}
+
+/// The status of an outcome.
+fn status_of(outcome: &Result<(), Failure>) -> EmLogInsStatus {
+    match outcome {
+        Ok(()) => EMLOG_INS_OK,
+        Err(e) => e.status,
+    }
+}
+
 /// Runs `f`, turning its failure into a status and catching a panic.
 fn run(f: impl FnOnce() -> Result<(), Failure>) -> EmLogInsStatus {
-    match catch_unwind(AssertUnwindSafe(f)) {
-        Ok(Ok(())) => EMLOG_INS_OK,
-        Ok(Err(e)) => e.status,
-        Err(_) => EMLOG_INS_ERROR_PANIC,
-    }
+    status_of(&caught(f))
+}
+
+/// Records the outcome of a call on `h` as its last error; returns the outcome's status.
+fn conclude(h: &EmLogIns, outcome: Result<(), Failure>) -> EmLogInsStatus {
+    let _ = catch_unwind(AssertUnwindSafe(|| h.record(&outcome)));
+    status_of(&outcome)
 }
 
 /// Runs `f` on a handle, recording its outcome in the handle's last error.
@@ -109,16 +125,8 @@ unsafe fn run_on(
     let Some(h) = (unsafe { ins.as_ref() }) else {
         return EMLOG_INS_ERROR_NULL_POINTER;
     };
-    let outcome = match catch_unwind(AssertUnwindSafe(|| f(h))) {
-        Ok(r) => r,
-        Err(p) => Err(Failure::new(EMLOG_INS_ERROR_PANIC, panic_text(&*p))),
-    };
-    let status = match &outcome {
-        Ok(()) => EMLOG_INS_OK,
-        Err(e) => e.status,
-    };
-    let _ = catch_unwind(AssertUnwindSafe(|| h.record(&outcome)));
-    status
+    let outcome = caught(|| f(h));
+    conclude(h, outcome)
 }
 
 /// Like [`run_on`] for a call that changes the handle.
@@ -133,16 +141,8 @@ unsafe fn run_on_mut(
     let Some(h) = (unsafe { ins.as_mut() }) else {
         return EMLOG_INS_ERROR_NULL_POINTER;
     };
-    let outcome = match catch_unwind(AssertUnwindSafe(|| f(&mut *h))) {
-        Ok(r) => r,
-        Err(p) => Err(Failure::new(EMLOG_INS_ERROR_PANIC, panic_text(&*p))),
-    };
-    let status = match &outcome {
-        Ok(()) => EMLOG_INS_OK,
-        Err(e) => e.status,
-    };
-    let _ = catch_unwind(AssertUnwindSafe(|| h.record(&outcome)));
-    status
+    let outcome = caught(|| f(&mut *h));
+    conclude(h, outcome)
 }
 
 /// Reads a NUL-terminated parameter name.
@@ -170,6 +170,47 @@ fn check_size(what: &str, got: u32, expected: u32) -> Result<(), Failure> {
             format!("{what}.struct_size is {got}, this library expects {expected}"),
         ))
     }
+}
+
+/// A struct the caller passes with its size in its first field, `uint32_t struct_size`.
+trait SizedStruct {
+    /// This library's `sizeof`.
+    const SIZE: u32;
+}
+
+impl SizedStruct for EmLogInsConfig {
+    const SIZE: u32 = CONFIG_SIZE;
+}
+
+impl SizedStruct for EmLogInsSolution {
+    const SIZE: u32 = SOLUTION_SIZE;
+}
+
+const _: () = assert!(
+    std::mem::offset_of!(EmLogInsConfig, struct_size) == 0
+        && std::mem::offset_of!(EmLogInsSolution, struct_size) == 0
+);
+
+/// Writes `value()` into the caller's `*out` once `out` is not NULL and its `struct_size` is
+/// this library's size (otherwise `*out` is not written).
+///
+/// # Safety
+/// `out` is NULL or points to a `T`.
+unsafe fn write_sized<T: SizedStruct>(
+    out: *mut T,
+    value: impl FnOnce() -> T,
+) -> Result<(), Failure> {
+    if out.is_null() {
+        return Err(Failure::null("out"));
+    }
+    // SAFETY: non-NULL and pointing to a `T` by the contract, whose first field (offset 0, as
+    // asserted above) is the `u32` struct_size.
+    let size = unsafe { out.cast::<u32>().read() };
+    check_size("out", size, T::SIZE)?;
+    let v = value();
+    // SAFETY: as above.
+    unsafe { out.write(v) };
+    Ok(())
 }
 
 /// Copies `text` NUL-terminated (truncated if needed) into `buf` of `len` bytes.
@@ -425,18 +466,9 @@ pub unsafe extern "C" fn emlog_ins_get_config(
     ins: *const EmLogIns,
     out: *mut EmLogInsConfig,
 ) -> EmLogInsStatus {
-    let call = |h: &EmLogIns| {
-        if out.is_null() {
-            return Err(Failure::null("out"));
-        }
-        // SAFETY: non-NULL, points to a config by the contract.
-        let size = unsafe { std::ptr::addr_of!((*out).struct_size).read() };
-        check_size("out", size, CONFIG_SIZE)?;
-        let c = EmLogInsConfig::from_core(h.filter.config());
-        // SAFETY: as above.
-        unsafe { out.write(c) };
-        Ok(())
-    };
+    // SAFETY: `out` is NULL or points to a config, by the contract.
+    let call =
+        |h: &EmLogIns| unsafe { write_sized(out, || EmLogInsConfig::from_core(h.filter.config())) };
     // SAFETY: forwarded contract.
     unsafe { run_on(ins, call) }
 }
@@ -509,17 +541,9 @@ pub unsafe extern "C" fn emlog_ins_solution(
     ins: *const EmLogIns,
     out: *mut EmLogInsSolution,
 ) -> EmLogInsStatus {
-    let call = |h: &EmLogIns| {
-        if out.is_null() {
-            return Err(Failure::null("out"));
-        }
-        // SAFETY: non-NULL, points to a solution by the contract.
-        let size = unsafe { std::ptr::addr_of!((*out).struct_size).read() };
-        check_size("out", size, SOLUTION_SIZE)?;
-        let s = EmLogInsSolution::from_core(&h.filter.solution());
-        // SAFETY: as above.
-        unsafe { out.write(s) };
-        Ok(())
+    // SAFETY: `out` is NULL or points to a solution, by the contract.
+    let call = |h: &EmLogIns| unsafe {
+        write_sized(out, || EmLogInsSolution::from_core(&h.filter.solution()))
     };
     // SAFETY: forwarded contract.
     unsafe { run_on(ins, call) }

@@ -11,13 +11,10 @@
 
 use emlog_ins::{EmLogInsConfig, EmLogInsSolution};
 use emlog_ins_core::config::{ParamSpec, Quantity, PARAMETERS};
-use emlog_ins_core::solution::{
-    find_quantity, EstimateSolution, KfSolution, NavSolution, QuantityKind, QuantitySpec,
-    SigmaSolution, GROUPS, QUANTITIES,
-};
+use emlog_ins_core::solution::{find_quantity, QuantityKind, QuantitySpec, GROUPS, QUANTITIES};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
-use std::mem::{offset_of, size_of};
+use std::mem::{offset_of, size_of, size_of_val};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
@@ -473,41 +470,29 @@ fn rust_layout() -> BTreeMap<String, (usize, usize)> {
         out.insert(format!("EmLogInsSolution.{member}"), offsets[q.name]);
     }
     // The members written in this crate, and the struct sizes.
-    type S = EmLogInsSolution;
+    let (c, s) = (
+        emlog_ins::emlog_ins_config_default(),
+        EmLogInsSolution::default(),
+    );
+    macro_rules! member {
+        ($value:ident: $t:ident.$m:ident) => {
+            (
+                concat!(stringify!($t), ".", stringify!($m)),
+                offset_of!($t, $m),
+                size_of_val(&$value.$m),
+            )
+        };
+    }
     for (member, offset, size) in [
-        (
-            "EmLogInsConfig.struct_size",
-            offset_of!(EmLogInsConfig, struct_size),
-            4,
-        ),
+        member!(c: EmLogInsConfig.struct_size),
         ("EmLogInsConfig", 0, size_of::<EmLogInsConfig>()),
-        (
-            "EmLogInsSolution.struct_size",
-            offset_of!(S, struct_size),
-            4,
-        ),
-        ("EmLogInsSolution.time", offset_of!(S, time), 8),
-        (
-            "EmLogInsSolution.nav",
-            offset_of!(S, nav),
-            size_of::<NavSolution>(),
-        ),
-        (
-            "EmLogInsSolution.est",
-            offset_of!(S, est),
-            size_of::<EstimateSolution>(),
-        ),
-        (
-            "EmLogInsSolution.sigma",
-            offset_of!(S, sigma),
-            size_of::<SigmaSolution>(),
-        ),
-        (
-            "EmLogInsSolution.kf",
-            offset_of!(S, kf),
-            size_of::<KfSolution>(),
-        ),
-        ("EmLogInsSolution", 0, size_of::<S>()),
+        member!(s: EmLogInsSolution.struct_size),
+        member!(s: EmLogInsSolution.time),
+        member!(s: EmLogInsSolution.nav),
+        member!(s: EmLogInsSolution.est),
+        member!(s: EmLogInsSolution.sigma),
+        member!(s: EmLogInsSolution.kf),
+        ("EmLogInsSolution", 0, size_of::<EmLogInsSolution>()),
     ] {
         let probed = out.insert(member.to_owned(), (offset, size));
         assert!(

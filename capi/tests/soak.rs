@@ -10,12 +10,15 @@
 //! `EMLOG_INS_SOAK_SECONDS` shortens the simulated duration. The non-ignored
 //! `eight_threads_equal_serial_runs_short` runs the same checks for 120 s.
 
+mod common;
+
 use emlog_ins::EmLogInsStatus::EMLOG_INS_OK;
 use emlog_ins::{emlog_ins_free, emlog_ins_new, emlog_ins_save_state, emlog_ins_solution};
-use emlog_ins::{emlog_ins_state_size, emlog_ins_step, EmLogInsConfig, EmLogInsSolution};
+use emlog_ins::{emlog_ins_state_size, EmLogInsConfig, EmLogInsSolution};
 use emlog_ins_core::analysis::draw_scenario;
 use emlog_ins_core::config::Config;
 use emlog_ins_core::sim::SensorSim;
+use emlog_ins_core::solution::QUANTITIES;
 use std::time::Instant;
 
 /// IMU and log rate [Hz].
@@ -41,66 +44,17 @@ fn fnv(h: u64, bytes: &[u8]) -> u64 {
     })
 }
 
-/// Every double of a solution, as bits (kf.status and the counters appended).
+/// Every quantity of a solution (the core's table), as the bits of its double; all finite.
 fn doubles(s: &EmLogInsSolution) -> Vec<u64> {
-    let (n, e, g, k) = (&s.nav, &s.est, &s.sigma, &s.kf);
-    let mut v = vec![
-        s.time,
-        n.latitude,
-        n.longitude,
-        n.height,
-        n.v_north,
-        n.v_east,
-        n.v_down,
-    ];
-    v.extend([n.roll, n.pitch, n.heading, n.q[0], n.q[1], n.q[2], n.q[3]]);
-    v.extend([
-        e.accel_bias_x,
-        e.accel_bias_y,
-        e.gyro_bias_x,
-        e.gyro_bias_y,
-        e.gyro_bias_z,
-    ]);
-    v.extend([
-        e.log_scale_factor,
-        e.log_bias,
-        e.current_north,
-        e.current_east,
-    ]);
-    v.extend([
-        g.v_north,
-        g.v_east,
-        g.roll,
-        g.pitch,
-        g.heading,
-        g.accel_bias_x,
-        g.accel_bias_y,
-    ]);
-    v.extend([
-        g.gyro_bias_x,
-        g.gyro_bias_y,
-        g.gyro_bias_z,
-        g.log_scale_factor,
-        g.log_bias,
-    ]);
-    v.extend([
-        g.current_north,
-        g.current_east,
-        k.innovation_north,
-        k.innovation_east,
-        k.nis,
-    ]);
-    for (i, x) in v.iter().enumerate() {
-        assert!(
-            x.is_finite(),
-            "solution double #{i} = {x} at t = {} s",
-            s.time
-        );
-    }
-    let mut bits: Vec<u64> = v.iter().map(|x| x.to_bits()).collect();
-    bits.extend([k.updates, k.rejected, k.consecutive_rejections, k.repairs]);
-    bits.push(k.status as u64);
-    bits
+    let core = s.to_core();
+    QUANTITIES
+        .iter()
+        .map(|q| {
+            let x = (q.get)(&core);
+            assert!(x.is_finite(), "{} = {x} at t = {} s", q.name, s.time);
+            x.to_bits()
+        })
+        .collect()
 }
 
 /// Runs scenario `seed` for `duration` s through the C ABI, checking every step.
@@ -121,17 +75,7 @@ fn run(seed: u64, duration: f64) -> RunResult {
         .take(n as usize)
         .enumerate()
     {
-        let st = unsafe {
-            emlog_ins_step(
-                ins,
-                s.dt,
-                s.gyro.as_ptr(),
-                s.accel.as_ptr(),
-                s.log_speed,
-                s.log_valid,
-            )
-        };
-        assert_eq!(st, EMLOG_INS_OK, "seed {seed}, step {k}");
+        assert_eq!(common::step(ins, &s), EMLOG_INS_OK, "seed {seed}, step {k}");
         assert_eq!(unsafe { emlog_ins_solution(ins, &mut sol) }, EMLOG_INS_OK);
         bits = doubles(&sol);
         for b in &bits {
