@@ -228,13 +228,13 @@ reported_quantities! {
     nav: NavSolution, Nav {
         latitude: f64 => [(latitude, 0, Angle, -, "INS geodetic latitude (WGS-84)")],
         longitude: f64 => [(longitude, 1, Angle, -, "INS longitude")],
-        height: f64 => [(height, 2, Length, -, "INS height above the WGS-84 ellipsoid (held)")],
+        height: f64 => [(height, 2, Length, -, "INS height above the WGS-84 ellipsoid (held at init.height)")],
         v_north: f64 => [(v_north, 3, Velocity, -, "INS velocity over ground, north")],
         v_east: f64 => [(v_east, 4, Velocity, -, "INS velocity over ground, east")],
         v_down: f64 => [(v_down, 5, Velocity, -, "INS velocity over ground, down (held at 0)")],
         roll: f64 => [(roll, 6, Angle, -, "INS roll (body x about NED)")],
         pitch: f64 => [(pitch, 7, Angle, -, "INS pitch")],
-        heading: f64 => [(heading, 8, Angle, -, "INS heading from north, in (-pi, pi]")],
+        heading: f64 => [(heading, 8, Angle, -, "INS heading from north, positive east, in (-pi, pi]")],
         /// Scalar part first.
         q: [f64; 4] => [
             (q0[0], 9, Ratio, -, "body-to-NED attitude quaternion, scalar part"),

@@ -194,8 +194,8 @@ typedef struct EmLogInsConfig {
      */
     double init_pitch;
     /**
-     * `init.heading`: initial heading of the INS solution (includes the misalignment to be
-     * removed) [rad], in [-180 deg, 180 deg].
+     * `init.heading`: initial heading of the INS solution, from north, positive east (includes
+     * the misalignment to be removed) [rad], in [-180 deg, 180 deg].
      */
     double init_heading;
     /**
@@ -267,8 +267,8 @@ typedef struct EmLogInsConfig {
      */
     double kf_period;
     /**
-     * `kf.gate`: innovation gate on the NIS (chi-square, 2 dof); default the 99.9 % point
-     * [1], in [0.1, 1e6].
+     * `kf.gate`: innovation gate on the NIS (chi-square, 2 dof): an update whose NIS exceeds it
+     * is rejected; default the 99.9 % point [1], in [0.1, 1e6].
      */
     double kf_gate;
     /**
@@ -325,7 +325,7 @@ typedef struct EmLogInsNav {
      */
     double longitude;
     /**
-     * `nav.height`: INS height above the WGS-84 ellipsoid (held) [m].
+     * `nav.height`: INS height above the WGS-84 ellipsoid (held at init.height) [m].
      */
     double height;
     /**
@@ -349,7 +349,7 @@ typedef struct EmLogInsNav {
      */
     double pitch;
     /**
-     * `nav.heading`: INS heading from north, in (-pi, pi] [rad].
+     * `nav.heading`: INS heading from north, positive east, in (-pi, pi] [rad].
      */
     double heading;
     /**
