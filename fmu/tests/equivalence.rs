@@ -143,3 +143,54 @@ fn instances_in_two_threads_are_independent() {
     assert_same(&ha.join().unwrap(), &want_a);
     assert_same(&hb.join().unwrap(), &want_b);
 }
+
+/// The output cache (groups computed lazily; estimates, Kalman status and all but the
+/// attitude sigmas kept across steps inside a grid interval): whatever subset a host reads,
+/// after whatever steps, it reads what the core's solution says at that instant.
+#[test]
+fn partial_and_irregular_reads_equal_the_core_solution() {
+    use emlog_ins_core::solution::{QuantityKind, OUTPUTS};
+    let (params, mut samples) = scenario(60.0, 50.0, 17);
+    for s in &mut samples[900..1200] {
+        s.log_valid = false;
+    }
+    let f = Fmu::new("partial");
+    f.initialize(None, &params);
+    let mut core = Filter::new(&config_of(&params)).unwrap();
+    let base = emlog_ins_model_description::OUTPUT_VR_BASE;
+    let mut checked = 0;
+    for (k, s) in samples.iter().enumerate() {
+        f.feed(s);
+        core.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
+            .unwrap();
+        // A pattern of subsets that changes from step to step: none, one group, two, all,
+        // reals in a scrambled order, and only the attitude sigmas.
+        let pick: Vec<usize> = match k % 7 {
+            0 => vec![],
+            1 => (0..OUTPUTS.len()).collect(),
+            2 => vec![24, 25, 26],
+            3 => vec![26, 3, 35, 13, 41],
+            4 => (22..36).collect(),
+            5 if k % 3 == 0 => vec![22, 24],
+            6 => vec![0, 8, 36, 38, 42, 43],
+            _ => vec![],
+        };
+        let sol = core.solution();
+        for i in pick {
+            let vr = [base + i as u32];
+            let want = (OUTPUTS[i].get)(&sol);
+            let got = match OUTPUTS[i].kind {
+                QuantityKind::Integer => f64::from(f.get_integer(&vr).unwrap()[0]),
+                QuantityKind::Real(_) => f.get_real(&vr).unwrap()[0],
+            };
+            assert_eq!(
+                got.to_bits(),
+                want.to_bits(),
+                "step {k}, {}",
+                OUTPUTS[i].name
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 5000, "{checked}");
+}

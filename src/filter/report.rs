@@ -65,22 +65,25 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         }
     }
 
+    /// A counter of the changes of the covariance, the estimates and the Kalman status:
+    /// between two states of this filter with the same epoch (steps that stay inside a grid
+    /// interval), [`Filter::estimate_solution`], [`Filter::kf_solution`] and the sigmas other
+    /// than the attitude's are the same, so a cache of them may be kept, the attitude sigmas
+    /// (which follow the attitude) refreshed by [`Filter::refresh_attitude_sigmas`].
+    pub fn grid_epoch(&self) -> u64 {
+        self.grid_index
+    }
+
     /// The 1σ of the errors: the square roots of the covariance's diagonal, and for the
     /// attitude the diagonal of `J P_qq Jᵀ` (J = ∂(roll, pitch, heading)/∂q).
     pub fn sigma_solution(&self) -> SigmaSolution {
-        let j = euler_jacobian(&self.nav.q_bn);
         let sd = |k: usize| self.p[(k, k)].max(0.0).sqrt();
-        let p_qq = self.p.fixed_view::<4, 4>(Q0, Q0);
-        let sa = |k: usize| {
-            let jk = j.row(k);
-            (jk * p_qq * jk.transpose())[(0, 0)].max(0.0).sqrt()
-        };
-        SigmaSolution {
+        let mut s = SigmaSolution {
             v_north: sd(VN),
             v_east: sd(VE),
-            roll: sa(0),
-            pitch: sa(1),
-            heading: sa(2),
+            roll: 0.0,
+            pitch: 0.0,
+            heading: 0.0,
             accel_bias_x: sd(BAX),
             accel_bias_y: sd(BAY),
             gyro_bias_x: sd(BGX),
@@ -90,7 +93,22 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             log_bias: sd(LB),
             current_north: sd(CN),
             current_east: sd(CE),
-        }
+        };
+        self.refresh_attitude_sigmas(&mut s);
+        s
+    }
+
+    /// Writes the attitude sigmas (roll, pitch, heading) of the current state into `s`.
+    pub fn refresh_attitude_sigmas(&self, s: &mut SigmaSolution) {
+        let j = euler_jacobian(&self.nav.q_bn);
+        let p_qq = self.p.fixed_view::<4, 4>(Q0, Q0);
+        let sa = |k: usize| {
+            let jk = j.row(k);
+            (jk * p_qq * jk.transpose())[(0, 0)].max(0.0).sqrt()
+        };
+        s.roll = sa(0);
+        s.pitch = sa(1);
+        s.heading = sa(2);
     }
 
     /// The Kalman filter's counters, status and last innovation.

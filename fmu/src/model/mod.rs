@@ -131,19 +131,10 @@ impl Model for EmLogIns {
 
     /// Advances the filter by `h` with the held inputs.
     fn do_step(&mut self, h: f64) -> Outcome {
-        let i = self.inputs;
-        let filter = self
-            .filter
-            .get_mut()
-            .ok_or_else(|| Refusal::error("no filter (internal error)"))?;
-        filter
-            .step(
-                h,
-                &[i[0], i[1], i[2]],
-                &[i[3], i[4], i[5]],
-                i[6],
-                self.log_valid,
-            )
+        let (i, log_valid) = (self.inputs, self.log_valid);
+        self.filter
+            .step(|f| f.step(h, &[i[0], i[1], i[2]], &[i[3], i[4], i[5]], i[6], log_valid))
+            .ok_or_else(|| Refusal::error("no filter (internal error)"))?
             .map_err(|e| Refusal::error(format!("{e}; the step was not done")))
     }
 

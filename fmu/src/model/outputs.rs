@@ -1,7 +1,9 @@
 //! The filter of an instance and its outputs, computed lazily by group
 //! ([`Group`]: navigation, estimates, sigmas, Kalman status) and at most once per filter
-//! state: a host that reads a few outputs after each step pays only for their groups. Any
-//! mutable access to the filter invalidates every group.
+//! state: a host that reads a few outputs after each step pays only for their groups. A step
+//! that stays inside a grid interval (the core's [`Filter::grid_epoch`] unchanged) keeps the
+//! estimates, the Kalman status and the sigmas other than the attitude's, which change only
+//! at grid points; any other mutable access to the filter invalidates every group.
 
 use crate::fmi::{FmiState, Outcome, Refusal};
 use crate::model::variables::Wanted;
@@ -39,11 +41,18 @@ pub(super) fn group_bit(i: usize) -> u8 {
     GROUP_BITS[i]
 }
 
-/// Computes the groups in `groups` of `filter`'s solution into `s`.
-fn compute(filter: &Filter, groups: u8, s: &mut Solution) {
+const SIGMA: u8 = 1 << Group::Sigma.index();
+
+/// Computes the groups in `groups` of `filter`'s solution into `s`; with `sigma_kept`, the
+/// sigmas in `s` are those of the filter's grid epoch and only the attitude's are refreshed.
+fn compute(filter: &Filter, groups: u8, sigma_kept: bool, s: &mut Solution) {
     for g in Group::ALL {
         if groups & (1 << g.index()) != 0 {
-            filter.solution_group(g, s);
+            if g == Group::Sigma && sigma_kept {
+                filter.refresh_attitude_sigmas(&mut s.sigma);
+            } else {
+                filter.solution_group(g, s);
+            }
         }
     }
 }
@@ -56,12 +65,14 @@ pub(super) fn output(s: &Solution, i: usize) -> f64 {
 }
 
 /// The filter and its cached solution (`valid`: a bit per group whose values are those of
-/// the filter's current state).
+/// the filter's current state; `sigma_kept`: the sigmas in `solution` are those of the
+/// current grid epoch but for the attitude's).
 #[derive(Clone, Debug)]
 pub(super) struct FilterSlot {
     filter: Option<Filter>,
     solution: Solution,
     valid: u8,
+    sigma_kept: bool,
 }
 
 impl Default for FilterSlot {
@@ -77,6 +88,7 @@ impl FilterSlot {
             filter,
             solution: Solution::default(),
             valid: 0,
+            sigma_kept: false,
         }
     }
 
@@ -85,10 +97,21 @@ impl FilterSlot {
         self.filter.as_ref()
     }
 
-    /// The filter, for a change: every cached group is dropped.
-    pub(super) fn get_mut(&mut self) -> Option<&mut Filter> {
-        self.valid = 0;
-        self.filter.as_mut()
+    /// Runs `step` on the filter, keeping what a step inside a grid interval does not change
+    /// (see the module's documentation); `None` without a filter.
+    pub(super) fn step<R>(&mut self, step: impl FnOnce(&mut Filter) -> R) -> Option<R> {
+        let filter = self.filter.as_mut()?;
+        let epoch = filter.grid_epoch();
+        let r = step(filter);
+        if filter.grid_epoch() == epoch {
+            let estimates_kf = (1 << Group::Estimates.index()) | (1 << Group::Kf.index());
+            self.sigma_kept |= self.valid & SIGMA != 0;
+            self.valid &= estimates_kf;
+        } else {
+            self.valid = 0;
+            self.sigma_kept = false;
+        }
+        Some(r)
     }
 
     /// The solution, with the `wanted` groups current: the filter's (cached), or without a
@@ -101,8 +124,10 @@ impl FilterSlot {
     ) -> Outcome<Cow<'_, Solution>> {
         match &self.filter {
             Some(f) => {
-                compute(f, wanted.groups & !self.valid, &mut self.solution);
+                let missing = wanted.groups & !self.valid;
+                compute(f, missing, self.sigma_kept, &mut self.solution);
                 self.valid |= wanted.groups;
+                self.sigma_kept &= missing & SIGMA == 0;
                 Ok(Cow::Borrowed(&self.solution))
             }
             None => {
@@ -110,7 +135,7 @@ impl FilterSlot {
                     Refusal::error(format!("outputs cannot be computed in state {state}: {e}"))
                 })?;
                 let mut s = Solution::default();
-                compute(&f, wanted.groups, &mut s);
+                compute(&f, wanted.groups, false, &mut s);
                 Ok(Cow::Owned(s))
             }
         }
