@@ -198,14 +198,19 @@ pub fn quat_from_euler(euler: &Vector3<f64>) -> Quat {
 
 /// Jacobian `∂(roll, pitch, heading)/∂q` (3×4) of [`euler_from_quat`], through the DCM.
 pub fn euler_jacobian(q: &Quat) -> Matrix3x4<f64> {
-    euler_and_jacobian(q).1
+    euler_jacobian_of_dcm(q, &dcm(q))
 }
 
 /// Roll, pitch, heading \[rad\] of `q` ([`euler_from_quat`]) and their Jacobian
-/// ([`euler_jacobian`]) from one DCM, with only the five DCM entries the angles use and their
-/// partials: `∂C_ab/∂q_i = (∂M_ab/∂q_i − 2 q_i C_ab)/|q|²` ([`dcm_partials`]).
+/// ([`euler_jacobian`]) from one DCM.
 pub fn euler_and_jacobian(q: &Quat) -> (Vector3<f64>, Matrix3x4<f64>) {
     let c = dcm(q);
+    (euler_from_dcm(&c), euler_jacobian_of_dcm(q, &c))
+}
+
+/// [`euler_jacobian`] given the DCM `c` of `q`, with only the five DCM entries the angles use
+/// and their partials: `∂C_ab/∂q_i = (∂M_ab/∂q_i − 2 q_i C_ab)/|q|²` ([`dcm_partials`]).
+fn euler_jacobian_of_dcm(q: &Quat, c: &Matrix3<f64>) -> Matrix3x4<f64> {
     let n = q.norm_squared();
     let (q0, q1, q2, q3) = (q[0], q[1], q[2], q[3]);
     // ∂M_ab/∂q for the entries (0,0), (1,0), (2,0), (2,1), (2,2) of the quadratic form.
@@ -228,7 +233,7 @@ pub fn euler_and_jacobian(q: &Quat) -> (Vector3<f64>, Matrix3x4<f64>) {
         j[(1, i)] = -d(2, i) / pn;
         j[(2, i)] = (c00 * d(1, i) - c10 * d(0, i)) / hn;
     }
-    (euler_from_dcm(&c), j)
+    j
 }
 
 /// Jacobian `∂q/∂(roll, pitch, heading)` (4×3) of [`quat_from_euler`] (central differences of
