@@ -40,6 +40,8 @@ INPUTS = {
     "log.speed": ("Real", "m/s", None),
     "log.valid": ("Boolean", None, True),
 }
+#: Integer outputs that must be there (counters and the status; others may be added: every
+#: Integer output is a unitless kf.* quantity, every other output a Real with a unit).
 INTEGER_OUTPUTS = {"kf.updates", "kf.rejected", "kf.status"}
 
 
@@ -180,11 +182,17 @@ def test_model_description_contract(package, short_scenario):
         assert (v.type, v.variability, v.initial) == ("Real", "fixed", "exact"), name
         assert v.start is not None and v.unit is not None, name
 
-    # Outputs: exactly the core's OUTPUTS, in its order; Integer for the counters and status.
+    # Outputs: exactly the core's OUTPUTS, in its order; Integer for the counters and status
+    # (kf.*, no unit), Real with a unit for everything else.
     assert package.outputs == short_scenario.ref_names[1:]
+    integers = {n for n in package.outputs if package.var(n).type == "Integer"}
+    assert integers >= INTEGER_OUTPUTS
     for name in package.outputs:
         v = package.var(name)
-        assert v.type == ("Integer" if name in INTEGER_OUTPUTS else "Real"), name
+        if name in integers:
+            assert name.startswith("kf.") and v.unit is None, name
+        else:
+            assert v.type == "Real" and v.unit is not None, name
         assert raw[name].get("initial", "calculated") == "calculated" and v.start is None, name
     assert len(md.outputs) == len(package.outputs)
 
