@@ -2,7 +2,7 @@
  * bench_fmu_host.c: a minimal FMI 2.0 Co-Simulation master that times EmLogIns.fmu over a
  * whole simulated scenario through the FMI C interface, for tools/bench.
  *
- *     bench_fmu_host FMU_DIR INPUTS.csv PARAMS.txt [REPEATS [full]]
+ *     bench_fmu_host FMU_DIR INPUTS.csv PARAMS.txt [REPEATS [full|ten|none]]
  *
  * FMU_DIR is the unzipped FMU (modelDescription.xml, binaries/linux64/EmLogIns.so). The host
  * dlopens the .so, resolves the FMI functions, and reads from modelDescription.xml the GUID
@@ -14,13 +14,17 @@
  * Each repeat instantiates, sets up (start 0, no stop time), sets the parameters, enters and
  * exits Initialization Mode, then for every row: fmi2SetReal (7 inputs), fmi2SetBoolean
  * (log.valid), fmi2DoStep(t, h = the row's dt), fmi2GetReal (all Real outputs) and
- * fmi2GetInteger (all Integer outputs); only that loop is timed (CLOCK_MONOTONIC). A second
- * series of repeats ("step only") leaves out the two Get calls, to show what reading the
- * outputs costs (not run when the 5th argument is "full", e.g. for a profile). REPEATS
- * defaults to 5; the best is the figure of merit.
+ * fmi2GetInteger (all Integer outputs); only that loop is timed (CLOCK_MONOTONIC). That is
+ * the series "full". Two more series of repeats follow: "ten", the same loop reading only
+ * the first ten navigation outputs (value references 2000-2009, nav.latitude .. nav.q0, all
+ * Real) in one fmi2GetReal call and no fmi2GetInteger — a host that reads a few outputs per
+ * step, which the FMU serves by computing only their output group — and "none" ("step
+ * only"), without any Get call, to show what reading the outputs costs. A 5th argument runs
+ * that one series alone (e.g. for a profile). REPEATS defaults to 5; the best of each series
+ * is its figure of merit.
  *
- * Prints one JSON object with both series and the final outputs' position (all repeats must
- * agree).
+ * Prints one JSON object with every series run ("full", "ten_outputs", "step_only") and the
+ * final outputs' position (all repeats of all series must agree).
  *
  * Build: cc -O2 -std=c99 tools/bench-hosts/bench_fmu_host.c -ldl -o bench_fmu_host
  */
@@ -257,24 +261,33 @@ int main(int argc, char **argv) {
     fmi2ValueReference valid_vr;
     fmi2ValueReference real_out[MAX_VARS];
     fmi2ValueReference int_out[MAX_VARS];
+    fmi2ValueReference ten_out[10];
     fmi2Real real_val[MAX_VARS];
     fmi2Integer int_val[MAX_VARS];
-    int modes = 2;
+    /* The series: 0 full (all outputs), 1 ten (vr 2000-2009), 2 none (step only). */
+    static const char *SERIES[3] = {"full", "ten", "none"};
+    int first_mode = 0;
+    int last_mode = 2;
     int n_real_out = 0;
     int n_int_out = 0;
-    double times[2][64];
+    double times[3][64];
     double final_lat = 0.0;
     double final_lon = 0.0;
     double sim_seconds = 0.0;
     int lat_index = -1;
     int lon_index = -1;
 
-    if (argc < 4 || argc > 6 || (argc == 6 && strcmp(argv[5], "full") != 0)) {
-        fprintf(stderr, "usage: bench_fmu_host FMU_DIR INPUTS.csv PARAMS.txt [REPEATS [full]]\n");
-        return 2;
-    }
     if (argc == 6) {
-        modes = 1;
+        for (mode = 0; mode < 3; ++mode) {
+            if (strcmp(argv[5], SERIES[mode]) == 0) {
+                first_mode = last_mode = mode;
+            }
+        }
+    }
+    if (argc < 4 || argc > 6 || (argc == 6 && first_mode != last_mode)) {
+        fprintf(stderr,
+                "usage: bench_fmu_host FMU_DIR INPUTS.csv PARAMS.txt [REPEATS [full|ten|none]]\n");
+        return 2;
     }
     if (argc >= 5) {
         repeats = atoi(argv[4]);
@@ -322,6 +335,22 @@ int main(int argc, char **argv) {
         fprintf(stderr, "bench_fmu_host: no nav.latitude/nav.longitude outputs\n");
         return 1;
     }
+    for (k = 0; k < 10; ++k) {
+        int found = 0;
+        for (r = 0; r < model.n; ++r) {
+            const Var *v = &model.vars[r];
+            if (v->vr == 2000 + k && strcmp(v->causality, "output") == 0 &&
+                strcmp(v->type, "Real") == 0) {
+                found = 1;
+            }
+        }
+        if (!found) {
+            fprintf(stderr, "bench_fmu_host: value reference %zu is not a Real output\n",
+                    2000 + k);
+            return 1;
+        }
+        ten_out[k] = (fmi2ValueReference)(2000 + k);
+    }
     params.model = &model;
     if (bench_read_params(argv[3], collect_param, &params) != 0 ||
         bench_read_inputs(argv[2], &rows, &n) != 0) {
@@ -355,7 +384,7 @@ int main(int argc, char **argv) {
     callbacks.componentEnvironment = NULL;
     snprintf(resources, sizeof resources, "file://%s/resources", argv[1]);
 
-    for (mode = 0; mode < modes; ++mode) {
+    for (mode = first_mode; mode <= last_mode; ++mode) {
         for (r = 0; r < repeats; ++r) {
             double t = 0.0;
             double t0;
@@ -396,11 +425,15 @@ int main(int argc, char **argv) {
                     fprintf(stderr, "bench_fmu_host: get at row %zu failed\n", k);
                     return 1;
                 }
+                if (mode == 1 && fmi.get_real(c, ten_out, 10, real_val) != fmi2OK) {
+                    fprintf(stderr, "bench_fmu_host: get (ten) at row %zu failed\n", k);
+                    return 1;
+                }
             }
             t1 = bench_now();
             times[mode][r] = t1 - t0;
             CHECK(fmi.get_real(c, real_out, (size_t)n_real_out, real_val), "fmi2GetReal");
-            if (mode == 0 && r == 0) {
+            if (mode == first_mode && r == 0) {
                 final_lat = real_val[lat_index];
                 final_lon = real_val[lon_index];
             } else if (real_val[lat_index] != final_lat || real_val[lon_index] != final_lon) {
@@ -414,14 +447,16 @@ int main(int argc, char **argv) {
     }
     printf("{\"program\": \"bench_fmu_host\", \"inputs\": \"%s\", \"samples\": %zu, "
            "\"simulated_s\": %.9g, \"repeats\": %d, \"real_outputs\": %d, "
-           "\"integer_outputs\": %d, \"parameters_set\": %d, \"full\": {",
-           argv[2], n, sim_seconds, repeats, n_real_out, n_int_out, params.n);
-    bench_print_times(stdout, times[0], repeats);
-    printf("}");
-    if (modes == 2) {
-        printf(", \"step_only\": {");
-        bench_print_times(stdout, times[1], repeats);
-        printf("}");
+           "\"integer_outputs\": %d, \"parameters_set\": %d, \"ten_outputs_vr\": [%u, %u]",
+           argv[2], n, sim_seconds, repeats, n_real_out, n_int_out, params.n, ten_out[0],
+           ten_out[9]);
+    {
+        static const char *KEYS[3] = {"full", "ten_outputs", "step_only"};
+        for (mode = first_mode; mode <= last_mode; ++mode) {
+            printf(", \"%s\": {", KEYS[mode]);
+            bench_print_times(stdout, times[mode], repeats);
+            printf("}");
+        }
     }
     printf(", \"final\": {\"latitude\": %.17g, \"longitude\": %.17g}}\n", final_lat, final_lon);
     dlclose(so);

@@ -132,14 +132,22 @@ def bounds_section(figures):
                  "are not used because they would change the results.")
         out.append(line)
     full, only = val("fmu_host_us"), val("fmu_host_step_only_us")
+    n_out = val("fmu_host_outputs")
     if full and only:
         out.append(f"- **FMU from a C host.** The target is {1e6 * 0.01 / 50_000:.2f} us per "
                    f"step; the step takes {full:.3f} us, of which SetReal + SetBoolean + DoStep "
                    f"take {only:.3f} us ({0.01e6 / only:,.0f} x real time on their own) and "
-                   f"reading the 42 outputs {full - only:.3f} us: the solution (Euler angles "
-                   f"with two atan2 and an asin, 14 sigmas, the attitude sigmas through the "
-                   f"Euler Jacobian) is computed once per step and cached, then each value is "
-                   f"dispatched by its value reference.")
+                   f"reading the {n_out or 'all'} outputs {full - only:.3f} us: the solution "
+                   f"(Euler angles with two atan2 and an asin, the sigmas, the attitude sigmas "
+                   f"through the Euler Jacobian) is computed lazily by output group and cached; "
+                   f"a step inside a grid interval keeps the groups it does not change (the "
+                   f"estimates, the Kalman status, the sigmas but the attitude's); then each "
+                   f"value is dispatched by its value reference.")
+    r1, r2 = val("target_fmu_ten_vs_capi_solution"), val("target_fmu_full_vs_capi_step")
+    for r, lim, what in [(r1, 1.5, "reading 10 outputs against the C ABI's step + solution"),
+                         (r2, 2.5, "reading all outputs against the C ABI's step alone")]:
+        if r is not None and r > lim:
+            out.append(f"- **FMU {what}.** {r:.2f} x, target {lim} x.")
     rp = val("ratio_pyins")
     native = val("paper_scenario_1500s_100hz_rtf")
     if rp and native:
@@ -379,6 +387,13 @@ def main():
             "CLOCK_MONOTONIC, best of 5")
         add("C ABI", name + "_ns", f"emlog_ins_step from C, {rate} Hz: time per sample",
             t / r["samples"] * 1e9, "ns", "best time / samples")
+        if "step_solution" in r:
+            ts = r["step_solution"]["best_s"]
+            add("C ABI", name + "_solution_ns",
+                f"emlog_ins_step + emlog_ins_solution from C, {rate} Hz: time per sample", ts /
+                r["samples"] * 1e9, "ns",
+                "bench_capi.c series \"step + solution\": the whole solution read after every "
+                "step, best of 5")
         if rate == 100 and native_rtf_100:
             add("C ABI", "capi_overhead", "C ABI time / native time (100 Hz)",
                 native_rtf_100 / rtf, "ratio",
@@ -400,6 +415,16 @@ def main():
             ">= 50,000", rtf >= 50_000)
         add("FMU", "fmu_host_us", "FMU through a C host: time per step (all 5 calls)",
             fmu_host_step_s * 1e6, "us", "best time / steps")
+        add("FMU", "fmu_host_outputs", "FMU through a C host: outputs read per step (all)",
+            fh["real_outputs"] + fh["integer_outputs"], "outputs",
+            "every Real and Integer output of modelDescription.xml")
+        if "ten_outputs" in fh:
+            tt = fh["ten_outputs"]["best_s"]
+            lo, hi = fh.get("ten_outputs_vr", [2000, 2009])
+            add("FMU", "fmu_host_ten_us",
+                f"FMU through a C host reading 10 Real outputs (vr {lo}-{hi}, one GetReal, no "
+                "GetInteger): time per step", tt / fh["samples"] * 1e6, "us",
+                "bench_fmu_host.c series \"ten\", best of 5")
         if "step_only" in fh:
             ts = fh["step_only"]["best_s"]
             add("FMU", "fmu_host_step_only_us",
@@ -426,6 +451,62 @@ def main():
         add("FMU", "fmpy_null_us", "Python floor: 5 ctypes calls of a trivial C function",
             fp["null"]["best_s"] / fp["samples"] * 1e6, "us",
             "fmi2GetTypesPlatform x 5 per step")
+
+    # ---- the FMU against the C ABI (the issue's targets), wall time and instructions
+    capi = load(os.path.join(raw, "capi_100hz.json"))
+    mixes = {k: load(os.path.join(raw, f"mix_{k}.json"))
+             for k in ("fmu", "fmu_ten", "fmu_none", "capi", "capi_solution")}
+
+    def ips(k):
+        m = mixes[k]
+        return None if m is None else m["instructions_per_sample_all"]
+
+    if fh is not None and capi is not None:
+        per_step = lambda series: fh[series]["best_s"] / fh["samples"]  # noqa: E731
+        capi_step = capi["best_s"] / capi["samples"]
+        if "ten_outputs" in fh and "step_solution" in capi:
+            capi_sol = capi["step_solution"]["best_s"] / capi["samples"]
+            ratio = per_step("ten_outputs") / capi_sol
+            add("FMU vs C ABI", "target_fmu_ten_vs_capi_solution",
+                "FMU reading 10 outputs per step / C ABI step + solution (100 Hz)", ratio,
+                "ratio", "bench_fmu_host.c series \"ten\" / bench_capi.c series \"step + "
+                "solution\", best of 5 each, same run, same 1500 s inputs", "<= 1.5",
+                ratio <= 1.5)
+        ratio = per_step("full") / capi_step
+        add("FMU vs C ABI", "target_fmu_full_vs_capi_step",
+            "FMU reading all outputs per step / C ABI step alone (100 Hz)", ratio, "ratio",
+            "bench_fmu_host.c series \"full\" / bench_capi.c series \"step only\", best of 5 "
+            "each, same run, same 1500 s inputs", "<= 2.5", ratio <= 2.5)
+        if "step_only" in fh:
+            add("FMU vs C ABI", "fmu_none_vs_capi_step",
+                "FMU without Get calls / C ABI step alone (100 Hz)",
+                per_step("step_only") / capi_step, "ratio",
+                "bench_fmu_host.c series \"none\" / bench_capi.c \"step only\": the FMI "
+                "layer's cost without outputs")
+    for key, label, num, den, how in [
+        ("instr_ratio_fmu_ten_vs_capi_solution",
+         "instructions per step: FMU reading 10 outputs / C ABI step + solution", "fmu_ten",
+         "capi_solution", "callgrind over the first 300 s: SetReal, SetBoolean, DoStep, "
+         "GetReal (10) / emlog_ins_step + emlog_ins_solution (load-independent check of the "
+         "first target)"),
+        ("instr_ratio_fmu_full_vs_capi_step",
+         "instructions per step: FMU reading all outputs / C ABI step alone", "fmu", "capi",
+         "callgrind: the 5 FMI calls over 300 s / emlog_ins_step over 1500 s "
+         "(load-independent check of the second target)"),
+    ]:
+        if ips(num) and ips(den):
+            add("FMU vs C ABI", key, label, ips(num) / ips(den), "ratio", how)
+    for key, label, k in [
+        ("fmu_ten_instr_per_step", "instructions per step, FMU reading 10 outputs (4 calls)",
+         "fmu_ten"),
+        ("fmu_none_instr_per_step", "instructions per step, FMU without Get calls (3 calls)",
+         "fmu_none"),
+        ("capi_solution_instr_per_step",
+         "instructions per step, C ABI step + solution (2 calls)", "capi_solution"),
+    ]:
+        if ips(k):
+            add("FMU vs C ABI", key, label, ips(k), "instructions",
+                "callgrind over the first 300 s at 100 Hz")
 
     # ---- python-ins
     pi = load(os.path.join(raw, "pyins.json"))
@@ -708,6 +789,8 @@ def main():
             v, t = f["value"], f["target"]
             num = float(re.sub(r"[^\d.]", "", t)) if t and re.search(r"\d", t) else None
             by = f" — {num / v:.2f}x short" if num and v and t.startswith(">=") else ""
+            if num and v and t.startswith("<="):
+                by = f" — {v / num:.2f}x over"
             md.append(f"- {f['quantity']}: {fmt(v)} {f['unit']}, target {t}{by}")
         md.append("")
         md.extend(bounds_section(figures))
