@@ -13,6 +13,11 @@ from emlog_ins_tools import paper_run as paper_module
 from helpers import PAPER_DURATION, assert_matches, start
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+#: The estimation-percentage keys of summary.json, in the table's order (the contract).
+SUMMARY_KEYS = (
+    "gyro_bias_x", "gyro_bias_y", "gyro_bias_z", "accel_bias_x", "accel_bias_y", "current_north",
+    "current_east", "log_scale_factor", "log_bias", "roll", "pitch", "heading",
+)  # fmt: skip
 FIGURES = (
     "fig1_roll_sigma.png",
     "fig2_pitch_sigma.png",
@@ -24,11 +29,11 @@ FIGURES = (
 
 
 @pytest.fixture(scope="module")
-def paper_run(fmu_path, paper_scenario, tmp_path_factory):
+def paper_run(fmu_path, tools_bin, paper_scenario, tmp_path_factory):
     """emlog_ins_tools.paper_run on the full 1500 s paper scenario (75,000 steps), with the figures."""
     out = tmp_path_factory.mktemp("paper_out")
     t0 = time.perf_counter()
-    summary = paper_module.run(fmu_path, paper_scenario.dir, out, figures=True)
+    summary = paper_module.run(fmu_path, paper_scenario.dir, out, figures=True, tools=tools_bin)
     return out, summary, time.perf_counter() - t0
 
 
@@ -44,15 +49,17 @@ def test_paper_scenario_through_the_fmu_matches_the_core_run(paper_run, paper_sc
     assert data[-1, 0] == pytest.approx(PAPER_DURATION, abs=1e-9)
 
 
-def test_paper_summary_follows_the_contract(paper_run, paper_scenario, package):
+def test_paper_summary_follows_the_contract(paper_run, paper_scenario, package, tools_bin, tmp_path):
     out, summary, _ = paper_run
-    on_disk = json.loads((out / "summary.json").read_text())
+    text = (out / "summary.json").read_text()
+    on_disk = json.loads(text)
     assert on_disk == json.loads(json.dumps(summary))
-    assert set(on_disk) >= {"estimation_percent", "paper", "assumptions"}
-    keys = set(paper_module.SUMMARY_KEYS)
-    assert set(on_disk["estimation_percent"]) == {"500", "1200"}
+    assert text == json.dumps(on_disk, indent=2) + "\n", "summary.json is json.dumps(..., indent=2)"
+    assert list(on_disk) == ["estimation_percent", "paper", "assumptions"]
+    keys = set(SUMMARY_KEYS)
+    assert list(on_disk["estimation_percent"]) == ["500", "1200"]
     for t in ("500", "1200"):
-        assert set(on_disk["estimation_percent"][t]) == keys
+        assert tuple(on_disk["estimation_percent"][t]) == SUMMARY_KEYS
     assert on_disk["paper"] == {
         "500": {"gyro_bias_x": 90.0, "gyro_bias_y": 90.0, "current_north": 50.0, "current_east": 50.0,
                 "accel_bias_x": 33.0, "accel_bias_y": 33.0, "gyro_bias_z": 10.0},
@@ -82,11 +89,19 @@ def test_paper_summary_follows_the_contract(paper_run, paper_scenario, package):
         for key in keys:
             expect = 100.0 * (1.0 - sc.ref[k, col[f"sigma.{key}"]] / sigma0[f"sigma.{key}"])
             assert on_disk["estimation_percent"][str(t)][key] == pytest.approx(expect, abs=1e-3), (t, key)
-    # The table prints every key against the paper.
-    table = paper_module.paper_table(on_disk)
-    for key in keys:
-        assert key in table
-    assert "paper 500" in table and "ours 1200" in table
+    # The CLI's summarize on the run's time series and these sigma(0) gives the same
+    # percentages, and its table prints every key against the paper.
+    sigma0_csv = tmp_path / "sigma0.csv"
+    paper_module.write_timeseries(sigma0_csv, np.zeros(1), package.outputs, np.array([[sigma0[n] for n in package.outputs]]))
+    again = tmp_path / "summary.json"
+    table = paper_module.summarize(tools_bin, out / "timeseries.csv", sigma0_csv, again)
+    redone = json.loads(again.read_text())
+    assert redone["estimation_percent"] == on_disk["estimation_percent"]
+    assert redone["paper"] == on_disk["paper"] and "assumptions" not in redone
+    lines = table.splitlines()
+    assert lines[0].endswith(", " + paper_module.TITLE)
+    assert lines[1].split() == ["quantity", "paper", "500", "ours", "500", "paper", "1200", "ours", "1200"]
+    assert [line.split()[0] for line in lines[2:]] == list(SUMMARY_KEYS)
 
 
 def test_paper_figures_are_written(paper_run):

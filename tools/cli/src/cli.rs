@@ -1,5 +1,6 @@
 //! The command line: the subcommands and their options (clap).
 
+use crate::summary::DEFAULT_TITLE;
 use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
 use emlog_ins_core::config::{find_parameter, Config};
@@ -34,6 +35,9 @@ pub enum Command {
     Simulate(SimulateArgs),
     /// The core filter on an inputs CSV: every output after every step, into --out.
     Replay(ReplayArgs),
+    /// The paper's summary of a run from its time series: summary.json (--out) as `paper`
+    /// writes it, from the run's sigma.* columns, and the table on stdout.
+    Summarize(SummarizeArgs),
 }
 
 /// The configuration options shared by `paper`, `montecarlo` and `simulate`.
@@ -156,6 +160,29 @@ pub struct ReplayArgs {
     #[arg(long, value_name = "FILE")]
     pub params: PathBuf,
     /// Output CSV.
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+}
+
+/// Options of `summarize`.
+#[derive(Debug, Args)]
+pub struct SummarizeArgs {
+    /// Time series CSV: `time` [s], then outputs by name, among them `sigma.KEY` of every
+    /// key of the summary (a run's timeseries.csv, or `replay`'s output).
+    #[arg(long, value_name = "FILE")]
+    pub timeseries: PathBuf,
+    /// The sigmas at time 0: a CSV of the same columns and one row, the outputs right after
+    /// initialisation.
+    #[arg(long = "sigma0", value_name = "FILE")]
+    pub sigma0: PathBuf,
+    /// A JSON object to write as summary.json's "assumptions", as its text (re-indented), so
+    /// that its numbers keep the writer's spelling.
+    #[arg(long, value_name = "FILE")]
+    pub assumptions: Option<PathBuf>,
+    /// The table's title, after "Estimation 100*(1 - sigma(t)/sigma(0)) [%], ".
+    #[arg(long, value_name = "TEXT", default_value = DEFAULT_TITLE)]
+    pub title: String,
+    /// Output summary.json.
     #[arg(long, value_name = "FILE")]
     pub out: PathBuf,
 }

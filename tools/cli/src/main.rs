@@ -5,6 +5,7 @@
 //! emlog-ins-tools montecarlo --runs N --seed S --out DIR [--duration S] [--threads K] [--sideslip SIGMA] [--set NAME=VALUE]...
 //! emlog-ins-tools simulate --out DIR [--seed S] [--duration S] [--rate HZ] [--ideal] [--set NAME=VALUE]...
 //! emlog-ins-tools replay --inputs FILE --params FILE --out FILE
+//! emlog-ins-tools summarize --timeseries FILE --sigma0 FILE --out FILE [--assumptions FILE] [--title TEXT]
 //! ```
 //!
 //! `emlog-ins-tools COMMAND --help` describes each option. A usage error exits with status 2
@@ -17,6 +18,8 @@ mod montecarlo;
 mod paper;
 mod replay;
 mod simulate;
+mod summarize;
+mod summary;
 
 use clap::Parser;
 use cli::{Cli, Command};
@@ -28,6 +31,7 @@ fn main() -> ExitCode {
         Command::Montecarlo(a) => montecarlo::run(&a),
         Command::Simulate(a) => simulate::run(&a),
         Command::Replay(a) => replay::run(&a),
+        Command::Summarize(a) => summarize::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

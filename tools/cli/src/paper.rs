@@ -2,20 +2,16 @@
 
 use crate::cli::PaperArgs;
 use crate::io::{out_dir, params_json, plain, sci, write_json, write_text, CsvOut};
+use crate::summary::{self, AtTimes, Percentages, DEFAULT_TITLE, TABLE_TIMES};
 use anyhow::{ensure, Result};
 use emlog_ins_core::analysis::{
-    covariance_analysis, estimation_percent, record_at, sigma_by_key, sigma_quantities,
-    summary_keys, SigmaRecord, PAPER_PERCENT,
+    covariance_analysis, record_at, sigma_by_key, sigma_quantities, SigmaRecord,
 };
 use emlog_ins_core::config::{Config, Quantity, QuaternionBlock};
-use emlog_ins_core::solution::{QuantityKind, QuantitySpec};
+use emlog_ins_core::solution::{QuantityKind, QuantitySpec, SigmaSolution};
 use emlog_ins_core::units::{ARCMIN, DEG, DEG_PER_HOUR, FOOT};
 use serde_json::{json, Map, Value};
-use std::fmt::Write as _;
 use std::path::Path;
-
-/// The times of the paper's table \[s\].
-const TABLE_TIMES: [u32; 2] = [500, 1200];
 
 /// Runs `paper`.
 pub fn run(args: &PaperArgs) -> Result<()> {
@@ -29,8 +25,9 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         "--duration must be at least 1200 s (the paper reports 500 s and 1200 s)"
     );
     let records = covariance_analysis(&cfg, args.duration, 1.0)?;
-    let summary = summary(&cfg, &records);
-    let table = paper_table(&summary);
+    let ours = estimation(&records);
+    let summary = summary_json(&cfg, &ours);
+    let table = summary::table(DEFAULT_TITLE, &ours);
     let paths = ["summary.json", "sigma.csv", "paper_table.txt"].map(|f| dir.join(f));
     write_json(&paths[0], &summary)?;
     write_sigma_csv(&paths[1], &records)?;
@@ -45,41 +42,42 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     Ok(())
 }
 
-/// The summary.json document: our estimation percentages, the paper's, the assumptions.
-fn summary(cfg: &Config, records: &[SigmaRecord]) -> Value {
+/// Our estimation percentages at the table's times, σ(0) the first record's.
+fn estimation(records: &[SigmaRecord]) -> AtTimes {
+    fn by_key(s: &SigmaSolution, k: &str) -> f64 {
+        sigma_by_key(s, k).expect("summary key")
+    }
     let s0 = records[0].sigma;
-    let mut est = Map::new();
-    for t in TABLE_TIMES {
-        let r = record_at(records, t as f64);
-        let mut m = Map::new();
-        for k in summary_keys() {
-            let p = estimation_percent(
-                sigma_by_key(&s0, k).expect("key"),
-                sigma_by_key(&r.sigma, k).expect("key"),
-            );
-            m.insert(k.to_owned(), json!(round3(p)));
-        }
-        est.insert(t.to_string(), Value::Object(m));
-    }
-    let mut paper = Map::new();
-    for t in TABLE_TIMES {
-        let mut m = Map::new();
-        for (k, tt, p) in PAPER_PERCENT {
-            if tt == t {
-                m.insert(k.to_owned(), json!(p));
-            }
-        }
-        paper.insert(t.to_string(), Value::Object(m));
-    }
-    json!({
-        "estimation_percent": est,
-        "paper": paper,
-        "assumptions": assumptions(cfg),
-    })
+    TABLE_TIMES
+        .iter()
+        .map(|&t| {
+            let r = record_at(records, t as f64);
+            (
+                t,
+                summary::percentages(|k| by_key(&s0, k), |k| by_key(&r.sigma, k)),
+            )
+        })
+        .collect()
 }
 
-fn round3(x: f64) -> f64 {
-    (x * 1000.0).round() / 1000.0
+/// Percentages at times as a JSON object of objects, by time then key.
+fn at_times_json(at: &AtTimes) -> Value {
+    let obj =
+        |m: &Percentages| Value::Object(m.iter().map(|&(k, p)| (k.to_owned(), json!(p))).collect());
+    Value::Object(
+        at.iter()
+            .map(|(t, m)| (t.to_string(), obj(m)))
+            .collect::<Map<_, _>>(),
+    )
+}
+
+/// The summary.json document: our estimation percentages, the paper's, the assumptions.
+fn summary_json(cfg: &Config, ours: &AtTimes) -> Value {
+    json!({
+        "estimation_percent": at_times_json(ours),
+        "paper": at_times_json(&summary::paper_figures()),
+        "assumptions": assumptions(cfg),
+    })
 }
 
 fn assumptions(cfg: &Config) -> Value {
@@ -103,38 +101,6 @@ fn assumptions(cfg: &Config) -> Value {
         },
         "parameters": params_json(cfg),
     })
-}
-
-/// The table of ours next to the paper's numbers (from a summary.json value): what `paper`
-/// prints and writes to paper_table.txt.
-pub fn paper_table(summary: &Value) -> String {
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "Estimation 100*(1 - sigma(t)/sigma(0)) [%], the paper's scenario"
-    );
-    let _ = writeln!(
-        s,
-        "{:<18} {:>10} {:>10} {:>10} {:>10}",
-        "quantity", "paper 500", "ours 500", "paper 1200", "ours 1200"
-    );
-    for k in summary_keys() {
-        let cell = |src: &str, t: &str| {
-            summary[src][t][k]
-                .as_f64()
-                .map_or("-".to_owned(), |v| format!("{v:.1}"))
-        };
-        let _ = writeln!(
-            s,
-            "{:<18} {:>10} {:>10} {:>10} {:>10}",
-            k,
-            cell("paper", "500"),
-            cell("estimation_percent", "500"),
-            cell("paper", "1200"),
-            cell("estimation_percent", "1200")
-        );
-    }
-    s
 }
 
 /// The display units of sigma.csv's extra columns, after the SI ones: every sigma of a

@@ -41,6 +41,7 @@ fn every_command_has_help_and_version() {
         ("montecarlo", "--threads"),
         ("simulate", "--ideal"),
         ("replay", "--params"),
+        ("summarize", "--sigma0"),
     ] {
         let help = ok(&[cmd, "--help"]);
         assert!(help.contains(option), "{cmd} --help: {help}");
@@ -187,4 +188,157 @@ fn paper_writes_the_table_it_prints() {
     let header = sigma.lines().next().unwrap();
     assert!(header.ends_with(",sigma_current_east_m_per_s,sigma_roll_arcmin,sigma_pitch_arcmin,sigma_heading_arcmin,sigma_gyro_bias_x_deg_per_h,sigma_gyro_bias_y_deg_per_h,sigma_gyro_bias_z_deg_per_h"), "{header}");
     assert_eq!(sigma.lines().count(), 1 + 1201);
+}
+
+/// The summary keys, in the table's order.
+const SUMMARY_KEYS: [&str; 12] = [
+    "gyro_bias_x",
+    "gyro_bias_y",
+    "gyro_bias_z",
+    "accel_bias_x",
+    "accel_bias_y",
+    "current_north",
+    "current_east",
+    "log_scale_factor",
+    "log_bias",
+    "roll",
+    "pitch",
+    "heading",
+];
+
+/// A CSV of `time`, an unused output, every `sigma.KEY`: one row per (time, sigma of every
+/// key but gyro_bias_z, sigma of gyro_bias_z).
+fn sigma_csv(path: &Path, rows: &[(f64, f64, f64)]) {
+    let header: Vec<String> = ["time".to_owned(), "nav.latitude".to_owned()]
+        .into_iter()
+        .chain(SUMMARY_KEYS.iter().map(|k| format!("sigma.{k}")))
+        .collect();
+    let mut text = header.join(",") + "\n";
+    for &(t, s, z) in rows {
+        let fields: Vec<String> = [t, 0.5]
+            .into_iter()
+            .chain(
+                SUMMARY_KEYS
+                    .iter()
+                    .map(|&k| if k == "gyro_bias_z" { z } else { s }),
+            )
+            .map(|x| format!("{x:.17e}"))
+            .collect();
+        text += &(fields.join(",") + "\n");
+    }
+    std::fs::write(path, text).unwrap();
+}
+
+#[test]
+fn summarize_writes_the_summary_of_a_time_series() {
+    let dir = scratch("summarize");
+    let (ts, s0, a, out) = (
+        dir.join("ts.csv"),
+        dir.join("s0.csv"),
+        dir.join("a.json"),
+        dir.join("summary.json"),
+    );
+    // The rows nearest 500 s and 1200 s are those at 499 s and 1199.5 s.
+    sigma_csv(
+        &ts,
+        &[
+            (250.0, 9.0, 9.0),
+            (499.0, 1.5, 2.0 / 3.0),
+            (501.5, 9.0, 9.0),
+            (1000.0, 9.0, 9.0),
+            (1199.5, 0.5, 1.0),
+            (1300.0, 9.0, 9.0),
+        ],
+    );
+    sigma_csv(&s0, &[(0.0, 2.0, 2.0)]);
+    // The assumptions keep their text: order, spelling of numbers, nesting.
+    std::fs::write(&a, "{\n  \"z\": 1e-05,\n  \"a\": [\n    1.0\n  ]\n}\n").unwrap();
+    let base = [
+        "summarize",
+        "--timeseries",
+        ts.to_str().unwrap(),
+        "--sigma0",
+        s0.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    // A later option overrides an earlier one.
+    fn with<'a>(base: &[&'a str], extra: &[&'a str]) -> Vec<&'a str> {
+        [base, extra].concat()
+    }
+    let stdout = ok(&with(
+        &base,
+        &["--assumptions", a.to_str().unwrap(), "--title", "a run"],
+    ));
+    let ours = |p500: &str, p1200: &str| {
+        let m = |z: &str, p: &str| {
+            SUMMARY_KEYS
+                .iter()
+                .map(|&k| format!("      \"{k}\": {}", if k == "gyro_bias_z" { z } else { p }))
+                .collect::<Vec<_>>()
+                .join(",\n")
+        };
+        format!(
+            "    \"500\": {{\n{}\n    }},\n    \"1200\": {{\n{}\n    }}",
+            m("66.667", p500),
+            m("50.0", p1200)
+        )
+    };
+    let expect = format!(
+        "{{\n  \"estimation_percent\": {{\n{}\n  }},\n  \"paper\": {{\n    \"500\": {{\n      \
+         \"gyro_bias_x\": 90.0,\n      \"gyro_bias_y\": 90.0,\n      \"current_north\": 50.0,\n      \
+         \"current_east\": 50.0,\n      \"accel_bias_x\": 33.0,\n      \"accel_bias_y\": 33.0,\n      \
+         \"gyro_bias_z\": 10.0\n    }},\n    \"1200\": {{\n      \"gyro_bias_z\": 50.0\n    }}\n  }},\n  \
+         \"assumptions\": {{\n    \"z\": 1e-05,\n    \"a\": [\n      1.0\n    ]\n  }}\n}}\n",
+        ours("25.0", "75.0")
+    );
+    assert_eq!(read(&out), expect);
+    let mut lines = stdout.lines();
+    assert_eq!(
+        lines.next(),
+        Some("Estimation 100*(1 - sigma(t)/sigma(0)) [%], a run")
+    );
+    assert_eq!(
+        lines.next(),
+        Some("quantity            paper 500   ours 500 paper 1200  ours 1200")
+    );
+    assert_eq!(
+        lines.next(),
+        Some("gyro_bias_x              90.0       25.0          -       75.0")
+    );
+    assert_eq!(lines.count(), SUMMARY_KEYS.len() - 1);
+
+    // Without assumptions, no "assumptions"; the default title is `paper`'s.
+    let stdout = ok(&with(&base, &[]));
+    assert!(
+        stdout.starts_with("Estimation 100*(1 - sigma(t)/sigma(0)) [%], the paper's scenario\n")
+    );
+    let json: serde_json::Value = serde_json::from_str(&read(&out)).unwrap();
+    assert!(json.get("assumptions").is_none());
+    assert_eq!(json["estimation_percent"]["1200"]["heading"], 75.0);
+
+    // A run that ends more than a sampling interval before 1200 s, a missing column, more
+    // than one row of sigma(0).
+    let short = dir.join("short.csv");
+    let rows: Vec<_> = (0..=10).map(|i| (100.0 * i as f64, 1.0, 1.0)).collect();
+    sigma_csv(&short, &rows);
+    let only_roll = dir.join("only_roll.csv");
+    std::fs::write(&only_roll, "time,sigma.roll\n0,1\n").unwrap();
+    let (short, only_roll) = (short.to_str().unwrap(), only_roll.to_str().unwrap());
+    for (extra, why) in [
+        (
+            vec!["--timeseries", short],
+            "covers 0..1000 s, not t = 1200 s",
+        ),
+        (vec!["--sigma0", only_roll], "no column sigma.gyro_bias_x"),
+        (
+            vec!["--sigma0", short],
+            "expected one row (the sigmas at time 0), found 11",
+        ),
+    ] {
+        let o = tools(&with(&base, &extra));
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {stderr}");
+        assert!(stderr.contains(why), "{extra:?}: {stderr}");
+    }
 }
