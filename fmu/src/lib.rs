@@ -47,11 +47,14 @@
 
 pub mod fmi;
 pub mod fmi2;
+pub mod fmi3;
 mod model;
 
 mod exports;
+mod exports3;
 
 pub use exports::*;
+pub use exports3::*;
 
 /// The GUID of this FMU, `{xxxxxxxx-xxxx-xxxx-xxxx-xxxxxxxxxxxx}`: that of the packaged
 /// `modelDescription.xml` ([`emlog_ins_model_description::guid`]), computed at build time.

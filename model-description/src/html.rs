@@ -2,7 +2,8 @@
 
 use crate::table::{display_unit_factor, format_real, unit_definitions, Start, Variable};
 use crate::{
-    guid, variables, DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, LOG_CATEGORIES, MODEL_IDENTIFIER,
+    guid, variables, FmiVersion, DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, INDEPENDENT_NAME,
+    INDEPENDENT_VR, LOG_CATEGORIES, MODEL_IDENTIFIER,
 };
 use std::fmt::Write;
 
@@ -92,9 +93,86 @@ Instances are independent (no global mutable state): several may run in one proc
 different threads.</p>
 "#;
 
-/// The documentation page: semantics, state, and a table of every variable with its causality,
-/// type, unit, display unit, start value and description.
+/// The FMI 2.0 paragraph on status queries, and what the FMI 3.0 page says instead.
+const STATUS_2: &str = "<li><b>Status queries</b>";
+const STATUS_3: &str = "<li><b>No events, no intermediate update</b>: <code>fmi3DoStep</code> \
+returns <code>eventHandlingNeeded</code>, <code>terminateSimulation</code> and \
+<code>earlyReturn</code> false and <code>lastSuccessfulTime</code> the new time; the FMU has no \
+Event Mode (<code>hasEventMode=false</code>: the Kalman updates happen inside the step on the \
+filter's own grid) and no intermediate update (a step is one transaction). The independent \
+variable <code>time</code> (value reference 3000) reads the current communication point. \
+Directional and adjoint derivatives, output derivatives, clocks, Configuration Mode and the \
+Model Exchange and Scheduled Execution functions are not supported (<code>fmi3Error</code>).</li>\n";
+
+/// The FMI 3.0 names of what the FMI 2.0 page mentions (applied in order; then every other
+/// `fmi2` prefix becomes `fmi3`).
+const FMI3_NAMES: &[(&str, &str)] = &[
+    ("FMI 2.0 Co-Simulation", "FMI 3.0 Co-Simulation"),
+    ("fmi2Instantiate", "fmi3InstantiateCoSimulation"),
+    ("fmi2GetFMUstate", "fmi3GetFMUState"),
+    ("fmi2SetFMUstate", "fmi3SetFMUState"),
+    ("fmi2SerializeFMUstate", "fmi3SerializeFMUState"),
+    ("fmi2DeSerializeFMUstate", "fmi3DeserializeFMUState"),
+    (
+        "this FMU's GUID",
+        "this FMU's instantiation token (the FMI 2.0 FMU's GUID)",
+    ),
+    ("other GUID", "other token"),
+    ("<p>GUID <code>", "<p>instantiationToken <code>"),
+];
+
+/// The documentation page of the FMI 2.0 FMU ([`documentation_html_for`]).
 pub fn documentation_html() -> String {
+    documentation_html_for(FmiVersion::V2)
+}
+
+/// The documentation page of the FMU of `version`: semantics, state, and a table of every
+/// variable with its causality, type, unit, display unit, start value and description. The
+/// FMI 3.0 page is the FMI 2.0 one with the FMI 3.0 function names, its paragraph on events,
+/// and the independent variable `time`.
+pub fn documentation_html_for(version: FmiVersion) -> String {
+    let page = documentation_html_2();
+    match version {
+        FmiVersion::V2 => page,
+        FmiVersion::V3 => {
+            let mut p = page;
+            if let Some(a) = p.find(STATUS_2) {
+                let b = a + p[a..].find("</li>\n").expect("the paragraph ends") + "</li>\n".len();
+                p.replace_range(a..b, STATUS_3);
+            }
+            for (from, to) in FMI3_NAMES {
+                p = p.replace(from, to);
+            }
+            p = p.replace("fmi2", "fmi3");
+            let time_row = format!(
+                "<tr><td>0</td><td><code>{INDEPENDENT_NAME}</code></td><td>{INDEPENDENT_VR}</td>\
+                 <td>independent</td><td>continuous</td><td>Float64</td><td>s</td><td></td>\
+                 <td></td><td></td><td>simulation time: the current communication point (FMI \
+                 3.0 only; read only)</td></tr>\n"
+            );
+            if let Some(a) = p.find("<h2>Variables</h2>") {
+                let row_end = a + p[a..].find("</tr>\n").expect("header row") + "</tr>\n".len();
+                p.insert_str(row_end, &time_row);
+            }
+            for t in ["Real", "Integer"] {
+                p = p.replace(
+                    &format!("<td>{t}</td>"),
+                    &format!("<td>{}</td>", fmi3_type(t)),
+                );
+            }
+            p
+        }
+    }
+}
+
+fn fmi3_type(t: &str) -> &'static str {
+    match t {
+        "Real" => "Float64",
+        _ => "Int32",
+    }
+}
+
+fn documentation_html_2() -> String {
     let vars = variables();
     let mut h = String::new();
     let _ = write!(

@@ -3,8 +3,12 @@
 //! The one table of the EmLogIns FMU's variables, and the three products made from it:
 //!
 //! - [`model_description_xml`]: the FMI 2.0 `modelDescription.xml` (written with quick-xml),
-//! - [`documentation_html`]: `documentation/index.html`, the interface as a readable table,
-//! - [`guid`]: the GUID, a fingerprint of the whole interface.
+//! - [`model_description_xml3`]: the FMI 3.0 `modelDescription.xml` of the same table
+//!   (`Float64`/`Int32`/`Boolean`, plus the independent variable `time` FMI 3.0 requires),
+//! - [`documentation_html`] / [`documentation_html_for`]: `documentation/index.html`, the
+//!   interface as a readable table, for either version,
+//! - [`guid`]: the GUID, a fingerprint of the whole interface (both descriptions); the FMI
+//!   3.0 `instantiationToken` is the same string.
 //!
 //! The FMU crate dispatches `fmi2Get*`/`fmi2Set*` through the same table ([`lookup`],
 //! [`Variable::role`]), so the binary and the XML cannot drift apart.
@@ -31,20 +35,49 @@
 mod html;
 mod table;
 mod xml;
+mod xml3;
 
-pub use html::documentation_html;
+pub use html::{documentation_html, documentation_html_for};
 pub use table::{
     display_unit_factor, lookup, roles, unit_definitions, variables, Causality, DisplayUnit,
     Initial, LookupError, Role, Start, UnitDefinition, VarType, Variability, Variable,
-    LOG_VALID_VR, OUTPUT_VR_BASE, PARAMETER_VR_BASE,
+    INDEPENDENT_NAME, INDEPENDENT_VR, LOG_VALID_VR, OUTPUT_VR_BASE, PARAMETER_VR_BASE,
 };
 pub use xml::{guid_for, model_description_xml, model_description_xml_for};
+pub use xml3::{fmi3_type_name, model_description_xml3, model_description_xml3_for};
 
 pub use emlog_ins_core::config::PARAMETERS;
 pub use emlog_ins_core::filter::INPUT_NAMES;
 pub use emlog_ins_core::solution::OUTPUTS;
 
 use std::sync::OnceLock;
+
+/// An FMI version this crate writes a model description for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum FmiVersion {
+    /// FMI 2.0 (`fmi2*`, `guid`, `binaries/linux64`).
+    V2,
+    /// FMI 3.0 (`fmi3*`, `instantiationToken`, `binaries/x86_64-linux`).
+    V3,
+}
+
+impl FmiVersion {
+    /// `"2.0"` or `"3.0"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            FmiVersion::V2 => "2.0",
+            FmiVersion::V3 => "3.0",
+        }
+    }
+
+    /// The name of a variable type in this version (`Real` / `Float64`, …).
+    pub fn type_name(self, t: VarType) -> &'static str {
+        match self {
+            FmiVersion::V2 => t.xml_name(),
+            FmiVersion::V3 => fmi3_type_name(t),
+        }
+    }
+}
 
 /// The FMI model identifier (also the model name and the shared library's base name).
 pub const MODEL_IDENTIFIER: &str = "EmLogIns";

@@ -13,6 +13,11 @@ pub const LOG_VALID_VR: u32 = INPUT_NAMES.len() as u32;
 pub const PARAMETER_VR_BASE: u32 = 1000;
 /// Value reference of the first output; output `i` of `OUTPUTS` is this + `i`.
 pub const OUTPUT_VR_BASE: u32 = 2000;
+/// Value reference of the FMI 3.0 independent variable [`INDEPENDENT_NAME`] (the FMU's
+/// time): not a variable of the table (FMI 2.0 has none), outside every block of it.
+pub const INDEPENDENT_VR: u32 = 3000;
+/// Name of the FMI 3.0 independent variable.
+pub const INDEPENDENT_NAME: &str = "time";
 
 /// FMI base type of a variable.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -330,6 +335,7 @@ const INPUT_DESCRIPTIONS: [&str; 7] = [
 
 fn build() -> Vec<Variable> {
     assert!(PARAMETERS.len() < (OUTPUT_VR_BASE - PARAMETER_VR_BASE) as usize);
+    assert!(OUTPUTS.len() < (INDEPENDENT_VR - OUTPUT_VR_BASE) as usize);
     assert!((LOG_VALID_VR as usize) < PARAMETER_VR_BASE as usize);
     let mut vars = Vec::with_capacity(INPUT_NAMES.len() + 1 + PARAMETERS.len() + OUTPUTS.len());
     for (k, name) in INPUT_NAMES.iter().enumerate() {
@@ -488,13 +494,14 @@ pub enum LookupError {
     },
 }
 
-impl fmt::Display for LookupError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+impl LookupError {
+    /// The message, with the type names of `version` (`Real` / `Float64`, …).
+    pub fn message(&self, version: crate::FmiVersion) -> String {
         match self {
             LookupError::Unknown { vr, wanted } => {
-                write!(
-                    f,
-                    "unknown value reference {vr} (no {wanted} variable has it)"
+                format!(
+                    "unknown value reference {vr} (no {} variable has it)",
+                    version.type_name(*wanted)
                 )
             }
             LookupError::WrongType {
@@ -502,11 +509,19 @@ impl fmt::Display for LookupError {
                 wanted,
                 name,
                 actual,
-            } => write!(
-                f,
-                "value reference {vr} is {name}, a {actual} variable, not a {wanted} variable"
+            } => format!(
+                "value reference {vr} is {name}, a {} variable, not a {} variable",
+                version.type_name(*actual),
+                version.type_name(*wanted)
             ),
         }
+    }
+}
+
+/// The FMI 2.0 message ([`LookupError::message`]).
+impl fmt::Display for LookupError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message(crate::FmiVersion::V2))
     }
 }
 

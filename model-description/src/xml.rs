@@ -19,10 +19,15 @@ pub fn model_description_xml_for(vars: &[Variable]) -> String {
     render(vars, Some(&guid_for(vars)))
 }
 
-/// The GUID of a variable table: the 128-bit FNV-1a hash of its model description written
-/// without the `guid` attribute, formatted `{8-4-4-4-12}` in lower-case hex.
+/// The GUID of a variable table: the 128-bit FNV-1a hash of both its model descriptions,
+/// FMI 2.0 written without the `guid` attribute followed by FMI 3.0 written without the
+/// `instantiationToken` ([`crate::xml3`]), formatted `{8-4-4-4-12}` in lower-case hex. One
+/// fingerprint of everything either FMU declares: the FMI 2.0 `guid` and the FMI 3.0
+/// `instantiationToken` are this same string.
 pub fn guid_for(vars: &[Variable]) -> String {
-    let h = fnv1a_128(render(vars, None).as_bytes());
+    let mut text = render(vars, None);
+    text.push_str(&crate::xml3::render(vars, None));
+    let h = fnv1a_128(text.as_bytes());
     let x = format!("{h:032x}");
     format!(
         "{{{}-{}-{}-{}-{}}}",
@@ -43,7 +48,7 @@ fn fnv1a_128(bytes: &[u8]) -> u128 {
         .fold(OFFSET, |h, &b| (h ^ u128::from(b)).wrapping_mul(PRIME))
 }
 
-fn start(name: &str, attrs: &[(&str, &str)]) -> BytesStart<'static> {
+pub(crate) fn start(name: &str, attrs: &[(&str, &str)]) -> BytesStart<'static> {
     let mut e = BytesStart::new(name.to_owned());
     for a in attrs {
         e.push_attribute(*a);
@@ -51,20 +56,20 @@ fn start(name: &str, attrs: &[(&str, &str)]) -> BytesStart<'static> {
     e
 }
 
-struct Xml(Writer<Vec<u8>>);
+pub(crate) struct Xml(pub(crate) Writer<Vec<u8>>);
 
 impl Xml {
-    fn open(&mut self, name: &str, attrs: &[(&str, &str)]) {
+    pub(crate) fn open(&mut self, name: &str, attrs: &[(&str, &str)]) {
         self.0
             .write_event(Event::Start(start(name, attrs)))
             .expect("writing to a Vec cannot fail");
     }
-    fn close(&mut self, name: &str) {
+    pub(crate) fn close(&mut self, name: &str) {
         self.0
             .write_event(Event::End(BytesEnd::new(name.to_owned())))
             .expect("writing to a Vec cannot fail");
     }
-    fn empty(&mut self, name: &str, attrs: &[(&str, &str)]) {
+    pub(crate) fn empty(&mut self, name: &str, attrs: &[(&str, &str)]) {
         self.0
             .write_event(Event::Empty(start(name, attrs)))
             .expect("writing to a Vec cannot fail");

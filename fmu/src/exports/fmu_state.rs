@@ -1,31 +1,19 @@
-//! Saved FMU states: get, set, free, serialize and deserialize.
+//! Saved FMU states: get, set, free, serialize and deserialize (the generic
+//! [`crate::fmi::saved`] with the FMI 2.0 names).
 
-use super::M;
-use crate::fmi::blob::{deserialize, serialize, Snapshot};
-use crate::fmi::call::{call, slice, slice_mut};
-use crate::fmi::machine::mask;
-use crate::fmi::{Outcome, Refusal};
+use super::{call, M};
+use crate::fmi::saved::{self, Names};
+use crate::fmi::v2::mask;
 use crate::fmi2::*;
-use std::ptr;
 
-/// Resolves an `fmi2FMUstate` to a living snapshot.
-unsafe fn snapshot<'a>(state: fmi2FMUstate) -> Outcome<&'a mut Snapshot<M>> {
-    let p = state as *mut Snapshot<M>;
-    if state.is_null() {
-        Err(Refusal::error("FMUstate is NULL"))
-    } else if !Snapshot::is_valid(p) {
-        Err(Refusal::error(
-            "FMUstate is not a state of this FMU (freed, or never returned by fmi2GetFMUstate/fmi2DeSerializeFMUstate)",
-        ))
-    } else {
-        Ok(&mut *p)
-    }
-}
-
-/// The refusal of a NULL `fmi2FMUstate*`.
-fn null_state_pointer() -> Refusal {
-    Refusal::error("FMUstate (the pointer to the state) is NULL")
-}
+/// The FMI 2.0 names of the FMU-state functions.
+const NAMES: Names = Names {
+    state: "FMUstate",
+    get: "fmi2GetFMUstate",
+    set: "fmi2SetFMUstate",
+    deserialize: "fmi2DeSerializeFMUstate",
+    size: "fmi2SerializedFMUstateSize",
+};
 
 /// `fmi2GetFMUstate`: saves the complete simulation state into `*FMUstate` (a new state
 /// when `*FMUstate` is NULL, else the given one is overwritten).
@@ -37,20 +25,8 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
     c: fmi2Component,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    call::<M>(c, "fmi2GetFMUstate", mask::ANY, |inst| {
-        if FMUstate.is_null() {
-            return Err(null_state_pointer());
-        }
-        if (*FMUstate).is_null() {
-            *FMUstate = Box::into_raw(Box::new(Snapshot::new(inst.sim.clone()))) as fmi2FMUstate;
-        } else {
-            snapshot(*FMUstate)?.sim = inst.sim.clone();
-        }
-        inst.event(&format!(
-            "fmi2GetFMUstate: state saved (state {}, time {} s)",
-            inst.sim.state, inst.sim.time
-        ));
-        Ok(())
+    call(c, "fmi2GetFMUstate", mask::ANY, |inst| {
+        saved::get(inst, FMUstate, &NAMES)
     })
 }
 
@@ -60,13 +36,8 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
 /// `c` is NULL or a living instance; `FMUstate` is NULL or a living state.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
-    call::<M>(c, "fmi2SetFMUstate", mask::ANY, |inst| {
-        inst.sim = snapshot(FMUstate)?.sim.clone();
-        inst.event(&format!(
-            "fmi2SetFMUstate: state restored (state {}, time {} s)",
-            inst.sim.state, inst.sim.time
-        ));
-        Ok(())
+    call(c, "fmi2SetFMUstate", mask::ANY, |inst| {
+        saved::set(inst, FMUstate, &NAMES)
     })
 }
 
@@ -79,19 +50,8 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
     c: fmi2Component,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    call::<M>(c, "fmi2FreeFMUstate", mask::ANY, |_| {
-        if FMUstate.is_null() {
-            return Err(null_state_pointer());
-        }
-        if (*FMUstate).is_null() {
-            return Ok(());
-        }
-        let s = snapshot(*FMUstate)? as *mut Snapshot<M>;
-        let mut b = Box::from_raw(s);
-        b.invalidate();
-        drop(b);
-        *FMUstate = ptr::null_mut();
-        Ok(())
+    call(c, "fmi2FreeFMUstate", mask::ANY, |_| {
+        saved::free::<M>(FMUstate, &NAMES)
     })
 }
 
@@ -105,13 +65,8 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     FMUstate: fmi2FMUstate,
     size: *mut usize,
 ) -> fmi2Status {
-    call::<M>(c, "fmi2SerializedFMUstateSize", mask::ANY, |_| {
-        if size.is_null() {
-            return Err(Refusal::error("size is NULL"));
-        }
-        let s = snapshot(FMUstate)?;
-        *size = serialize(&s.sim).len();
-        Ok(())
+    call(c, "fmi2SerializedFMUstateSize", mask::ANY, |_| {
+        saved::size::<M>(FMUstate, size, &NAMES)
     })
 }
 
@@ -129,18 +84,8 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     serializedState: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
-    call::<M>(c, "fmi2SerializeFMUstate", mask::ANY, |_| {
-        let s = snapshot(FMUstate)?;
-        let bytes = serialize(&s.sim);
-        if size < bytes.len() {
-            return Err(Refusal::error(format!(
-                "size = {size} bytes is too small: the state needs {} bytes (fmi2SerializedFMUstateSize)",
-                bytes.len()
-            )));
-        }
-        let out = slice_mut(serializedState as *mut u8, bytes.len(), "serializedState")?;
-        out.copy_from_slice(&bytes);
-        Ok(())
+    call(c, "fmi2SerializeFMUstate", mask::ANY, |_| {
+        saved::write::<M>(FMUstate, serializedState as *mut u8, size, &NAMES)
     })
 }
 
@@ -159,22 +104,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     size: usize,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    call::<M>(c, "fmi2DeSerializeFMUstate", mask::ANY, |inst| {
-        if FMUstate.is_null() {
-            return Err(null_state_pointer());
-        }
-        let bytes = slice(serializedState as *const u8, size, "serializedState")?;
-        let sim = deserialize(bytes).map_err(|why| {
-            Refusal::error(format!(
-                "the {size}-byte string is refused: {why}; nothing was changed"
-            ))
-        })?;
-        if (*FMUstate).is_null() {
-            *FMUstate = Box::into_raw(Box::new(Snapshot::new(sim))) as fmi2FMUstate;
-        } else {
-            snapshot(*FMUstate)?.sim = sim;
-        }
-        inst.event("fmi2DeSerializeFMUstate: state decoded");
-        Ok(())
+    call(c, "fmi2DeSerializeFMUstate", mask::ANY, |inst| {
+        saved::read(inst, serializedState as *const u8, size, FMUstate, &NAMES)
     })
 }

@@ -1,10 +1,12 @@
 //! Inquiry, logging, creation and destruction, initialization, termination and reset.
 
+use super::call;
 use super::M;
-use crate::fmi::call::{call, opt_str, slice};
+use crate::fmi::call::{opt_str, slice};
 use crate::fmi::instance::{log_to, Instance, Sim};
-use crate::fmi::machine::{mask, FmiState};
-use crate::fmi::{Model, Refusal};
+use crate::fmi::machine::FmiState;
+use crate::fmi::v2::{mask, Fmi2};
+use crate::fmi::{Model, Refusal, Status};
 use crate::fmi2::*;
 use emlog_ins_model_description::LOG_STATUS_ERROR;
 use std::ffi::{c_char, CString};
@@ -41,7 +43,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     nCategories: usize,
     categories: *const fmi2String,
 ) -> fmi2Status {
-    call::<M>(c, "fmi2SetDebugLogging", mask::ANY, |inst| {
+    call(c, "fmi2SetDebugLogging", mask::ANY, |inst| {
         let cats = slice(categories, nCategories, "categories[]")?;
         let mut names = Vec::with_capacity(cats.len());
         for (i, &s) in cats.iter().enumerate() {
@@ -83,10 +85,10 @@ pub unsafe extern "C" fn fmi2Instantiate(
         let cname = CString::new(name.clone().unwrap_or_default().replace('\0', ""))
             .expect("NUL bytes removed");
         let refuse = |why: String| {
-            log_to(
+            log_to::<Fmi2>(
                 &callbacks,
                 &cname,
-                fmi2Status::fmi2Error,
+                Status::Error,
                 LOG_STATUS_ERROR,
                 &format!("fmi2Instantiate: {why}; no instance was created"),
             );
@@ -112,7 +114,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
             }
             Some(_) => {}
         }
-        let inst = Box::new(Instance::<M>::new(cname, callbacks, loggingOn != fmi2False));
+        let inst = Box::new(Instance::<M, Fmi2>::new(cname, callbacks, loggingOn != fmi2False));
         inst.event("fmi2Instantiate: instance created (Co-Simulation)");
         Box::into_raw(inst) as fmi2Component
     }))
@@ -125,7 +127,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
 /// `c` is NULL or a living instance, not used afterwards.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
-    let inst = c as *mut Instance<M>;
+    let inst = c as *mut Instance<M, Fmi2>;
     if !Instance::is_valid(inst) {
         return;
     }
@@ -151,7 +153,7 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     stopTimeDefined: fmi2Boolean,
     stopTime: fmi2Real,
 ) -> fmi2Status {
-    call::<M>(c, "fmi2SetupExperiment", mask::INSTANTIATED, |inst| {
+    call(c, "fmi2SetupExperiment", mask::INSTANTIATED, |inst| {
         let tol_defined = toleranceDefined != fmi2False;
         let stop_defined = stopTimeDefined != fmi2False;
         if !startTime.is_finite() {
@@ -184,7 +186,7 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
 /// `c` is NULL or a living instance.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
-    call::<M>(
+    call(
         c,
         "fmi2EnterInitializationMode",
         mask::INSTANTIATED,
@@ -205,7 +207,7 @@ pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2St
 /// `c` is NULL or a living instance.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
-    call::<M>(
+    call(
         c,
         "fmi2ExitInitializationMode",
         mask::INITIALIZATION,
@@ -226,7 +228,7 @@ pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Sta
 /// `c` is NULL or a living instance.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
-    call::<M>(c, "fmi2Terminate", mask::STEP_COMPLETE, |inst| {
+    call(c, "fmi2Terminate", mask::STEP_COMPLETE, |inst| {
         inst.sim.state = FmiState::Terminated;
         inst.event(&format!("fmi2Terminate: terminated at {} s", inst.sim.time));
         Ok(())
@@ -240,7 +242,7 @@ pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
 /// `c` is NULL or a living instance.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
-    call::<M>(c, "fmi2Reset", mask::ANY, |inst| {
+    call(c, "fmi2Reset", mask::ANY, |inst| {
         inst.sim = Sim::new();
         inst.event("fmi2Reset: back to the instantiated state");
         Ok(())

@@ -18,3 +18,24 @@ pub use values::*;
 
 /// The model the exports drive.
 type M = crate::ThisModel;
+
+use crate::fmi::instance::Instance;
+use crate::fmi::v2::{self, Fmi2};
+use crate::fmi::Outcome;
+use crate::fmi2::{fmi2Component, fmi2Status};
+
+/// The generic call discipline ([`crate::fmi::call::call`]) for an FMI 2.0 instance, with the
+/// status as an `fmi2Status`.
+///
+/// # Safety
+/// As [`crate::fmi::call::call`].
+unsafe fn call(
+    c: fmi2Component,
+    function: &'static str,
+    allowed: u32,
+    body: impl FnOnce(&mut Instance<M, Fmi2>) -> Outcome,
+) -> fmi2Status {
+    v2::status(crate::fmi::call::call::<M, Fmi2>(
+        c, function, allowed, body,
+    ))
+}

@@ -1,8 +1,7 @@
 //! Stepping, the status queries, and the functions this FMU does not support.
 
-use super::M;
-use crate::fmi::call::call;
-use crate::fmi::machine::mask;
+use super::call;
+use crate::fmi::v2::mask;
 use crate::fmi::Refusal;
 use crate::fmi2::*;
 
@@ -21,7 +20,7 @@ pub unsafe extern "C" fn fmi2DoStep(
     noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
 ) -> fmi2Status {
     let _ = noSetFMUStatePriorToCurrentPoint; // Changes nothing: states are always savable.
-    call::<M>(c, "fmi2DoStep", mask::STEP_COMPLETE, |inst| {
+    call(c, "fmi2DoStep", mask::STEP_COMPLETE, |inst| {
         inst.sim
             .do_step(currentCommunicationPoint, communicationStepSize)
     })
@@ -34,7 +33,7 @@ pub unsafe extern "C" fn fmi2DoStep(
 /// `c` is NULL or a living instance.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
-    call::<M>(c, "fmi2CancelStep", mask::ANY, |inst| {
+    call(c, "fmi2CancelStep", mask::ANY, |inst| {
         Err(Refusal::error(format!(
             "not supported: fmi2DoStep is synchronous, there is no step in progress to cancel (state {})",
             inst.sim.state
@@ -66,7 +65,7 @@ unsafe fn no_status<T>(
     s: fmi2StatusKind,
     value: *mut T,
 ) -> fmi2Status {
-    call::<M>(c, function, mask::STATUS, |_| {
+    call(c, function, mask::STATUS, |_| {
         if value.is_null() {
             return Err(Refusal::error("value is NULL"));
         }
@@ -97,7 +96,7 @@ pub unsafe extern "C" fn fmi2GetRealStatus(
     s: fmi2StatusKind,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    call::<M>(c, "fmi2GetRealStatus", mask::STATUS, |inst| {
+    call(c, "fmi2GetRealStatus", mask::STATUS, |inst| {
         if value.is_null() {
             return Err(Refusal::error("value is NULL"));
         }
@@ -133,7 +132,7 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
     s: fmi2StatusKind,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    call::<M>(c, "fmi2GetBooleanStatus", mask::STATUS, |_| {
+    call(c, "fmi2GetBooleanStatus", mask::STATUS, |_| {
         if value.is_null() {
             return Err(Refusal::error("value is NULL"));
         }
@@ -185,7 +184,7 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
         dvKnown,
         dvUnknown,
     );
-    call::<M>(c, "fmi2GetDirectionalDerivative", mask::GET, |_| {
+    call(c, "fmi2GetDirectionalDerivative", mask::GET, |_| {
         not_supported(
             "this FMU provides no directional derivatives (providesDirectionalDerivative=false)",
         )
@@ -205,7 +204,7 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     value: *const fmi2Real,
 ) -> fmi2Status {
     let _ = (vr, nvr, order, value);
-    call::<M>(c, "fmi2SetRealInputDerivatives", mask::SET, |_| {
+    call(c, "fmi2SetRealInputDerivatives", mask::SET, |_| {
         not_supported("inputs are held constant over a step (canInterpolateInputs=false)")
     })
 }
@@ -223,7 +222,7 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     value: *mut fmi2Real,
 ) -> fmi2Status {
     let _ = (vr, nvr, order, value);
-    call::<M>(
+    call(
         c,
         "fmi2GetRealOutputDerivatives",
         mask::OUTPUT_DERIVATIVES,

@@ -1,8 +1,8 @@
 //! `fmi2Get*` and `fmi2Set*`: the arrays checked here, the values by the model.
 
-use super::M;
-use crate::fmi::call::{call, slice, slice_mut};
-use crate::fmi::machine::mask;
+use super::call;
+use crate::fmi::call::{slice, slice_mut};
+use crate::fmi::v2::mask;
 use crate::fmi::Model;
 use crate::fmi2::*;
 
@@ -18,10 +18,10 @@ pub unsafe extern "C" fn fmi2GetReal(
     nvr: usize,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    call::<M>(c, "fmi2GetReal", mask::GET, |inst| {
+    call(c, "fmi2GetReal", mask::GET, |inst| {
         let vrs = slice(vr, nvr, "vr[]")?;
         let out = slice_mut(value, nvr, "value[]")?;
-        inst.sim.model.get_real(inst.sim.state, vrs, out)
+        inst.sim.model.get_real(inst.phase(), vrs, out)
     })
 }
 
@@ -36,10 +36,10 @@ pub unsafe extern "C" fn fmi2GetInteger(
     nvr: usize,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
-    call::<M>(c, "fmi2GetInteger", mask::GET, |inst| {
+    call(c, "fmi2GetInteger", mask::GET, |inst| {
         let vrs = slice(vr, nvr, "vr[]")?;
         let out = slice_mut(value, nvr, "value[]")?;
-        inst.sim.model.get_integer(inst.sim.state, vrs, out)
+        inst.sim.model.get_integer(inst.phase(), vrs, out)
     })
 }
 
@@ -54,10 +54,10 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     nvr: usize,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    call::<M>(c, "fmi2GetBoolean", mask::GET, |inst| {
+    call(c, "fmi2GetBoolean", mask::GET, |inst| {
         let vrs = slice(vr, nvr, "vr[]")?;
         let out = slice_mut(value, nvr, "value[]")?;
-        inst.sim.model.get_boolean(inst.sim.state, vrs, out)
+        inst.sim.model.get_boolean(inst.phase(), vrs, out)
     })
 }
 
@@ -72,10 +72,10 @@ pub unsafe extern "C" fn fmi2GetString(
     nvr: usize,
     value: *mut fmi2String,
 ) -> fmi2Status {
-    call::<M>(c, "fmi2GetString", mask::GET, |inst| {
+    call(c, "fmi2GetString", mask::GET, |inst| {
         let vrs = slice(vr, nvr, "vr[]")?;
         let out = slice_mut(value, nvr, "value[]")?;
-        inst.sim.model.get_string(inst.sim.state, vrs, out)
+        inst.sim.model.get_string(inst.phase(), vrs, out)
     })
 }
 
@@ -92,10 +92,10 @@ pub unsafe extern "C" fn fmi2SetReal(
     nvr: usize,
     value: *const fmi2Real,
 ) -> fmi2Status {
-    call::<M>(c, "fmi2SetReal", mask::SET, |inst| {
+    call(c, "fmi2SetReal", mask::SET, |inst| {
         let vrs = slice(vr, nvr, "vr[]")?;
         let values = slice(value, nvr, "value[]")?;
-        inst.sim.model.set_real(inst.sim.state, vrs, values)
+        inst.sim.model.set_real(inst.phase(), vrs, values)
     })
 }
 
@@ -110,10 +110,10 @@ pub unsafe extern "C" fn fmi2SetInteger(
     nvr: usize,
     value: *const fmi2Integer,
 ) -> fmi2Status {
-    call::<M>(c, "fmi2SetInteger", mask::SET, |inst| {
+    call(c, "fmi2SetInteger", mask::SET, |inst| {
         let vrs = slice(vr, nvr, "vr[]")?;
         let values = slice(value, nvr, "value[]")?;
-        inst.sim.model.set_integer(inst.sim.state, vrs, values)
+        inst.sim.model.set_integer(inst.phase(), vrs, values)
     })
 }
 
@@ -128,10 +128,10 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     nvr: usize,
     value: *const fmi2Boolean,
 ) -> fmi2Status {
-    call::<M>(c, "fmi2SetBoolean", mask::SET, |inst| {
+    call(c, "fmi2SetBoolean", mask::SET, |inst| {
         let vrs = slice(vr, nvr, "vr[]")?;
         let values = slice(value, nvr, "value[]")?;
-        inst.sim.model.set_boolean(inst.sim.state, vrs, values)
+        inst.sim.model.set_boolean(inst.phase(), vrs, values)
     })
 }
 
@@ -146,9 +146,9 @@ pub unsafe extern "C" fn fmi2SetString(
     nvr: usize,
     value: *const fmi2String,
 ) -> fmi2Status {
-    call::<M>(c, "fmi2SetString", mask::SET, |inst| {
+    call(c, "fmi2SetString", mask::SET, |inst| {
         let vrs = slice(vr, nvr, "vr[]")?;
         let values = slice(value, nvr, "value[]")?;
-        inst.sim.model.set_string(inst.sim.state, vrs, values)
+        inst.sim.model.set_string(inst.phase(), vrs, values)
     })
 }

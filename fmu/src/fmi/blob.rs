@@ -1,5 +1,6 @@
-//! Saved FMU states (`fmi2GetFMUstate`) and their self-checking byte strings
-//! (`fmi2SerializeFMUstate`): the generic envelope around the model's own bytes.
+//! Saved FMU states (`fmi2GetFMUstate`, `fmi3GetFMUState`) and their self-checking byte
+//! strings (`fmi2SerializeFMUstate`, `fmi3SerializeFMUState`): the generic envelope around
+//! the model's own bytes, one format for both versions.
 //!
 //! # Serialized layout (format version 1, little-endian)
 //!
@@ -7,7 +8,7 @@
 //! |---|---|
 //! | 8 | magic `EMLIFMU\0` |
 //! | 4 | format version, u32 (1) |
-//! | 4 + n | GUID: length n (u32), then its n ASCII bytes (must equal this FMU's GUID) |
+//! | 4 + n | GUID: length n (u32), then its n ASCII bytes (must equal this FMU's GUID, which is also its FMI 3.0 instantiation token) |
 //! | 4 | FMI state, u32 ([`FmiState::code`]: 1 Instantiated, 2 Initialization Mode, 4 Step Complete, 8 Terminated, 16 Error) |
 //! | 8 | time (s), f64 |
 //! | 8 | start time (s), f64 |
@@ -21,9 +22,9 @@
 //! error that names it.
 
 use super::instance::Sim;
-use super::machine::FmiState;
+use super::machine::{FmiState, Phase};
 use super::Model;
-use emlog_ins_model_description::MODEL_IDENTIFIER;
+use emlog_ins_model_description::{FmiVersion, MODEL_IDENTIFIER};
 
 /// Magic of a serialized state.
 pub const MAGIC: &[u8; 8] = b"EMLIFMU\0";
@@ -33,7 +34,7 @@ pub const FORMAT_VERSION: u32 = 1;
 /// Tag of a living [`Snapshot`] (cleared when it is freed).
 const SNAPSHOT_TAG: u64 = 0x454d_4c49_5354_4154; // "EMLISTAT"
 
-/// What an `fmi2FMUstate` points at: a copy of an instance's whole simulation state.
+/// What an `fmi2FMUstate` / `fmi3FMUState` points at: a copy of an instance's whole simulation state.
 #[derive(Debug)]
 pub(crate) struct Snapshot<M> {
     tag: u64,
@@ -215,9 +216,10 @@ pub(crate) fn serialize<M: Model>(sim: &Sim<M>) -> Vec<u8> {
     w.0
 }
 
-/// Decodes a serialized state, checking everything (see the module docs); the error says
-/// what is wrong.
-pub(crate) fn deserialize<M: Model>(bytes: &[u8]) -> Result<Sim<M>, String> {
+/// Decodes a serialized state for an instance of `version`, checking everything (see the
+/// module docs); the error says what is wrong. The format is the same for both versions (one
+/// GUID, one set of state codes), so a state saved by either FMU decodes in the other.
+pub(crate) fn deserialize<M: Model>(bytes: &[u8], version: FmiVersion) -> Result<Sim<M>, String> {
     let mut r = Reader::new(bytes);
     let state = read_header(&mut r, M::GUID)?;
     let time = r.f64("time")?;
@@ -238,7 +240,7 @@ pub(crate) fn deserialize<M: Model>(bytes: &[u8]) -> Result<Sim<M>, String> {
             bytes.len() - r.pos
         ));
     }
-    model.check_state(state)?;
+    model.check_state(Phase { state, version })?;
     if stop_defined && stop < start_time {
         return Err(format!(
             "the stop time {stop} s is before the start time {start_time} s"

@@ -5,36 +5,36 @@
 
 use super::instance::Instance;
 use super::machine::FmiState;
-use super::refusal::{Outcome, Refusal};
-use crate::fmi2::{fmi2Component, fmi2Status, fmi2String};
-use std::ffi::CStr;
+use super::refusal::{Outcome, Refusal, Status};
+use super::Api;
+use std::ffi::{c_char, c_void, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-/// Runs `body` on the instance `c` if `c` is a living instance whose state is in `allowed`;
-/// logs a refusal (prefixed with the function's name) and returns its status. A panic puts
-/// the instance into the Error state and returns `fmi2Error`.
+/// Runs `body` on the instance `c` if `c` is a living instance of version `A` whose state is
+/// in `allowed`; logs a refusal (prefixed with the function's name) and returns its status.
+/// A panic puts the instance into the Error state and returns an error.
 ///
 /// # Safety
-/// `c` must be NULL or a pointer returned by `fmi2Instantiate` and not yet freed, used by
-/// one thread at a time.
-pub(crate) unsafe fn call<M>(
-    c: fmi2Component,
+/// `c` must be NULL or a pointer returned by an instantiation function and not yet freed,
+/// used by one thread at a time.
+pub(crate) unsafe fn call<M, A: Api>(
+    c: *mut c_void,
     function: &'static str,
     allowed: u32,
-    body: impl FnOnce(&mut Instance<M>) -> Outcome,
-) -> fmi2Status {
-    let inst = c as *mut Instance<M>;
+    body: impl FnOnce(&mut Instance<M, A>) -> Outcome,
+) -> Status {
+    let inst = c as *mut Instance<M, A>;
     if !Instance::is_valid(inst) {
         // Nothing to log to: there is no (valid) instance, hence no logger.
-        return fmi2Status::fmi2Error;
+        return Status::Error;
     }
     let result = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: `inst` is a valid instance (checked above), used by this thread only.
         let instance = &mut *inst;
-        let state = instance.sim.state;
-        if state as u32 & allowed == 0 {
+        let phase = instance.phase();
+        if phase.state as u32 & allowed == 0 {
             return Err(Refusal::error(format!(
-                "not allowed in state {state} (illegal call sequence)"
+                "not allowed in state {phase} (illegal call sequence)"
             )));
         }
         body(instance)
@@ -43,7 +43,7 @@ pub(crate) unsafe fn call<M>(
         // SAFETY: as above; the body's borrow has ended.
         let instance = &mut *inst;
         match result {
-            Ok(Ok(())) => fmi2Status::fmi2OK,
+            Ok(Ok(())) => Status::Ok,
             Ok(Err(refusal)) => {
                 instance.log(refusal.status, &format!("{function}: {}", refusal.message));
                 refusal.status
@@ -56,14 +56,14 @@ pub(crate) unsafe fn call<M>(
                     .or_else(|| panic.downcast_ref::<String>().cloned())
                     .unwrap_or_default();
                 instance.log(
-                    fmi2Status::fmi2Error,
+                    Status::Error,
                     &format!("{function}: internal error ({what}); the instance is now in state Error (reset or restore a saved state)"),
                 );
-                fmi2Status::fmi2Error
+                Status::Error
             }
         }
     }));
-    outcome.unwrap_or(fmi2Status::fmi2Error)
+    outcome.unwrap_or(Status::Error)
 }
 
 /// Reads a C array of `n` elements (`n == 0` needs no pointer).
@@ -103,7 +103,7 @@ fn null_array(what: &str, n: usize) -> Refusal {
 ///
 /// # Safety
 /// `s` must be NULL or a NUL-terminated string.
-pub(crate) unsafe fn opt_str(s: fmi2String) -> Option<String> {
+pub(crate) unsafe fn opt_str(s: *const c_char) -> Option<String> {
     if s.is_null() {
         None
     } else {

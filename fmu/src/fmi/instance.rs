@@ -1,18 +1,17 @@
 //! One FMU instance: its copied callbacks and logging flags, and its simulation state
 //! ([`Sim`]: the FMI state, the experiment's times and the model).
 
-use super::machine::FmiState;
-use super::refusal::{Outcome, Refusal};
-use super::Model;
-use crate::fmi2::{fmi2CallbackFunctions, fmi2Status};
+use super::machine::{FmiState, Phase};
+use super::refusal::{Outcome, Refusal, Status};
+use super::{Api, Model};
 use emlog_ins_model_description::{
     find_log_category, LOG_ALL, LOG_CATEGORIES, LOG_EVENTS, LOG_STATUS_DISCARD, LOG_STATUS_ERROR,
     LOG_STATUS_WARNING,
 };
-use std::ffi::{c_int, CStr, CString};
+use std::ffi::{CStr, CString};
 
-/// The complete simulation state of an instance: what `fmi2GetFMUstate` saves and
-/// `fmi2Reset` restores to its start.
+/// The complete simulation state of an instance: what `fmi*GetFMUstate` saves and
+/// `fmi*Reset` restores to its start (the same for both FMI versions).
 #[derive(Clone, Debug)]
 pub(crate) struct Sim<M> {
     /// FMI state.
@@ -43,8 +42,8 @@ impl<M: Model> Sim<M> {
         }
     }
 
-    /// `fmi2ExitInitializationMode`: the model's initialization, then Step Complete at the
-    /// start time; on failure nothing changes. Returns the model's description of what it did.
+    /// Exiting Initialization Mode: the model's initialization, then Step Complete (Step
+    /// Mode) at the start time; on failure nothing changes. Returns the model's description of what it did.
     pub(crate) fn exit_initialization(&mut self) -> Outcome<&'static str> {
         let done = self.model.exit_initialization()?;
         self.time = self.start_time;
@@ -52,7 +51,7 @@ impl<M: Model> Sim<M> {
         Ok(done)
     }
 
-    /// `fmi2DoStep`: checks the communication point and step size against the FMU's time and
+    /// A step (`fmi2DoStep`, `fmi3DoStep`): checks the communication point and step size against the FMU's time and
     /// stop time, then lets the model advance by `h`.
     pub(crate) fn do_step(&mut self, tc: f64, h: f64) -> Outcome {
         if !(h.is_finite() && h > 0.0) {
@@ -81,28 +80,26 @@ impl<M: Model> Sim<M> {
     }
 }
 
-/// Tag of a living [`Instance`] (cleared when it is freed): a best-effort check that a
-/// component pointer is one of ours.
-const INSTANCE_TAG: u64 = 0x454d_4c49_4e53_5431; // "EMLINST1"
-
-/// An FMU instance.
-pub(crate) struct Instance<M> {
+/// An FMU instance of the version `A` (`repr(C)`: the tag is the first field whatever the
+/// version, so that [`Instance::is_valid`] reads the same bytes for both).
+#[repr(C)]
+pub(crate) struct Instance<M, A: Api> {
     tag: u64,
-    /// Instance name as given to `fmi2Instantiate` (copied).
+    /// Instance name as given at instantiation (copied).
     name: CString,
     /// The host's callbacks (copied).
-    callbacks: fmi2CallbackFunctions,
+    callbacks: A::Callbacks,
     /// Which log categories are enabled ([`LOG_CATEGORIES`] order).
     log_enabled: [bool; LOG_CATEGORIES.len()],
     /// The simulation state.
     pub sim: Sim<M>,
 }
 
-impl<M: Model> Instance<M> {
+impl<M: Model, A: Api> Instance<M, A> {
     /// A new instance in state Instantiated.
-    pub(crate) fn new(name: CString, callbacks: fmi2CallbackFunctions, logging_on: bool) -> Self {
+    pub(crate) fn new(name: CString, callbacks: A::Callbacks, logging_on: bool) -> Self {
         Instance {
-            tag: INSTANCE_TAG,
+            tag: A::INSTANCE_TAG,
             name,
             callbacks,
             log_enabled: [logging_on; LOG_CATEGORIES.len()],
@@ -111,21 +108,30 @@ impl<M: Model> Instance<M> {
     }
 }
 
-impl<M> Instance<M> {
+impl<M, A: Api> Instance<M, A> {
     /// Marks the instance as freed (so a dangling pointer to it is more likely detected).
     pub(crate) fn invalidate(&mut self) {
         self.tag = 0;
     }
 
-    /// Whether `c` plausibly points at a living instance.
+    /// Whether `c` plausibly points at a living instance of this version.
     ///
     /// # Safety
-    /// `c` must be NULL or point at readable memory of an [`Instance`]'s size.
+    /// `c` must be NULL or point at readable memory of at least a `u64` (the tag is the first
+    /// field of every version's instance).
     pub(crate) unsafe fn is_valid(c: *const Self) -> bool {
-        !c.is_null() && (*c).tag == INSTANCE_TAG
+        !c.is_null() && (*c).tag == A::INSTANCE_TAG
     }
 
-    /// Sets the log categories (`fmi2SetDebugLogging`): all of them when `categories` is
+    /// The instance's state with its version, as the model is told it.
+    pub(crate) fn phase(&self) -> Phase {
+        Phase {
+            state: self.sim.state,
+            version: A::VERSION,
+        }
+    }
+
+    /// Sets the log categories (`fmi*SetDebugLogging`): all of them when `categories` is
     /// empty, else the listed ones (`logAll` = all). Unknown names refuse the call.
     pub(crate) fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Outcome {
         let mut enabled = self.log_enabled;
@@ -151,50 +157,35 @@ impl<M> Instance<M> {
 
     /// Logs `message` with `status`: errors always, everything else when its category is
     /// enabled.
-    pub(crate) fn log(&self, status: fmi2Status, message: &str) {
+    pub(crate) fn log(&self, status: Status, message: &str) {
         let category = match status {
-            fmi2Status::fmi2OK | fmi2Status::fmi2Pending => LOG_EVENTS,
-            fmi2Status::fmi2Warning => LOG_STATUS_WARNING,
-            fmi2Status::fmi2Discard => LOG_STATUS_DISCARD,
-            fmi2Status::fmi2Error | fmi2Status::fmi2Fatal => LOG_STATUS_ERROR,
+            Status::Ok => LOG_EVENTS,
+            Status::Warning => LOG_STATUS_WARNING,
+            Status::Discard => LOG_STATUS_DISCARD,
+            Status::Error | Status::Fatal => LOG_STATUS_ERROR,
         };
-        let always = status >= fmi2Status::fmi2Error;
+        let always = status >= Status::Error;
         if always || self.log_enabled[category] {
-            log_to(&self.callbacks, &self.name, status, category, message);
+            log_to::<A>(&self.callbacks, &self.name, status, category, message);
         }
     }
 
-    /// Logs a life-cycle event (`fmi2OK`, category `logEvents`).
+    /// Logs a life-cycle event (OK, category `logEvents`).
     pub(crate) fn event(&self, message: &str) {
-        self.log(fmi2Status::fmi2OK, message);
+        self.log(Status::Ok, message);
     }
 }
 
-/// Calls the host's logger with format `"%s"` and the message as its argument (never a NULL
-/// category; NUL bytes in the message are escaped).
-pub(crate) fn log_to(
-    callbacks: &fmi2CallbackFunctions,
+/// Calls the host's logger (never with a NULL category; NUL bytes in the message are
+/// escaped).
+pub(crate) fn log_to<A: Api>(
+    callbacks: &A::Callbacks,
     instance_name: &CStr,
-    status: fmi2Status,
+    status: Status,
     category: usize,
     message: &str,
 ) {
-    let Some(logger) = callbacks.logger else {
-        return;
-    };
     let message = CString::new(message.replace('\0', "\\0")).expect("NUL bytes were escaped");
     let category = CString::new(LOG_CATEGORIES[category].name).expect("category names have no NUL");
-    // SAFETY: the logger is the host's function of the FMI signature; every pointer passed
-    // is a valid NUL-terminated string for the duration of the call, and the format "%s"
-    // consumes exactly the one string argument given.
-    unsafe {
-        logger(
-            callbacks.componentEnvironment,
-            instance_name.as_ptr(),
-            status as c_int,
-            category.as_ptr(),
-            c"%s".as_ptr(),
-            message.as_ptr(),
-        );
-    }
+    A::log(callbacks, instance_name, status, &category, &message);
 }

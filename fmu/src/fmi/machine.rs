@@ -1,24 +1,30 @@
-//! The FMI 2.0 Co-Simulation state machine: the states an instance can be in, and the
-//! allowed-state masks of the functions (after the standard's state diagram, as in the
-//! Reference FMUs).
+//! The states an instance can be in, common to FMI 2.0 and FMI 3.0 Co-Simulation as this FMU
+//! implements them, and their names in each version. The allowed-state masks of the
+//! functions are version-specific: [`crate::fmi::v2::mask`] and [`crate::fmi::v3::mask`].
+//!
+//! FMI 3.0's Co-Simulation state machine has more states (Event Mode, Configuration Mode,
+//! Reconfiguration Mode, Intermediate Update Mode, Step Discarded); this FMU never enters
+//! them: it has no event mode (`hasEventMode="false"`), no structural parameters, no
+//! intermediate update, and a refused step changes nothing.
 
+use emlog_ins_model_description::FmiVersion;
 use std::fmt;
 
-/// The FMI 2.0 Co-Simulation states an instance can be in (each a bit, for the masks; the
-/// bit is also the state's code in serialized FMU states).
+/// The states an instance can be in (each a bit, for the masks; the bit is also the state's
+/// code in serialized FMU states, the same in both versions).
 ///
-/// `stepInProgress`, `stepFailed` and `stepCanceled` do not occur: `fmi2DoStep` is
-/// synchronous and a refused step changes nothing (the instance stays in `StepComplete`).
+/// FMI 2.0's `stepInProgress`, `stepFailed` and `stepCanceled` do not occur: `fmi2DoStep`
+/// is synchronous and a refused step changes nothing (the instance stays in `StepComplete`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u32)]
 pub enum FmiState {
-    /// After `fmi2Instantiate` or `fmi2Reset`.
+    /// After instantiation or reset.
     Instantiated = 1,
-    /// Between `fmi2EnterInitializationMode` and `fmi2ExitInitializationMode`.
+    /// Between entering and exiting Initialization Mode.
     InitializationMode = 2,
-    /// Ready for `fmi2DoStep`.
+    /// Ready for a step: FMI 2.0 "Step Complete", FMI 3.0 "Step Mode".
     StepComplete = 4,
-    /// After `fmi2Terminate`.
+    /// After termination.
     Terminated = 8,
     /// After an internal failure (a caught panic): only getters, state restore, reset and
     /// free are allowed.
@@ -44,42 +50,53 @@ impl FmiState {
     pub fn from_code(c: u32) -> Option<Self> {
         Self::ALL.into_iter().find(|s| s.code() == c)
     }
-}
 
-impl fmt::Display for FmiState {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            FmiState::Instantiated => "Instantiated",
-            FmiState::InitializationMode => "Initialization Mode",
-            FmiState::StepComplete => "Step Complete",
-            FmiState::Terminated => "Terminated",
-            FmiState::Error => "Error",
-        })
+    /// The state's name in the standard of `version`.
+    pub fn name(self, version: FmiVersion) -> &'static str {
+        match (self, version) {
+            (FmiState::Instantiated, _) => "Instantiated",
+            (FmiState::InitializationMode, _) => "Initialization Mode",
+            (FmiState::StepComplete, FmiVersion::V2) => "Step Complete",
+            (FmiState::StepComplete, FmiVersion::V3) => "Step Mode",
+            (FmiState::Terminated, _) => "Terminated",
+            (FmiState::Error, _) => "Error",
+        }
     }
 }
 
-/// Allowed-state masks of the functions.
-pub(crate) mod mask {
-    use super::FmiState::*;
-    /// Every state of a living instance.
-    pub const ANY: u32 = Instantiated as u32
-        | InitializationMode as u32
-        | StepComplete as u32
-        | Terminated as u32
-        | Error as u32;
-    /// `fmi2SetupExperiment`, `fmi2EnterInitializationMode`.
-    pub const INSTANTIATED: u32 = Instantiated as u32;
-    /// `fmi2ExitInitializationMode`.
-    pub const INITIALIZATION: u32 = InitializationMode as u32;
-    /// `fmi2DoStep`, `fmi2Terminate`.
-    pub const STEP_COMPLETE: u32 = StepComplete as u32;
-    /// `fmi2Get{Real,Integer,Boolean,String}`, `fmi2GetDirectionalDerivative`.
-    pub const GET: u32 =
-        InitializationMode as u32 | StepComplete as u32 | Terminated as u32 | Error as u32;
-    /// `fmi2Set{Real,Integer,Boolean,String}`, `fmi2SetRealInputDerivatives`.
-    pub const SET: u32 = Instantiated as u32 | InitializationMode as u32 | StepComplete as u32;
-    /// `fmi2GetRealOutputDerivatives`.
-    pub const OUTPUT_DERIVATIVES: u32 = StepComplete as u32 | Terminated as u32 | Error as u32;
-    /// `fmi2Get*Status`.
-    pub const STATUS: u32 = StepComplete as u32 | Terminated as u32;
+/// The FMI 2.0 name.
+impl fmt::Display for FmiState {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name(FmiVersion::V2))
+    }
 }
+
+/// An instance's state and the FMI version it is driven by: what the model is told on each
+/// call (displayed with the version's name of the state).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Phase {
+    /// The state.
+    pub state: FmiState,
+    /// The FMI version of the instance.
+    pub version: FmiVersion,
+}
+
+impl fmt::Display for Phase {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.state.name(self.version))
+    }
+}
+
+/// Bits of a mask.
+pub(crate) const fn bits(states: &[FmiState]) -> u32 {
+    let mut m = 0;
+    let mut i = 0;
+    while i < states.len() {
+        m |= states[i] as u32;
+        i += 1;
+    }
+    m
+}
+
+/// Every state of a living instance.
+pub(crate) const ANY: u32 = bits(&FmiState::ALL);

@@ -5,8 +5,9 @@
 mod outputs;
 mod variables;
 
-use crate::fmi::{FmiState, Model, Outcome, Reader, Refusal, Writer};
-use crate::fmi2::{fmi2Boolean, fmi2Integer, fmi2ValueReference};
+use crate::fmi::{
+    FmiBool, FmiState, Model, Outcome, Phase, Reader, Refusal, ValueReference, Writer,
+};
 use emlog_ins_core::config::{Config, PARAMETERS};
 use emlog_ins_core::filter::{check_inputs, INPUT_NAMES};
 use emlog_ins_core::Filter;
@@ -69,53 +70,38 @@ impl Model for EmLogIns {
         }
     }
 
-    fn get_real(
-        &mut self,
-        state: FmiState,
-        vrs: &[fmi2ValueReference],
-        out: &mut [f64],
-    ) -> Outcome {
-        self.get_real_into(state, vrs, out)
+    fn get_real(&mut self, at: Phase, vrs: &[ValueReference], out: &mut [f64]) -> Outcome {
+        self.get_real_into(at, vrs, out)
     }
 
-    fn get_integer(
-        &mut self,
-        state: FmiState,
-        vrs: &[fmi2ValueReference],
-        out: &mut [fmi2Integer],
-    ) -> Outcome {
-        self.get_integer_into(state, vrs, out)
+    fn get_integer(&mut self, at: Phase, vrs: &[ValueReference], out: &mut [i32]) -> Outcome {
+        self.get_integer_into(at, vrs, out)
     }
 
-    fn get_boolean(
+    fn get_boolean<B: FmiBool>(
         &mut self,
-        _: FmiState,
-        vrs: &[fmi2ValueReference],
-        out: &mut [fmi2Boolean],
+        at: Phase,
+        vrs: &[ValueReference],
+        out: &mut [B],
     ) -> Outcome {
-        self.get_boolean_into(vrs, out)
+        self.get_boolean_into(at, vrs, out)
     }
 
-    fn set_real(&mut self, state: FmiState, vrs: &[fmi2ValueReference], values: &[f64]) -> Outcome {
-        self.set_reals(state, vrs, values)
+    fn set_real(&mut self, at: Phase, vrs: &[ValueReference], values: &[f64]) -> Outcome {
+        self.set_reals(at, vrs, values)
     }
 
-    fn set_integer(
-        &mut self,
-        _: FmiState,
-        vrs: &[fmi2ValueReference],
-        _: &[fmi2Integer],
-    ) -> Outcome {
-        self.set_integers(vrs)
+    fn set_integer(&mut self, at: Phase, vrs: &[ValueReference], _: &[i32]) -> Outcome {
+        self.set_integers(at, vrs)
     }
 
-    fn set_boolean(
+    fn set_boolean<B: FmiBool>(
         &mut self,
-        _: FmiState,
-        vrs: &[fmi2ValueReference],
-        values: &[fmi2Boolean],
+        at: Phase,
+        vrs: &[ValueReference],
+        values: &[B],
     ) -> Outcome {
-        self.set_booleans(vrs, values)
+        self.set_booleans(at, vrs, values)
     }
 
     /// Validates the parameters and the held inputs and builds the filter.
@@ -197,13 +183,13 @@ impl Model for EmLogIns {
 
     /// A filter exactly in Step Complete and Terminated (either in Error), built from the
     /// instance's parameters.
-    fn check_state(&self, state: FmiState) -> Result<(), String> {
-        let filter = self.filter.get();
+    fn check_state(&self, at: Phase) -> Result<(), String> {
+        let (state, filter) = (at.state, self.filter.get());
         let needs_filter = matches!(state, FmiState::StepComplete | FmiState::Terminated);
         let forbids_filter = matches!(state, FmiState::Instantiated | FmiState::InitializationMode);
         if (needs_filter && filter.is_none()) || (forbids_filter && filter.is_some()) {
             return Err(format!(
-                "state {state} {} a filter",
+                "state {at} {} a filter",
                 if needs_filter { "needs" } else { "cannot have" }
             ));
         }

@@ -5,7 +5,7 @@
 //! estimates, the Kalman status and the sigmas other than the attitude's, which change only
 //! at grid points; any other mutable access to the filter invalidates every group.
 
-use crate::fmi::{FmiState, Outcome, Refusal};
+use crate::fmi::{Outcome, Phase, Refusal};
 use crate::model::variables::Wanted;
 use emlog_ins_core::config::Config;
 use emlog_ins_core::solution::{Group, OUTPUTS};
@@ -119,7 +119,7 @@ impl FilterSlot {
     pub(super) fn values(
         &mut self,
         config: &Config,
-        state: FmiState,
+        at: Phase,
         wanted: Wanted,
     ) -> Outcome<Cow<'_, Solution>> {
         match &self.filter {
@@ -132,7 +132,7 @@ impl FilterSlot {
             }
             None => {
                 let f = Filter::new(config).map_err(|e| {
-                    Refusal::error(format!("outputs cannot be computed in state {state}: {e}"))
+                    Refusal::error(format!("outputs cannot be computed in state {at}: {e}"))
                 })?;
                 let mut s = Solution::default();
                 compute(&f, wanted.groups, false, &mut s);

@@ -5,18 +5,19 @@
 
 use super::outputs::output;
 use super::{check_held, EmLogIns, N_INPUTS};
-use crate::fmi::{FmiState, Outcome, Refusal};
-use crate::fmi2::{fmi2Boolean, fmi2False, fmi2Integer, fmi2True, fmi2ValueReference};
+use crate::fmi::{FmiBool, FmiState, Outcome, Phase, Refusal, ValueReference};
 use emlog_ins_core::config::{Config, PARAMETERS};
-use emlog_ins_model_description::{self as md, lookup, Causality, Role, VarType, Variable};
+use emlog_ins_model_description::{
+    self as md, lookup, Causality, FmiVersion, Role, VarType, Variable,
+};
 
 impl EmLogIns {
     /// Reads Real variables into `out` (no allocation; the outputs' groups computed at most
     /// once per filter state).
     pub(super) fn get_real_into(
         &mut self,
-        state: FmiState,
-        vrs: &[fmi2ValueReference],
+        at: Phase,
+        vrs: &[ValueReference],
         out: &mut [f64],
     ) -> Outcome {
         let roles = md::roles(VarType::Real);
@@ -25,11 +26,11 @@ impl EmLogIns {
             match role_in(roles, vr) {
                 Some(Role::Output(i)) => wanted.add(i),
                 Some(_) => {}
-                None => return Err(why_not(VarType::Real, vr)),
+                None => return Err(why_not(VarType::Real, vr, at.version)),
             }
         }
         let values = if wanted.any() {
-            Some(self.filter.values(&self.config, state, wanted)?)
+            Some(self.filter.values(&self.config, at, wanted)?)
         } else {
             None
         };
@@ -48,9 +49,9 @@ impl EmLogIns {
     /// Reads Integer variables (the integer outputs; exact in the f64 accessor) into `out`.
     pub(super) fn get_integer_into(
         &mut self,
-        state: FmiState,
-        vrs: &[fmi2ValueReference],
-        out: &mut [fmi2Integer],
+        at: Phase,
+        vrs: &[ValueReference],
+        out: &mut [i32],
     ) -> Outcome {
         let roles = md::roles(VarType::Integer);
         let mut wanted = Wanted::default();
@@ -59,17 +60,17 @@ impl EmLogIns {
                 Some(Role::Output(i)) => wanted.add(i),
                 // Not reached: the only Integer variables are outputs.
                 Some(_) => {}
-                None => return Err(why_not(VarType::Integer, vr)),
+                None => return Err(why_not(VarType::Integer, vr, at.version)),
             }
         }
         if vrs.is_empty() {
             return Ok(());
         }
-        let values = self.filter.values(&self.config, state, wanted)?;
+        let values = self.filter.values(&self.config, at, wanted)?;
         for (o, &vr) in out.iter_mut().zip(vrs) {
             *o = match role_in(roles, vr) {
                 // Saturating conversion (a counter past 2^31 would need 200 years of updates).
-                Some(Role::Output(i)) => output(&values, i) as fmi2Integer,
+                Some(Role::Output(i)) => output(&values, i) as i32,
                 _ => 0,
             };
         }
@@ -77,20 +78,21 @@ impl EmLogIns {
     }
 
     /// Reads Boolean variables (`log.valid`) into `out`.
-    pub(super) fn get_boolean_into(
+    pub(super) fn get_boolean_into<B: FmiBool>(
         &self,
-        vrs: &[fmi2ValueReference],
-        out: &mut [fmi2Boolean],
+        at: Phase,
+        vrs: &[ValueReference],
+        out: &mut [B],
     ) -> Outcome {
         let roles = md::roles(VarType::Boolean);
         for &vr in vrs {
             if role_in(roles, vr).is_none() {
-                return Err(why_not(VarType::Boolean, vr));
+                return Err(why_not(VarType::Boolean, vr, at.version));
             }
         }
         for o in out.iter_mut() {
             // The only Boolean variable is log.valid.
-            *o = if self.log_valid { fmi2True } else { fmi2False };
+            *o = B::from_bool(self.log_valid);
         }
         Ok(())
     }
@@ -101,14 +103,15 @@ impl EmLogIns {
     /// checked there); outputs cannot be set.
     pub(super) fn set_reals(
         &mut self,
-        state: FmiState,
-        vrs: &[fmi2ValueReference],
+        at: Phase,
+        vrs: &[ValueReference],
         values: &[f64],
     ) -> Outcome {
         let roles = md::roles(VarType::Real);
+        let v = at.version;
         for &vr in vrs {
             if role_in(roles, vr).is_none() {
-                return Err(why_not(VarType::Real, vr));
+                return Err(why_not(VarType::Real, vr, v));
             }
         }
         let mut config = self.config;
@@ -121,17 +124,17 @@ impl EmLogIns {
                     set_inputs[k] = true;
                 }
                 Some(Role::Parameter(i)) => {
-                    let v = var(VarType::Real, vr)?;
-                    check_parameter_settable(state, v)?;
+                    let p = var(VarType::Real, vr, v)?;
+                    check_parameter_settable(at, p)?;
                     if !x.is_finite() {
                         return Err(Refusal::error(format!(
                             "parameter {} = {x} is not finite",
-                            v.name
+                            p.name
                         )));
                     }
                     (PARAMETERS[i].set)(&mut config, x);
                 }
-                _ => return Err(not_settable(var(VarType::Real, vr)?)),
+                _ => return Err(not_settable(var(VarType::Real, vr, v)?)),
             }
         }
         // Check the inputs set by this call against the parameters as they will be (the ones
@@ -145,8 +148,8 @@ impl EmLogIns {
     }
 
     /// Writes Integer variables (there are none that can be set).
-    pub(super) fn set_integers(&mut self, vrs: &[fmi2ValueReference]) -> Outcome {
-        let vars = resolve(VarType::Integer, vrs)?;
+    pub(super) fn set_integers(&mut self, at: Phase, vrs: &[ValueReference]) -> Outcome {
+        let vars = resolve(VarType::Integer, vrs, at.version)?;
         match vars.first() {
             Some(v) => Err(not_settable(v)),
             None => Ok(()),
@@ -154,22 +157,23 @@ impl EmLogIns {
     }
 
     /// Writes Boolean variables (`log.valid`).
-    pub(super) fn set_booleans(
+    pub(super) fn set_booleans<B: FmiBool>(
         &mut self,
-        vrs: &[fmi2ValueReference],
-        values: &[fmi2Boolean],
+        at: Phase,
+        vrs: &[ValueReference],
+        values: &[B],
     ) -> Outcome {
         let roles = md::roles(VarType::Boolean);
         for &vr in vrs {
             if role_in(roles, vr).is_none() {
-                return Err(why_not(VarType::Boolean, vr));
+                return Err(why_not(VarType::Boolean, vr, at.version));
             }
         }
         let mut log_valid = self.log_valid;
         for (&vr, &b) in vrs.iter().zip(values) {
             match role_in(roles, vr) {
-                Some(Role::LogValid) => log_valid = b != fmi2False,
-                _ => return Err(not_settable(var(VarType::Boolean, vr)?)),
+                Some(Role::LogValid) => log_valid = b.is_true(),
+                _ => return Err(not_settable(var(VarType::Boolean, vr, at.version)?)),
             }
         }
         self.log_valid = log_valid;
@@ -204,11 +208,11 @@ fn check_set_inputs(
         .map_err(|e| Refusal::error(format!("{e}; the held value is unchanged")))
 }
 
-fn check_parameter_settable(state: FmiState, v: &Variable) -> Outcome {
-    match state {
+fn check_parameter_settable(at: Phase, v: &Variable) -> Outcome {
+    match at.state {
         FmiState::Instantiated | FmiState::InitializationMode => Ok(()),
-        s => Err(Refusal::error(format!(
-            "parameter {} is fixed: it cannot be set after initialization (state {s}); the value is unchanged",
+        _ => Err(Refusal::error(format!(
+            "parameter {} is fixed: it cannot be set after initialization (state {at}); the value is unchanged",
             v.name
         ))),
     }
@@ -228,20 +232,21 @@ fn not_settable(v: &Variable) -> Refusal {
 
 /// The role of `vr` in the role table `roles` of its type.
 #[inline]
-fn role_in(roles: &[Option<Role>], vr: fmi2ValueReference) -> Option<Role> {
+fn role_in(roles: &[Option<Role>], vr: ValueReference) -> Option<Role> {
     roles.get(vr as usize).copied().flatten()
 }
 
-/// The variable of type `t` with reference `vr`, or the refusal that says why there is none.
-fn var(t: VarType, vr: fmi2ValueReference) -> Outcome<&'static Variable> {
-    lookup(t, vr).map_err(|e| Refusal::error(e.to_string()))
+/// The variable of type `t` with reference `vr`, or the refusal that says why there is none
+/// (with the type names of `version`).
+fn var(t: VarType, vr: ValueReference, version: FmiVersion) -> Outcome<&'static Variable> {
+    lookup(t, vr).map_err(|e| Refusal::error(e.message(version)))
 }
 
 /// Why `vr` has no role of type `t` (the role table and [`lookup`] agree, so this is
 /// [`lookup`]'s reason).
 #[cold]
-fn why_not(t: VarType, vr: fmi2ValueReference) -> Refusal {
-    match var(t, vr) {
+fn why_not(t: VarType, vr: ValueReference, version: FmiVersion) -> Refusal {
+    match var(t, vr, version) {
         Err(r) => r,
         Ok(v) => Refusal::error(format!("{} has no role (internal error)", v.name)),
     }
@@ -249,6 +254,10 @@ fn why_not(t: VarType, vr: fmi2ValueReference) -> Refusal {
 
 /// The variables of `vrs`, all of type `t`; the first unknown or mistyped reference refuses
 /// the whole call.
-fn resolve(t: VarType, vrs: &[fmi2ValueReference]) -> Outcome<Vec<&'static Variable>> {
-    vrs.iter().map(|&vr| var(t, vr)).collect()
+fn resolve(
+    t: VarType,
+    vrs: &[ValueReference],
+    version: FmiVersion,
+) -> Outcome<Vec<&'static Variable>> {
+    vrs.iter().map(|&vr| var(t, vr, version)).collect()
 }

@@ -5,15 +5,18 @@ Usage: ``python3 -m emlog_ins_tools.fmu_package STAGING_DIR OUT.fmu``
 Standard library only: ``tools/build-fmu`` runs it on the system ``python3`` from the source
 tree (``PYTHONPATH=tools/python/src``), without the project's venv.
 
-The archive follows the FMI 2.0 distribution rules (FMI 2.0.5 §2.3, and FMI-NOTES.md):
+Both FMI versions are packaged the same way; the version is the staged
+``modelDescription.xml``'s ``fmiVersion``. The archive follows the distribution rules
+(FMI 2.0.5 §2.3, FMI 3.0.2 §2.5, and FMI-NOTES.md):
 deflate compression, forward slashes, no entry that starts with ``.`` or ``/``, no links, no
 directory entries. It is reproducible: entries sorted by name, a fixed timestamp
 (1980-01-01 00:00:00, the earliest a zip can store), fixed permissions (0644), Unix as the
 creating system, no extra fields; so the same staged files always give the same bytes.
 
-Before writing, the staged tree is checked: ``modelDescription.xml`` is FMI 2.0 with a GUID and
-a ``CoSimulation`` element whose ``modelIdentifier`` names the binary
-``binaries/linux64/<modelIdentifier>.so``. Prints ``<path> <guid>`` on success.
+Before writing, the staged tree is checked: ``modelDescription.xml`` is FMI 2.0 with a GUID
+(or FMI 3.0 with an ``instantiationToken``) and a ``CoSimulation`` element whose
+``modelIdentifier`` names the binary ``binaries/linux64/<modelIdentifier>.so`` (FMI 3.0:
+``binaries/x86_64-linux/<modelIdentifier>.so``). Prints ``<path> <guid or token>`` on success.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from __future__ import annotations
 import os
 import stat
 import sys
+import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
@@ -32,25 +36,53 @@ FIXED_DATE_TIME = (1980, 1, 1, 0, 0, 0)
 FILE_MODE = stat.S_IFREG | 0o644
 #: Zip "version made by" host: Unix.
 CREATE_SYSTEM_UNIX = 3
+#: The binary's folder for Linux x86-64, by FMI version.
+PLATFORM_DIR = {"2.0": "linux64", "3.0": "x86_64-linux"}
 
 
 class PackagingError(Exception):
     """The staged directory cannot become a valid FMU."""
 
 
+def _read_fmi3(md_path: Path) -> tuple[str, str | None]:
+    """(instantiationToken, modelIdentifier) of an FMI 3.0 model description."""
+    root = ET.parse(md_path).getroot()
+    token = root.get("instantiationToken")
+    if not token:
+        raise PackagingError(f"{md_path}: no instantiationToken attribute")
+    cs = root.find("CoSimulation")
+    return token, (cs.get("modelIdentifier") if cs is not None else None)
+
+
+def fmi_version(md_path: Path) -> str:
+    """The ``fmiVersion`` of a ``modelDescription.xml`` (``2.0`` or ``3.0``)."""
+    try:
+        root = ET.parse(md_path).getroot()
+    except ET.ParseError as e:
+        raise PackagingError(f"{md_path}: not well-formed XML: {e}") from e
+    version = root.get("fmiVersion")
+    if root.tag != "fmiModelDescription" or version not in PLATFORM_DIR:
+        raise PackagingError(f"{md_path}: not an FMI 2.0 or 3.0 model description")
+    return version
+
+
 def check_staging(staging: Path) -> tuple[str, str]:
-    """Checks the staged tree; returns (guid, modelIdentifier)."""
+    """Checks the staged tree; returns (guid or instantiation token, modelIdentifier)."""
     md_path = staging / model_description.FILE_NAME
     if not md_path.is_file():
         raise PackagingError(f"{md_path} is missing")
-    try:
-        md = model_description.read(md_path)
-    except model_description.ModelDescriptionError as e:
-        raise PackagingError(str(e)) from e
-    guid, ident = md.guid, md.model_identifier
+    version = fmi_version(md_path)
+    if version == "3.0":
+        guid, ident = _read_fmi3(md_path)
+    else:
+        try:
+            md = model_description.read(md_path)
+        except model_description.ModelDescriptionError as e:
+            raise PackagingError(str(e)) from e
+        guid, ident = md.guid, md.model_identifier
     if not ident:
         raise PackagingError(f"{md_path}: no <CoSimulation modelIdentifier=...>")
-    binary = staging / "binaries" / "linux64" / f"{ident}.so"
+    binary = staging / "binaries" / PLATFORM_DIR[version] / f"{ident}.so"
     if not binary.is_file():
         raise PackagingError(f"{binary} is missing (modelIdentifier {ident!r})")
     return guid, ident
