@@ -6,7 +6,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from helpers import PAPER_DURATION, PAPER_SEED, TOOLS, Package, Scenario, built_fmu, make_scenario, run
+from emlog_ins_tools.fmu3 import Package3
+from helpers import FMU3, PAPER_DURATION, PAPER_SEED, TOOLS, Package, Scenario, built_fmu, make_scenario, run
 
 
 @pytest.fixture(scope="session")
@@ -31,6 +32,19 @@ def tools_bin() -> Path:
 def package(fmu_path, tmp_path_factory) -> Package:
     """The FMU, extracted once for the session."""
     return Package(fmu_path, unzipdir=tmp_path_factory.mktemp("fmu"))
+
+
+@pytest.fixture(scope="session")
+def fmu3_path() -> Path:
+    """target/fmu/fmi3/EmLogIns.fmu (built by the same tools/build-fmu call as the FMI 2.0 one)."""
+    built_fmu()
+    return FMU3
+
+
+@pytest.fixture(scope="session")
+def package3(fmu3_path, tmp_path_factory) -> Package3:
+    """The FMI 3.0 FMU, extracted once for the session."""
+    return Package3(fmu3_path, unzipdir=tmp_path_factory.mktemp("fmu3"))
 
 
 @pytest.fixture(scope="session")

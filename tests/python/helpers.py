@@ -23,6 +23,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 TARGET = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
 FMU = TARGET / "fmu" / "EmLogIns.fmu"
+FMU3 = TARGET / "fmu" / "fmi3" / "EmLogIns.fmu"
 SO = TARGET / "release" / "libemlog_ins_fmu.so"
 TOOLS = TARGET / "release" / "emlog-ins-tools"
 
@@ -62,6 +63,7 @@ def built_fmu() -> Path:
     cargo makes it a ~1 s no-op when nothing changed, and the packaging is byte-reproducible)."""
     run([ROOT / "tools" / "build-fmu"], stdout=subprocess.DEVNULL)
     assert FMU.is_file(), f"{FMU} was not built"
+    assert FMU3.is_file(), f"{FMU3} was not built"
     assert SO.stat().st_mtime <= FMU.stat().st_mtime
     return FMU
 
