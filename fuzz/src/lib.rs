@@ -6,7 +6,7 @@
 //! - [`input`]: decoding the fuzz bytes.
 //! - [`capi_step`]: the C ABI's `emlog_ins_step` (and `emlog_ins_load_state`).
 //! - [`fmu_state`]: `fmi2DeSerializeFMUstate` with arbitrary bytes.
-//! - [`sequence`]: arbitrary FMI call sequences.
+//! - [`sequence`]: arbitrary FMI 2.0 call sequences; [`sequence3`]: arbitrary FMI 3.0 ones.
 //!
 //! The FMU is called through the in-process FMI host `emlog_ins_fmi_host` (`fmu/host-kit`):
 //! the exports declared as a C host declares them, and a logger that checks every message.
@@ -15,3 +15,4 @@ pub mod capi_step;
 pub mod fmu_state;
 pub mod input;
 pub mod sequence;
+pub mod sequence3;

@@ -15,10 +15,13 @@
 //! - Serialized states: [`header`] and [`with_checksum`], on the FMU's own codec
 //!   ([`emlog_ins_fmu::fmi::blob`]).
 //! - Scenarios: [`scenario`], [`config_of`], [`solution_values`], [`bits`].
+//! - FMI 3.0: [`c3`], the `fmi3*` functions as a C host declares them, and [`record3`], the
+//!   FMI 3.0 logger on the same [`Log`].
 
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
 pub mod c;
+pub mod c3;
 mod fmu;
 mod log;
 mod scenario;
@@ -26,7 +29,7 @@ mod scenario;
 pub use fmu::{
     header, integer_outputs, real_outputs, snapshot_bytes, value_references, vr, with_checksum, Fmu,
 };
-pub use log::{callbacks, Log, Record};
+pub use log::{callbacks, record3, Log, Record};
 pub use scenario::{bits, config_of, scenario, solution_values};
 
 pub use emlog_ins_fmu::fmi::FmiState;

@@ -133,6 +133,32 @@ unsafe extern "C" fn record(
     });
 }
 
+/// The FMI 3.0 logger (`fmi3LogMessageCallback`, not variadic): records into the [`Log`]
+/// given as the instance environment, with the same checks as the FMI 2.0 one (the format is
+/// recorded as `"%s"`: FMI 3.0 passes the message itself).
+pub unsafe extern "C" fn record3(
+    env: *mut c_void,
+    status: c_int,
+    category: *const c_char,
+    message: *const c_char,
+) {
+    // SAFETY: as `record`; FMI 3.0 passes no instance name, the host's own is used.
+    unsafe {
+        record(
+            env,
+            c"fmi3".as_ptr(),
+            status,
+            category,
+            c"%s".as_ptr(),
+            message,
+        )
+    };
+    if !(0..=4).contains(&status) && !env.is_null() {
+        // SAFETY: `env` is the `Log` given at instantiation.
+        unsafe { &*(env as *const Log) }.problem(format!("status {status} is not an fmi3Status"));
+    }
+}
+
 /// Callbacks whose logger records into `log`.
 pub fn callbacks(log: &Log) -> fmi2CallbackFunctions {
     type Fixed = unsafe extern "C" fn(

@@ -1,0 +1,11 @@
+//! Arbitrary FMI 3.0 call sequences on one instance (an opcode byte and its arguments per
+//! call; `emlog_ins_fuzz::sequence3`): no crash, every status an `fmi3Status`, refused calls
+//! change nothing, every logged message well-formed.
+
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    emlog_ins_fuzz::sequence3::run(data);
+});
