@@ -1,4 +1,6 @@
-//! The E.M. log measurement of eq. (13): `(z, H, R)`.
+//! The measurements, each as `(z, H, R)`: the E.M. log of eq. (13) and the position fix.
+//!
+//! # The log
 //!
 //! The log reads `V_log = (1 + s)·u + b + η_x`, with `u` the forward speed through the water;
 //! the lateral speed through the water is taken as zero with its own white noise `η_y`. The
@@ -23,20 +25,21 @@
 //! predicted speed, 1.0 with a constant one: `docs/results.md`).
 
 use crate::attitude::{dcm, dcm_times_vector_jacobian, Quat};
-use crate::state::{CN, LB, M, N, Q0, SF, VN};
+use crate::earth;
+use crate::state::{CN, LB, M, N, PE, PN, Q0, SF, VN};
 use nalgebra::{SMatrix, Vector2, Vector3};
 
 /// A 2×15 measurement matrix.
 pub type MatH = SMatrix<f64, M, N>;
 
-/// A log measurement ready for the Kalman update.
+/// A 2-D measurement ready for the Kalman update (north and east components).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LogMeasurement {
-    /// Innovation z [m/s], north and east.
+pub struct Measurement {
+    /// Innovation z, north and east (m/s for the log, m for a fix).
     pub z: Vector2<f64>,
     /// Measurement matrix.
     pub h: MatH,
-    /// Measurement-noise covariance [m²/s²].
+    /// Measurement-noise covariance (m²/s² for the log, m² for a fix).
     pub r: SMatrix<f64, 2, 2>,
 }
 
@@ -61,7 +64,7 @@ pub fn log_measurement(
     u_h: f64,
     est: &LogEstimates,
     sigma_log: f64,
-) -> LogMeasurement {
+) -> Measurement {
     let c = dcm(q_bn);
     let one_s = 1.0 + est.scale_factor;
     let u_c = (log_speed - est.bias) / one_s;
@@ -86,9 +89,43 @@ pub fn log_measurement(
     let c2 = c.fixed_view::<2, 2>(0, 0);
     let d = SMatrix::<f64, 2, 2>::new((sigma_log / one_s).powi(2), 0.0, 0.0, sigma_log.powi(2));
     let r = c2 * d * c2.transpose();
-    LogMeasurement {
+    Measurement {
         z,
         h,
         r: 0.5 * (r + r.transpose()),
+    }
+}
+
+/// A position fix (surface GNSS, USBL): geodetic latitude and longitude \[rad\] with a 1σ
+/// \[m\] per horizontal axis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PositionFix {
+    /// Latitude \[rad\].
+    pub latitude: f64,
+    /// Longitude \[rad\].
+    pub longitude: f64,
+    /// 1σ per horizontal axis (north, east) \[m\].
+    pub sigma: f64,
+}
+
+/// Forms `(z, H, R)` of a position fix against the INS position `lat`, `lon` \[rad\] at
+/// height `h` \[m\]: `z = [(L − L_fix)(R_m + h), wrap(λ − λ_fix)(R_t + h) cos L]` \[m\], the
+/// position error in metres (see [`crate::state::PN`]), so `H` selects the position states
+/// and `R = σ² I`.
+pub fn position_fix_measurement(lat: f64, lon: f64, h: f64, fix: &PositionFix) -> Measurement {
+    let rm = earth::meridian_radius(lat) + h;
+    let rt = earth::transverse_radius(lat) + h;
+    let z = Vector2::new(
+        (lat - fix.latitude) * rm,
+        earth::wrap_pi(lon - fix.longitude) * rt * lat.cos(),
+    );
+    let mut hm = MatH::zeros();
+    hm[(0, PN)] = 1.0;
+    hm[(1, PE)] = 1.0;
+    let var = fix.sigma * fix.sigma;
+    Measurement {
+        z,
+        h: hm,
+        r: SMatrix::<f64, 2, 2>::new(var, 0.0, 0.0, var),
     }
 }

@@ -1,13 +1,19 @@
 //! Analysis: the paper's covariance analysis, estimation percentages, and the Monte Carlo of
 //! the full nonlinear filter on simulated sensors with consistency statistics.
 
+use crate::aiding::PositionFix;
 use crate::attitude::{euler_from_quat, euler_jacobian};
 use crate::config::{Config, ConfigError};
+use crate::earth;
 use crate::earth::wrap_pi;
 use crate::filter::Filter;
 use crate::sim::rng::Rng;
-use crate::sim::{SensorErrors, SensorSim, TrajectorySpec, Truth, TruthState};
-use crate::solution::{quantities_of, Group, QuantitySpec, SigmaSolution, Solution, QUANTITIES};
+use crate::sim::{
+    draw_fixes, FixSchedule, SensorErrors, SensorSim, TrajectorySpec, Truth, TruthState,
+};
+use crate::solution::{
+    quantities_of, Group, NavSolution, QuantitySpec, SigmaSolution, Solution, QUANTITIES,
+};
 use crate::state::StateGroup;
 use crate::state::Q0;
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
@@ -165,7 +171,7 @@ pub fn mc_groups() -> Vec<(StateGroup, Vec<usize>)> {
 }
 
 /// Monte Carlo settings.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct McSettings {
     /// Number of runs.
     pub runs: usize,
@@ -213,22 +219,24 @@ pub struct McScenario {
     pub filter_cfg: Config,
     /// Seed for the sensor noise.
     pub noise_seed: u64,
+    /// The position fixes the filter is given: (time \[s\], fix), sorted by time.
+    pub fixes: Vec<(f64, PositionFix)>,
 }
 
-/// What a Monte Carlo truth contains beyond the drawn sensor errors.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// What a Monte Carlo scenario contains beyond the drawn sensor errors.
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct ScenarioOptions {
     /// 1σ of a physical white sideslip (lateral speed through water) at the update times
     /// [m/s]; 0 for none.
     pub sideslip_sigma: f64,
+    /// Position-fix schedules (none: log only).
+    pub fixes: Vec<FixSchedule>,
 }
 
-impl Default for ScenarioOptions {
-    fn default() -> Self {
-        ScenarioOptions {
-            sideslip_sigma: 0.0,
-        }
-    }
+/// Seeds the fixes' noise stream from the sensor-noise seed (a stream of their own, so the
+/// sensor samples are the same with and without fixes).
+fn fix_seed(noise_seed: u64) -> u64 {
+    noise_seed ^ 0xF1C5_0F1C_5EED_0001
 }
 
 /// Draws one Monte Carlo scenario from `cfg` with `seed`.
@@ -263,11 +271,21 @@ pub fn draw_scenario_with(
     filter_cfg.init_roll = t0.euler[0] + cfg.sigma0_roll * rng.normal();
     filter_cfg.init_pitch = t0.euler[1] + cfg.sigma0_pitch * rng.normal();
     filter_cfg.init_heading = wrap_pi(t0.euler[2] + cfg.sigma0_heading * rng.normal());
+    if cfg.sigma0_position > 0.0 {
+        // (Drawn only when asked for, so that the default campaigns keep their streams.)
+        let rm = earth::meridian_radius(t0.lat) + t0.h;
+        let rt_cos = (earth::transverse_radius(t0.lat) + t0.h) * t0.lat.cos();
+        filter_cfg.init_latitude += cfg.sigma0_position * rng.normal() / rm;
+        filter_cfg.init_longitude = wrap_pi(t0.lon + cfg.sigma0_position * rng.normal() / rt_cos);
+    }
+    let noise_seed = rng.next_u64();
+    let fixes = draw_fixes(&truth, &options.fixes, fix_seed(noise_seed));
     McScenario {
         truth,
         errors,
         filter_cfg,
-        noise_seed: rng.next_u64(),
+        noise_seed,
+        fixes,
     }
 }
 
@@ -285,10 +303,15 @@ pub fn run_scenario(
     let sim = SensorSim::new(&sc.truth, sc.errors, rate, sc.noise_seed);
     let mut out = Vec::with_capacity((total / every) as usize + 1);
     out.push(mc_record(&filter, sc, 0.0));
+    let mut fixes = sc.fixes.iter().peekable();
     for (k, s) in sim.take(total as usize).enumerate() {
         filter
             .step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
             .expect("simulated samples are finite");
+        // A fix is applied at the end of the step that reaches its time.
+        while let Some((_, fix)) = fixes.next_if(|(t, _)| *t <= s.t + s.dt + 1e-9) {
+            filter.fix(fix).expect("simulated fixes are valid");
+        }
         let n = k as u64 + 1;
         if n % every == 0 {
             out.push(mc_record(&filter, sc, n as f64 / rate));
@@ -321,8 +344,22 @@ fn error_of(
         "log_bias" => est.log_bias - e.log_bias,
         "current_north" => est.current_north - truth.current[0],
         "current_east" => est.current_east - truth.current[1],
+        "position_north" => position_error(n, truth)[0],
+        "position_east" => position_error(n, truth)[1],
+        "position_horizontal" => position_error(n, truth).norm(),
         _ => panic!("no Monte Carlo error is defined for sigma.{key}"),
     }
+}
+
+/// The INS position error (computed − true) north and east \[m\] (the states' definition,
+/// [`crate::state::PN`]).
+pub fn position_error(n: &NavSolution, truth: &TruthState) -> Vector2<f64> {
+    let rm = earth::meridian_radius(truth.lat) + truth.h;
+    let rt_cos = (earth::transverse_radius(truth.lat) + truth.h) * truth.lat.cos();
+    Vector2::new(
+        (n.latitude - truth.lat) * rm,
+        wrap_pi(n.longitude - truth.lon) * rt_cos,
+    )
 }
 
 fn mc_record(filter: &Filter, sc: &McScenario, t: f64) -> McRecord {
@@ -402,6 +439,22 @@ pub fn monte_carlo(cfg: &Config, settings: &McSettings) -> Result<Vec<Vec<McReco
     (0..settings.runs)
         .map(|i| monte_carlo_run(cfg, settings, i))
         .collect()
+}
+
+/// rms(error/σ) of Monte Carlo component `k` ([`mc_components`] order) over the runs at the
+/// record nearest `t` \[s\] (the consistency of one instant; [`consistency`] pools times).
+pub fn rms_normalized_at(runs: &[Vec<McRecord>], k: usize, t: f64) -> f64 {
+    let (sum, n) = runs
+        .iter()
+        .filter_map(|run| {
+            run.iter()
+                .min_by(|x, y| (x.t - t).abs().total_cmp(&(y.t - t).abs()))
+        })
+        .filter(|r| r.sigma[k] > 0.0)
+        .fold((0.0, 0usize), |(s, n), r| {
+            (s + (r.error[k] / r.sigma[k]).powi(2), n + 1)
+        });
+    (sum / n.max(1) as f64).sqrt()
 }
 
 /// Consistency of a campaign from `t_from` on.

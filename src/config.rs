@@ -147,6 +147,8 @@ macro_rules! parameter_table {
             (imu_max_gyro, "imu.max_gyro", AngularRate, 1e-3, 1e3, 10.0, "largest plausible gyro sample per axis; larger samples are rejected"),
             (imu_max_accel, "imu.max_accel", Acceleration, 1.0, 1e4, 160.0, "largest plausible accelerometer sample per axis; larger samples are rejected"),
             (log_max_speed, "log.max_speed", Velocity, 0.1, 1e3, 50.0, "largest plausible log reading in magnitude; larger readings are rejected"),
+            (sigma0_position, "sigma0.position", Length, 0.0, 1e5, 0.0, "initial 1-sigma of the north and east position errors"),
+            (fix_gate, "fix.gate", Ratio, 0.1, 1e6, $crate::config::CHI2_2DOF_999, "gate on the NIS of a position fix (chi-square, 2 dof): a fix whose NIS exceeds it is refused; default the 99.9 % point"),
         }
     };
 }

@@ -45,6 +45,22 @@ pub fn gravity(lat: f64, h: f64) -> f64 {
     g0 * (1.0 - 2.0 / A * (1.0 + F + GRAVITY_M - 2.0 * F * s2) * h + 3.0 * h * h / (A * A))
 }
 
+/// dR_m/dL \[m/rad\]: the derivative of [`meridian_radius`] with latitude.
+#[inline]
+pub fn meridian_radius_derivative(lat: f64) -> f64 {
+    let (s, c) = lat.sin_cos();
+    let d = 1.0 - E2 * s * s;
+    3.0 * A * (1.0 - E2) * E2 * s * c / (d * d * d.sqrt())
+}
+
+/// dR_t/dL \[m/rad\]: the derivative of [`transverse_radius`] with latitude.
+#[inline]
+pub fn transverse_radius_derivative(lat: f64) -> f64 {
+    let (s, c) = lat.sin_cos();
+    let d = 1.0 - E2 * s * s;
+    A * E2 * s * c / (d * d.sqrt())
+}
+
 /// Gravity vector g^n = [0, 0, g] [m/s²] in NED.
 #[inline]
 pub fn gravity_n(lat: f64, h: f64) -> Vector3<f64> {
@@ -71,6 +87,30 @@ pub fn omega_en_n_jacobian(lat: f64, h: f64) -> Matrix3x2<f64> {
     let rm = meridian_radius(lat) + h;
     let rt = transverse_radius(lat) + h;
     Matrix3x2::new(0.0, 1.0 / rt, -1.0 / rm, 0.0, 0.0, -lat.tan() / rt)
+}
+
+/// ∂ω_ie^n/∂L = Ω [−sin L, 0, −cos L] [rad/s per rad].
+#[inline]
+pub fn omega_ie_n_lat_derivative(lat: f64) -> Vector3<f64> {
+    let (s, c) = lat.sin_cos();
+    Vector3::new(-OMEGA_IE * s, 0.0, -OMEGA_IE * c)
+}
+
+/// ∂ω_en^n/∂L at fixed velocity `v_n` and height `h` [rad/s per rad] (through the radii of
+/// curvature and tan L).
+pub fn omega_en_n_lat_derivative(lat: f64, h: f64, v_n: &Vector3<f64>) -> Vector3<f64> {
+    let rm = meridian_radius(lat) + h;
+    let rt = transverse_radius(lat) + h;
+    let (drm, drt) = (
+        meridian_radius_derivative(lat),
+        transverse_radius_derivative(lat),
+    );
+    let c = lat.cos();
+    Vector3::new(
+        -v_n[1] * drt / (rt * rt),
+        v_n[0] * drm / (rm * rm),
+        -v_n[1] * (1.0 / (c * c * rt) - lat.tan() * drt / (rt * rt)),
+    )
 }
 
 /// Wraps an angle \[rad\] into (−π, π].
@@ -118,5 +158,30 @@ mod tests {
         assert!((wrap_pi(-PI) - PI).abs() < 1e-15);
         assert!((wrap_pi(3.0 * PI / 2.0) + PI / 2.0).abs() < 1e-15);
         assert!((wrap_pi(0.3) - 0.3).abs() < 1e-15);
+    }
+
+    #[test]
+    fn latitude_derivatives_match_finite_differences() {
+        let h = 1e-6;
+        for lat in [-1.2, -0.3, 0.0, 0.6458, 1.3] {
+            let fd = |f: &dyn Fn(f64) -> f64| (f(lat + h) - f(lat - h)) / (2.0 * h);
+            let rel = |a: f64, b: f64| (a - b).abs() / a.abs().max(b.abs()).max(1e-30);
+            assert!(
+                rel(meridian_radius_derivative(lat), fd(&meridian_radius)) < 1e-6 || lat == 0.0
+            );
+            assert!(
+                rel(transverse_radius_derivative(lat), fd(&transverse_radius)) < 1e-6 || lat == 0.0
+            );
+            let v = Vector3::new(3.0, -2.0, 0.0);
+            let a = omega_en_n_lat_derivative(lat, -100.0, &v);
+            let b = (omega_en_n(lat + h, -100.0, &v) - omega_en_n(lat - h, -100.0, &v)) / (2.0 * h);
+            assert!(
+                (a - b).norm() < 1e-6 * b.norm().max(1e-12),
+                "{lat}: {a} {b}"
+            );
+            let a = omega_ie_n_lat_derivative(lat);
+            let b = (omega_ie_n(lat + h) - omega_ie_n(lat - h)) / (2.0 * h);
+            assert!((a - b).norm() < 1e-9 * OMEGA_IE, "{lat}");
+        }
     }
 }

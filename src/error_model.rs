@@ -1,4 +1,5 @@
-//! The paper's 15-state error model: continuous `F`, `G Q Gᵀ`, and their discretisation.
+//! The 17-state error model (the paper's 15 states and the horizontal position errors):
+//! continuous `F`, `G Q Gᵀ`, and their discretisation.
 //!
 //! # Derivation (checked by `tests/jacobians.rs` against finite differences)
 //!
@@ -19,8 +20,14 @@
 //! * Log states are random constants; the current is first-order Markov,
 //!   `dc/dt = −c/τ + w_c`, `τ = d/v`, with `E[w_c²] = 2σ_c²/τ` so that σ_c is stationary.
 //!
-//! Position errors are not states (horizontal-only filter, as in the paper), so the
-//! dependence of ω_ie, ω_en and g on position is not part of F.
+//! * Position (in metres, `δp_N = δL (R_m + h)`, `δp_E = δλ (R_t + h) cos L`, height held):
+//!   `δṗ_N = δV_N` (the R_m'(L) terms of the rate and of the definition cancel) and
+//!   `δṗ_E = δV_E − V_E D′/(D (R_m+h)) δp_N + V_N D′/(D (R_m+h)) δp_E` with
+//!   `D = (R_t + h) cos L`, `D′ = dD/dL`. The position enters the velocity and attitude rates
+//!   through the latitude: `∂δV̇/∂δp_N = −(2 ∂ω_ie/∂L + ∂ω_en/∂L) × V / (R_m + h)` and
+//!   `∂δq̇/∂δp_N = −½ Ξ(Q) (∂ω_ie/∂L + ∂ω_en/∂L) / (R_m + h)`; the normal gravity is vertical,
+//!   so its latitude dependence does not reach the horizontal channels, and the longitude
+//!   enters no rate.
 //!
 //! # The quaternion norm direction
 //!
@@ -36,11 +43,11 @@ use crate::attitude::{
 };
 use crate::config::QuaternionBlock;
 use crate::earth;
-use crate::state::{BAX, BGX, CE, CN, N, Q0, VE, VN};
+use crate::state::{BAX, BGX, CE, CN, N, PE, PN, Q0, VE, VN};
 use nalgebra::{Matrix4, SMatrix, Vector3};
 
-/// A 15×15 matrix.
-pub type Mat15 = SMatrix<f64, N, N>;
+/// An N×N matrix of the error state (N = 17).
+pub type MatN = SMatrix<f64, N, N>;
 
 /// The nominal point the error model is linearised about.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -62,8 +69,8 @@ pub struct Nominal {
 }
 
 /// Continuous-time system matrix F of eq. (9).
-pub fn system_matrix(nom: &Nominal, block: QuaternionBlock) -> Mat15 {
-    let mut f = Mat15::zeros();
+pub fn system_matrix(nom: &Nominal, block: QuaternionBlock) -> MatN {
+    let mut f = MatN::zeros();
     let c = dcm(&nom.q_bn);
     let omega_ie_n = earth::omega_ie_n(nom.lat);
     let omega_en_n = earth::omega_en_n(nom.lat, nom.h, &nom.v_n);
@@ -110,6 +117,26 @@ pub fn system_matrix(nom: &Nominal, block: QuaternionBlock) -> Mat15 {
         }
     }
 
+    // Position rows, and the position columns of the velocity and attitude rows.
+    let rm = earth::meridian_radius(nom.lat) + nom.h;
+    let rt = earth::transverse_radius(nom.lat) + nom.h;
+    let (sl, cl) = nom.lat.sin_cos();
+    let d = rt * cl;
+    let d_prime = earth::transverse_radius_derivative(nom.lat) * cl - rt * sl;
+    f[(PN, VN)] = 1.0;
+    f[(PE, VE)] = 1.0;
+    f[(PE, PN)] = -nom.v_n[1] * d_prime / (d * rm);
+    f[(PE, PE)] = nom.v_n[0] * d_prime / (d * rm);
+    let dwie = earth::omega_ie_n_lat_derivative(nom.lat);
+    let dwen = earth::omega_en_n_lat_derivative(nom.lat, nom.h, &nom.v_n);
+    let dv = -(2.0 * dwie + dwen).cross(&nom.v_n) / rm;
+    f[(VN, PN)] = dv[0];
+    f[(VE, PN)] = dv[1];
+    let dq = -0.5 * pure_times_quat_matrix(&nom.q_bn) * ((dwie + dwen) / rm);
+    for i in 0..4 {
+        f[(Q0 + i, PN)] = dq[i];
+    }
+
     // Sea current: first-order Markov.
     f[(CN, CN)] = -1.0 / nom.tau;
     f[(CE, CE)] = -1.0 / nom.tau;
@@ -148,8 +175,8 @@ pub fn process_noise_density(
     noise_accel: f64,
     noise_gyro: f64,
     sigma_current: f64,
-) -> Mat15 {
-    let mut q = Mat15::zeros();
+) -> MatN {
+    let mut q = MatN::zeros();
     let c = dcm(&nom.q_bn);
     let c2 = c.fixed_rows::<2>(0);
     let qv = c2 * c2.transpose() * noise_accel.powi(2);
@@ -166,9 +193,9 @@ pub fn process_noise_density(
 /// Discretises `(F, GQGᵀ)` over `dt` \[s\] to second order (Φ = I + F dt + F²dt²/2,
 /// Q_d = Q dt + (FQ + QFᵀ)dt²/2 + FQFᵀ dt³/3), with the decoupled current block replaced by
 /// its exact discretisation (`e^{−dt/τ}`, `σ_c²(1 − e^{−2dt/τ})`).
-pub fn discretize(f: &Mat15, q: &Mat15, dt: f64, tau: f64, sigma_current: f64) -> (Mat15, Mat15) {
+pub fn discretize(f: &MatN, q: &MatN, dt: f64, tau: f64, sigma_current: f64) -> (MatN, MatN) {
     let fdt = f * dt;
-    let phi = Mat15::identity() + fdt + fdt * fdt * 0.5;
+    let phi = MatN::identity() + fdt + fdt * fdt * 0.5;
     let fq = f * q;
     let mut qd = q * dt
         + (fq + fq.transpose()) * (0.5 * dt * dt)
@@ -190,20 +217,13 @@ pub fn discretize(f: &Mat15, q: &Mat15, dt: f64, tau: f64, sigma_current: f64) -
 }
 
 /// `P ← Φ P Φᵀ + Q_d` for the same second-order Φ and Q_d as [`discretize`] (current block
-/// exact), computed by blocks: only the 6 rows of δV and δq have dynamics (A = F_dd, driven by
+/// exact), computed by blocks: only the 8 rows of δV, δq and δp have dynamics (A = F_dd, driven by
 /// the sensor states through B = F_db), the sensor and log states are constant and the current
 /// only decays. About a tenth of the dense products; `tests/optimised.rs` checks it against
 /// [`discretize`] + [`crate::kalman::propagate`].
-pub fn propagate_blocked(
-    p: &mut Mat15,
-    f: &Mat15,
-    q: &Mat15,
-    dt: f64,
-    tau: f64,
-    sigma_current: f64,
-) {
-    const D: usize = 6; // δV_N, δV_E, δq0..δq3
-    const K: usize = 11; // D plus the five sensor-bias states that drive them
+pub fn propagate_blocked(p: &mut MatN, f: &MatN, q: &MatN, dt: f64, tau: f64, sigma_current: f64) {
+    const D: usize = 8; // δV_N, δV_E, δq0..δq3, δp_N, δp_E
+    const K: usize = 13; // D plus the five sensor-bias states that drive them
     let a = f.fixed_view::<D, D>(0, 0).into_owned();
     let b = f.fixed_view::<D, 5>(0, D).into_owned();
     let q_dd = q.fixed_view::<D, D>(0, 0).into_owned();

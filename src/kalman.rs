@@ -1,15 +1,15 @@
 //! Pure linear algebra of the Kalman filter: propagation, Joseph-form update, symmetry.
 
 use crate::aiding::MatH;
-use crate::error_model::Mat15;
+use crate::error_model::MatN;
 use crate::state::N;
 use nalgebra::{SMatrix, Vector2};
 
-/// A 15-vector.
-pub type Vec15 = SMatrix<f64, N, 1>;
+/// A vector of the error state.
+pub type VecN = SMatrix<f64, N, 1>;
 
 /// Makes `p` exactly symmetric.
-pub fn symmetrize(p: &mut Mat15) {
+pub fn symmetrize(p: &mut MatN) {
     for i in 0..N {
         for j in (i + 1)..N {
             let m = 0.5 * (p[(i, j)] + p[(j, i)]);
@@ -20,7 +20,7 @@ pub fn symmetrize(p: &mut Mat15) {
 }
 
 /// `P ← Φ P Φᵀ + Q_d`, symmetrised.
-pub fn propagate(p: &mut Mat15, phi: &Mat15, qd: &Mat15) {
+pub fn propagate(p: &mut MatN, phi: &MatN, qd: &MatN) {
     *p = phi * *p * phi.transpose() + qd;
     symmetrize(p);
 }
@@ -29,9 +29,9 @@ pub fn propagate(p: &mut Mat15, phi: &Mat15, qd: &Mat15) {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Update {
     /// The error-state estimate `K z`.
-    pub dx: Vec15,
+    pub dx: VecN,
     /// The posterior covariance (Joseph form, symmetrised).
-    pub p: Mat15,
+    pub p: MatN,
     /// Innovation covariance `S = H P Hᵀ + R`.
     pub s: SMatrix<f64, 2, 2>,
     /// Normalised innovation squared `zᵀ S⁻¹ z`.
@@ -43,21 +43,21 @@ pub struct Update {
 /// [`Gain::joseph_low_rank`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Gain {
-    /// `U = P Hᵀ` (15×2).
+    /// `U = P Hᵀ` (N×2).
     pub pht: SMatrix<f64, N, 2>,
     /// Innovation covariance `S = H P Hᵀ + R` (symmetrised).
     pub s: SMatrix<f64, 2, 2>,
     /// Kalman gain `K = U S⁻¹`.
     pub k: SMatrix<f64, N, 2>,
     /// The error-state estimate `K z`.
-    pub dx: Vec15,
+    pub dx: VecN,
     /// Normalised innovation squared `zᵀ S⁻¹ z`.
     pub nis: f64,
 }
 
 /// The gain for innovation `z`, matrix `h` and noise `r`; `None` when `S` is not positive
 /// definite.
-pub fn gain(p: &Mat15, z: &Vector2<f64>, h: &MatH, r: &SMatrix<f64, 2, 2>) -> Option<Gain> {
+pub fn gain(p: &MatN, z: &Vector2<f64>, h: &MatH, r: &SMatrix<f64, 2, 2>) -> Option<Gain> {
     let pht = p * h.transpose();
     let s = h * pht + r;
     let s = 0.5 * (s + s.transpose());
@@ -72,8 +72,8 @@ pub fn gain(p: &Mat15, z: &Vector2<f64>, h: &MatH, r: &SMatrix<f64, 2, 2>) -> Op
 impl Gain {
     /// The Joseph-form posterior `(I − KH) P (I − KH)ᵀ + K R Kᵀ` by dense products,
     /// symmetrised (the reference form).
-    pub fn joseph(&self, p: &Mat15, h: &MatH, r: &SMatrix<f64, 2, 2>) -> Mat15 {
-        let ikh = Mat15::identity() - self.k * h;
+    pub fn joseph(&self, p: &MatN, h: &MatH, r: &SMatrix<f64, 2, 2>) -> MatN {
+        let ikh = MatN::identity() - self.k * h;
         let mut p_new = ikh * p * ikh.transpose() + self.k * r * self.k.transpose();
         symmetrize(&mut p_new);
         p_new
@@ -84,7 +84,7 @@ impl Gain {
     /// the Joseph form's first-order insensitivity to an error in `K`), computed as rank-2
     /// products on the upper triangle and mirrored: about a fifth of the dense form's flops.
     /// `p` must be symmetric.
-    pub fn joseph_low_rank(&self, p: &Mat15) -> Mat15 {
+    pub fn joseph_low_rank(&self, p: &MatN) -> MatN {
         let (k, u) = (&self.k, &self.pht);
         let ks = k * self.s;
         let mut out = *p;
@@ -106,7 +106,7 @@ impl Gain {
 /// Joseph-form update of `p` with innovation `z`, matrix `h` and noise `r` ([`gain`], then
 /// [`Gain::joseph`]). Returns `None` when `S` is not positive definite (nothing is changed
 /// then).
-pub fn update(p: &Mat15, z: &Vector2<f64>, h: &MatH, r: &SMatrix<f64, 2, 2>) -> Option<Update> {
+pub fn update(p: &MatN, z: &Vector2<f64>, h: &MatH, r: &SMatrix<f64, 2, 2>) -> Option<Update> {
     let g = gain(p, z, h, r)?;
     Some(Update {
         dx: g.dx,
@@ -126,8 +126,8 @@ mod tests {
         // A random symmetric positive definite P, a dense H, and also a non-optimal gain.
         let mut rng = crate::sim::rng::Rng::new(7);
         let mut rnd = || rng.uniform() - 0.5;
-        let a = Mat15::from_fn(|_, _| rnd());
-        let p = a * a.transpose() + Mat15::identity() * 0.1;
+        let a = MatN::from_fn(|_, _| rnd());
+        let p = a * a.transpose() + MatN::identity() * 0.1;
         let h = MatH::from_fn(|_, _| rnd());
         let r = SMatrix::<f64, 2, 2>::new(0.3, 0.05, 0.05, 0.2);
         let z = Vector2::new(0.4, -0.2);

@@ -1,11 +1,13 @@
 //! # emlog-ins
 //!
-//! A strapdown INS aided by an electromagnetic speed log, with the 15-state indirect-feedback
-//! Kalman filter of Yu & Jeon (ADD) for in-motion alignment of an underwater vehicle.
+//! A strapdown INS aided by an electromagnetic speed log and by position fixes, with the
+//! 15-state indirect-feedback Kalman filter of Yu & Jeon (ADD) for in-motion alignment of an
+//! underwater vehicle, extended by the horizontal position errors (17 states).
 //!
 //! Data path: IMU sample and log reading → [`filter::Filter::step`] → strapdown
 //! mechanization ([`strapdown`]) → covariance propagation on a ≤ 1 s grid ([`error_model`],
-//! [`kalman`]) → every `kf.period` the log measurement ([`aiding`]) → Joseph update →
+//! [`kalman`]) → every `kf.period` the log measurement, and whenever one is given a position
+//! fix ([`aiding`]) → Joseph update →
 //! feedback and reset → the solution ([`solution`]).
 //!
 //! Two tables are the single source of the layout: [`state::STATES`] (the error states) and

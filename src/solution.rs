@@ -274,6 +274,9 @@ reported_quantities! {
         log_bias: f64 => [(log_bias, 33, Velocity, Log, "1-sigma of the log bias error")],
         current_north: f64 => [(current_north, 34, Velocity, Current, "1-sigma of the north current error")],
         current_east: f64 => [(current_east, 35, Velocity, Current, "1-sigma of the east current error")],
+        position_north: f64 => [(position_north, 44, Length, Position, "1-sigma of the north position error")],
+        position_east: f64 => [(position_east, 45, Length, Position, "1-sigma of the east position error")],
+        position_horizontal: f64 => [(position_horizontal, 46, Length, -, "root-sum-square of the north and east position sigmas")],
     }
 
     /// Kalman-filter counters, status and the last innovation.
@@ -282,10 +285,12 @@ reported_quantities! {
         rejected: u64 => [(rejected, 37, Integer, -, "number of log updates rejected by the innovation gate")],
         consecutive_rejections: u64 => [(consecutive_rejections, 42, Integer, -, "log updates rejected in a row so far (0 after an applied update)")],
         repairs: u64 => [(repairs, 43, Integer, -, "number of covariance repairs so far")],
-        status: i32 => [(status, 38, Integer, -, "0 normal, 1 coasting without log, 2 update rejected, 3 update accepted after the recovery rule re-inflated the log-bias and current variances, 4 covariance repaired")],
+        status: i32 => [(status, 38, Integer, -, "0 normal, 1 coasting without log, 2 update rejected, 3 update accepted after the recovery rule re-inflated the log-bias and current variances, 4 covariance repaired, 5 position fix refused by its gate")],
         innovation_north: f64 => [(innovation_north, 39, Velocity, -, "last log innovation, north")],
         innovation_east: f64 => [(innovation_east, 40, Velocity, -, "last log innovation, east")],
         nis: f64 => [(nis, 41, Ratio, -, "normalised innovation squared of the last log update")],
+        fix_updates: u64 => [(fix_updates, 47, Integer, -, "number of position fixes applied")],
+        fix_rejected: u64 => [(fix_rejected, 48, Integer, -, "number of position fixes refused by the fix gate")],
     }
 }
 
@@ -434,6 +439,9 @@ mod tests {
             log_bias: next(),
             current_north: next(),
             current_east: next(),
+            position_north: next(),
+            position_east: next(),
+            position_horizontal: next(),
         };
         s.kf = KfSolution {
             updates: next() as u64,
@@ -444,6 +452,8 @@ mod tests {
             innovation_north: next(),
             innovation_east: next(),
             nis: next(),
+            fix_updates: next() as u64,
+            fix_rejected: next() as u64,
         };
         let values: Vec<f64> = QUANTITIES.iter().map(|q| (q.get)(&s)).collect();
         let distinct: HashSet<u64> = values.iter().map(|v| v.to_bits()).collect();
@@ -490,8 +500,11 @@ mod tests {
 
     #[test]
     fn sigmas_and_estimates_name_their_state_group() {
+        // A derived sigma (of a function of several states) belongs to no one group.
+        let derived = ["sigma.position_horizontal"];
         for q in QUANTITIES {
-            let expected = matches!(q.group, Group::Estimates | Group::Sigma);
+            let expected =
+                matches!(q.group, Group::Estimates | Group::Sigma) && !derived.contains(&q.name);
             assert_eq!(q.state_group.is_some(), expected, "{}", q.name);
         }
     }

@@ -1,8 +1,8 @@
-//! The error-state layout: the one table of the 15 filter states ([`STATES`]), in the order
+//! The error-state layout: the one table of the 17 filter states ([`STATES`]), in the order
 //! of the model (`docs/model.md`), with their index constants and groups, used by F, H, P0,
 //! the feedback, the reported quantities and the reports.
 //!
-//! Sign conventions: the velocity and quaternion states are *computed − true*; the sensor,
+//! Sign conventions: the velocity, quaternion and position states are *computed − true*; the sensor,
 //! log and current states are *residuals*, true − estimated (e.g. the accelerometer residual
 //! `B = b_a − b̂_a`, so the compensated specific force is `f̂ = f_true + B`). Feedback therefore
 //! subtracts the first group from the nav solution and adds the second to the estimates.
@@ -16,6 +16,8 @@ pub const M: usize = 2;
 pub enum StateGroup {
     /// Horizontal velocity errors.
     Velocity,
+    /// Horizontal position errors.
+    Position,
     /// Attitude: four quaternion errors in the filter, three Euler-angle errors in reports.
     Attitude,
     /// Accelerometer bias residuals (body x, y).
@@ -29,20 +31,22 @@ pub enum StateGroup {
 }
 
 impl StateGroup {
-    /// Every group, in state order.
-    pub const ALL: [StateGroup; 6] = [
+    /// Every group (the order of the reports: the position, added last, comes last).
+    pub const ALL: [StateGroup; 7] = [
         StateGroup::Velocity,
         StateGroup::Attitude,
         StateGroup::AccelBias,
         StateGroup::GyroBias,
         StateGroup::Log,
         StateGroup::Current,
+        StateGroup::Position,
     ];
 
     /// Machine name (`summary.json` and CSV keys).
     pub const fn name(self) -> &'static str {
         match self {
             StateGroup::Velocity => "velocity",
+            StateGroup::Position => "position",
             StateGroup::Attitude => "attitude",
             StateGroup::AccelBias => "accel_bias",
             StateGroup::GyroBias => "gyro_bias",
@@ -107,6 +111,10 @@ states! {
     Q2 = "dq2", "1", Attitude, "quaternion error q2 (computed - true)";
     /// δq3.
     Q3 = "dq3", "1", Attitude, "quaternion error q3 (computed - true)";
+    /// δp_N, north position error: the latitude error times (R_m + h).
+    PN = "dp_north", "m", Position, "north position error (computed - true), (L - L_true)(R_m + h)";
+    /// δp_E, east position error: the longitude error times (R_t + h) cos L.
+    PE = "dp_east", "m", Position, "east position error (computed - true), (lon - lon_true)(R_t + h) cos L";
     /// Accelerometer bias residual, body x.
     BAX = "accel_bias_x", "m/s2", AccelBias, "accelerometer bias residual, body x";
     /// Accelerometer bias residual, body y.
@@ -134,21 +142,21 @@ mod tests {
     #[test]
     fn the_constants_are_the_table_order() {
         let idx = [
-            VN, VE, Q0, Q1, Q2, Q3, BAX, BAY, BGX, BGY, BGZ, SF, LB, CN, CE,
+            VN, VE, Q0, Q1, Q2, Q3, PN, PE, BAX, BAY, BGX, BGY, BGZ, SF, LB, CN, CE,
         ];
         assert_eq!(idx.to_vec(), (0..N).collect::<Vec<_>>());
-        assert_eq!(N, 15);
+        assert_eq!(N, 17);
     }
 
     #[test]
     fn groups_are_contiguous_and_cover_every_state() {
-        let mut next = 0;
+        let mut covered = 0;
         for g in StateGroup::ALL {
             let s: Vec<usize> = g.states().collect();
             assert!(!s.is_empty());
-            assert_eq!(s, (next..next + s.len()).collect::<Vec<_>>(), "{g:?}");
-            next += s.len();
+            assert_eq!(s, (s[0]..s[0] + s.len()).collect::<Vec<_>>(), "{g:?}");
+            covered += s.len();
         }
-        assert_eq!(next, N);
+        assert_eq!(covered, N);
     }
 }

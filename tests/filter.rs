@@ -193,16 +193,20 @@ fn truncated_corrupted_and_foreign_states_are_rejected() {
     // model variant (first), the grid counter (after P) and the Kalman counters (8th to 4th
     // from the end); the smoothed-log slot (11th from the end) uses NaN for "no reading yet".
     let words = (bytes.len() - 8) / 8;
-    let grid_counter = 1 + emlog_ins_core::config::PARAMETERS.len() + 19 + 225;
+    let n = emlog_ins_core::state::N;
+    let grid_counter = 1 + emlog_ins_core::config::PARAMETERS.len() + 19 + n * n;
+    // The integer words (a NaN's bits are some count) and the smoothed log (NaN: none yet).
     let skip = [
         0,
         grid_counter,
-        words - 11,
+        words - 13,
+        words - 10,
+        words - 9,
         words - 8,
         words - 7,
         words - 6,
-        words - 5,
-        words - 4,
+        words - 2,
+        words - 1,
     ];
     for word in (0..words).filter(|w| !skip.contains(w)) {
         let mut v = bytes.clone();
@@ -270,8 +274,8 @@ fn an_indefinite_covariance_is_repaired_and_reported() {
     assert!(c > 0.0);
     let mut bytes = f.to_bytes();
     let p0 = 8 + 8 * (1 + emlog_ins_core::config::PARAMETERS.len() + 19);
-    for idx in [1, 15] {
-        // Column-major: (1, 0) is entry 1, (0, 1) is entry 15.
+    for idx in [1, emlog_ins_core::state::N] {
+        // Column-major: (1, 0) is entry 1, (0, 1) is entry N.
         bytes[p0 + 8 * idx..p0 + 8 * idx + 8].copy_from_slice(&c.to_le_bytes());
     }
     let mut g = Filter::from_bytes(&bytes).unwrap();

@@ -6,6 +6,7 @@ use emlog_ins_core::aiding::{log_measurement, LogEstimates};
 use emlog_ins_core::analysis::paper_truth;
 use emlog_ins_core::attitude::{dcm, Quat};
 use emlog_ins_core::config::{Config, QuaternionBlock};
+use emlog_ins_core::earth::{meridian_radius, transverse_radius};
 use emlog_ins_core::error_model::{system_matrix, Nominal};
 use emlog_ins_core::state::*;
 use emlog_ins_core::strapdown::derivatives;
@@ -13,21 +14,45 @@ use nalgebra::{SVector, Vector2, Vector3};
 
 type X = SVector<f64, N>;
 
+/// The rows of F with dynamics, in the order [`ins_rates`] returns them.
+const DYNAMIC: [usize; 8] = [VN, VE, Q0, Q1, Q2, Q3, PN, PE];
+
 /// The nonlinear INS derivative, as a function of the error state `x` added to the nominal
-/// (velocity and quaternion: computed = true + error; sensor residuals B: the compensated
-/// sensor is true + B). Returns the 6 (δV_N, δV_E, δq0..3) derivatives.
-fn ins_rates(nom: &Nominal, x: &X) -> [f64; 6] {
-    let v = nom.v_n + Vector3::new(x[VN], x[VE], 0.0);
-    let q = nom.q_bn + Quat::new(x[Q0], x[Q0 + 1], x[Q0 + 2], x[Q0 + 3]);
+/// (velocity, quaternion and position: computed = true + error, the position error in metres
+/// as defined in `state::PN`; sensor residuals B: the compensated sensor is true + B).
+/// Returns the derivatives of the errors δV_N, δV_E, δq0..3, δp_N, δp_E ([`DYNAMIC`] order).
+fn ins_rates(nom: &Nominal, x: &X) -> [f64; 8] {
+    let h = nom.h;
+    let (lat0, v0) = (nom.lat, nom.v_n);
+    // The radii and their latitude derivatives by central differences (independent of the
+    // analytic ones the filter uses).
+    let rm = |l: f64| meridian_radius(l) + h;
+    let d = |l: f64| (transverse_radius(l) + h) * l.cos();
+    let dl = 1e-6;
+    let rm_p = (rm(lat0 + dl) - rm(lat0 - dl)) / (2.0 * dl);
+    let d_p = (d(lat0 + dl) - d(lat0 - dl)) / (2.0 * dl);
+    let lat = lat0 + x[PN] / rm(lat0);
+    let dlon = x[PE] / d(lat0);
+    let v = v0 + Vector3::new(x[VN], x[VE], 0.0);
+    let q = nom.q_bn + Quat::new(x[Q0], x[Q1], x[Q2], x[Q3]);
     let f = nom.f_b + Vector3::new(x[BAX], x[BAY], 0.0);
     let w = nom.omega_ib_b + Vector3::new(x[BGX], x[BGY], x[BGZ]);
-    let (vd, qd) = derivatives(&v, &q, &f, &w, nom.lat, nom.h);
-    [vd[0], vd[1], qd[0], qd[1], qd[2], qd[3]]
+    let (vd, qd) = derivatives(&v, &q, &f, &w, lat, h);
+    // L̇ = V_N/(R_m + h), λ̇ = V_E/((R_t + h) cos L); the errors' rates are the derivatives of
+    // δp_N = (L̂ − L)(R_m(L) + h) and δp_E = (λ̂ − λ)(R_t(L) + h) cos L along the true motion.
+    let lat_rate = |l: f64, v: &Vector3<f64>| v[0] / rm(l);
+    let lon_rate = |l: f64, v: &Vector3<f64>| v[1] / d(l);
+    let rate_n = (lat_rate(lat, &v) - lat_rate(lat0, &v0)) * rm(lat0)
+        + (lat - lat0) * rm_p * lat_rate(lat0, &v0);
+    let rate_e =
+        (lon_rate(lat, &v) - lon_rate(lat0, &v0)) * d(lat0) + dlon * d_p * lat_rate(lat0, &v0);
+    [vd[0], vd[1], qd[0], qd[1], qd[2], qd[3], rate_n, rate_e]
 }
 
-fn check_close(name: &str, analytic: f64, fd: f64, scale: f64) {
+/// `floor`: the absolute tolerance, the rounding error of the central difference.
+fn check_close(name: &str, analytic: f64, fd: f64, floor: f64) {
     let err = (analytic - fd).abs();
-    let tol = 1e-6 * analytic.abs().max(fd.abs()) + 1e-9 * scale;
+    let tol = 1e-6 * analytic.abs().max(fd.abs()) + floor;
     assert!(
         err <= tol,
         "{name}: analytic {analytic:e}, finite difference {fd:e}"
@@ -82,6 +107,10 @@ fn jacobian_f_matches_finite_differences_on_paper_trajectory_and_in_turns() {
             for k in [BGX, BGY, BGZ] {
                 h[k] = 1e-7;
             }
+            // 100 m of position: a latitude change of 1.6e-5 rad, well above rounding.
+            for k in [PN, PE] {
+                h[k] = 100.0;
+            }
             h
         };
         for j in 0..N {
@@ -90,15 +119,20 @@ fn jacobian_f_matches_finite_differences_on_paper_trajectory_and_in_turns() {
             xp[j] = steps[j];
             xm[j] = -steps[j];
             let (rp, rm) = (ins_rates(&nom, &xp), ins_rates(&nom, &xm));
-            for i in 0..6 {
-                let fd = (rp[i] - rm[i]) / (2.0 * steps[j]);
-                // Scale of the row for the absolute floor: gravity for δV rows, rates for δq.
-                let scale = if i < 2 { 10.0 } else { 1e-2 };
+            for (r, &i) in DYNAMIC.iter().enumerate() {
+                let fd = (rp[r] - rm[r]) / (2.0 * steps[j]);
+                // Scale of the row's rate for the rounding floor: gravity for δV rows, rates
+                // for δq, speeds for δp; the floor is ~ε·scale/step.
+                let scale = match STATES[i].group {
+                    StateGroup::Velocity => 10.0,
+                    StateGroup::Attitude => 1e-2,
+                    _ => 10.0,
+                };
                 check_close(
                     &format!("{name} F[{},{}]", STATES[i].name, STATES[j].name),
                     f[(i, j)],
                     fd,
-                    scale,
+                    1e-15 * scale / steps[j],
                 );
             }
         }
@@ -198,4 +232,47 @@ fn measurement_noise_is_log_noise_rotated_to_ned() {
     let c = dcm(&nom.q_bn);
     // For a level vehicle the body x-y plane is the horizontal: R = σ² I.
     assert!((m.r - nalgebra::Matrix2::identity() * 0.09).norm() < 1e-12 * (1.0 + c.norm()));
+}
+
+#[test]
+fn jacobian_h_of_a_position_fix_matches_finite_differences() {
+    use emlog_ins_core::aiding::{position_fix_measurement, PositionFix};
+    for (lat0, lon0, h) in [
+        (0.6458, 2.2166, 0.0),
+        (-1.1, -3.1, -200.0),
+        (0.1, 3.1, 5.0),
+    ] {
+        // Linearised at zero error: the fix is the true position, which is the INS position
+        // plus the error state.
+        let fix = PositionFix {
+            latitude: lat0,
+            longitude: lon0,
+            sigma: 5.0,
+        };
+        let rm = meridian_radius(lat0) + h;
+        let d = (transverse_radius(lat0) + h) * lat0.cos();
+        let z_of = |x: &X| {
+            let lat = lat0 + x[PN] / rm;
+            let lon = lon0 + x[PE] / d;
+            position_fix_measurement(lat, lon, h, &fix).z
+        };
+        let m = position_fix_measurement(lat0, lon0, h, &fix);
+        for j in 0..N {
+            let step = 0.01;
+            let mut xp = X::zeros();
+            let mut xm = X::zeros();
+            xp[j] = step;
+            xm[j] = -step;
+            let fd = (z_of(&xp) - z_of(&xm)) / (2.0 * step);
+            for i in 0..2 {
+                check_close(
+                    &format!("fix H[{i},{}]", STATES[j].name),
+                    m.h[(i, j)],
+                    fd[i],
+                    1e-7,
+                );
+            }
+        }
+        assert_eq!(m.r, nalgebra::Matrix2::identity() * 25.0);
+    }
 }

@@ -11,7 +11,8 @@ use std::fmt;
 // State serialisation.
 
 const MAGIC: &[u8; 4] = b"EMLI";
-const FORMAT_VERSION: u32 = 1;
+/// The format version: 2 since the position states and fixes (version 1 had 15 states).
+pub const FORMAT_VERSION: u32 = 2;
 
 /// A byte string that is not a filter state.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -39,7 +40,10 @@ impl fmt::Display for DecodeError {
             }
             DecodeError::Magic => write!(f, "not a filter state (bad magic)"),
             DecodeError::Version(v) => {
-                write!(f, "filter state format version {v} is not supported")
+                write!(
+                    f,
+                    "filter state format version {v} is not supported: this build reads version {FORMAT_VERSION} (a state saved by another version of emlog-ins cannot be restored)"
+                )
             }
             DecodeError::Invalid(what) => write!(f, "filter state is corrupt: {what}"),
         }
@@ -72,7 +76,7 @@ impl Reader<'_> {
 
 /// Number of 8-byte words after the 8-byte header.
 const WORDS: usize =
-    1 + PARAMETERS.len() + 3 + 3 + 4 + 2 + 3 + 2 + 2 + N * N + 1 + 1 + 3 + 3 + 3 + 5 + 3;
+    1 + PARAMETERS.len() + 3 + 3 + 4 + 2 + 3 + 2 + 2 + N * N + 1 + 2 + 3 + 3 + 3 + 5 + 3 + 2;
 
 impl<const REFERENCE: bool> Filter<REFERENCE> {
     /// Serialises the whole filter (configuration and state) into a self-describing byte
@@ -113,6 +117,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         }
         w.u(self.grid_index);
         w.f(self.acc_dt);
+        w.f(self.prop_dt);
         for k in 0..3 {
             w.f(self.acc_f[k]);
         }
@@ -130,6 +135,8 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         w.f(self.kf.innovation_north);
         w.f(self.kf.innovation_east);
         w.f(self.kf.nis);
+        w.u(self.kf.fix_updates);
+        w.u(self.kf.fix_rejected);
         debug_assert_eq!(w.0.len(), 8 + 8 * WORDS);
         w.0
     }
@@ -192,6 +199,7 @@ impl Filter {
         }
         filter.grid_index = r.u();
         filter.acc_dt = r.f();
+        filter.prop_dt = r.f();
         for k in 0..3 {
             filter.acc_f[k] = r.f();
         }
@@ -206,12 +214,14 @@ impl Filter {
         filter.kf.consecutive_rejections = r.u();
         filter.kf.repairs = r.u();
         filter.kf.status = match r.u() {
-            v @ 0..=4 => v as i32,
+            v @ 0..=5 => v as i32,
             _ => return Err(DecodeError::Invalid("Kalman status")),
         };
         filter.kf.innovation_north = r.f();
         filter.kf.innovation_east = r.f();
         filter.kf.nis = r.f();
+        filter.kf.fix_updates = r.u();
+        filter.kf.fix_rejected = r.u();
         filter.check_consistent()?;
         Ok(filter)
     }
@@ -251,6 +261,7 @@ impl Filter {
             return Err(DecodeError::Invalid("covariance diagonal"));
         }
         let schedule_ok = (0.0..=self.grid_dt * (1.0 + 1e-9)).contains(&self.acc_dt)
+            && (0.0..=self.acc_dt).contains(&self.prop_dt)
             && finite(self.acc_f.as_slice())
             && finite(self.acc_w.as_slice())
             && !self.log_smoothed.is_infinite()

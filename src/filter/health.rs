@@ -2,7 +2,7 @@
 //! of the quaternion block onto the tangent space of the attitude.
 
 use super::{initial_covariance, Filter};
-use crate::error_model::Mat15;
+use crate::error_model::MatN;
 use crate::kalman;
 use crate::state::{N, Q0};
 use nalgebra::{Matrix4, Vector4};
@@ -24,7 +24,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         }
         let eig = self.p.symmetric_eigen();
         let lambda = eig.eigenvalues.map(|l| l.max(0.0));
-        self.p = eig.eigenvectors * Mat15::from_diagonal(&lambda) * eig.eigenvectors.transpose();
+        self.p = eig.eigenvectors * MatN::from_diagonal(&lambda) * eig.eigenvectors.transpose();
         project_norm_direction(&mut self.p, &self.nav.q_bn);
         true
     }
@@ -34,7 +34,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
 /// (scale-free) with a 1e-9 tolerance: whether `C + 1e-9 I` (a zero-variance state counted as
 /// uncorrelated) has a Cholesky factor. The factorisation runs on the lower triangle in place,
 /// stopping at the first pivot that is not positive.
-fn is_positive_semidefinite(p: &Mat15) -> bool {
+fn is_positive_semidefinite(p: &MatN) -> bool {
     let mut s = [0.0; N];
     for (k, sk) in s.iter_mut().enumerate() {
         let d = p[(k, k)];
@@ -75,7 +75,7 @@ fn is_positive_semidefinite(p: &Mat15) -> bool {
 
 /// Projects the quaternion rows and columns of `p` onto the tangent space `I − Q Qᵀ` of the
 /// unit quaternion `q`, removing any variance along the norm direction.
-pub(super) fn project_norm_direction(p: &mut Mat15, q: &Vector4<f64>) {
+pub(super) fn project_norm_direction(p: &mut MatN, q: &Vector4<f64>) {
     let t = Matrix4::identity() - q * q.transpose();
     let rows = t * p.fixed_rows::<4>(Q0);
     p.fixed_rows_mut::<4>(Q0).copy_from(&rows);
@@ -91,7 +91,7 @@ mod tests {
 
     #[test]
     fn the_psd_check_agrees_with_nalgebras_cholesky() {
-        let by_nalgebra = |p: &Mat15| {
+        let by_nalgebra = |p: &MatN| {
             let s: Vec<f64> = (0..N)
                 .map(|k| {
                     let d = p[(k, k)];
@@ -105,7 +105,7 @@ mod tests {
             if (0..N).any(|k| p[(k, k)] < 0.0) {
                 return false;
             }
-            let c = Mat15::from_fn(|i, j| {
+            let c = MatN::from_fn(|i, j| {
                 let unit = if i == j && s[i] == 0.0 { 1.0 } else { 0.0 };
                 let eps = if i == j { 1e-9 } else { 0.0 };
                 eps + p[(i, j)] * s[i] * s[j] + unit
@@ -116,12 +116,12 @@ mod tests {
         let mut rnd = || rng.uniform() - 0.5;
         let (mut psd, mut not) = (0, 0);
         for case in 0..400 {
-            let a = Mat15::from_fn(|_, _| rnd());
+            let a = MatN::from_fn(|_, _| rnd());
             let mut p = a * a.transpose();
             match case % 4 {
                 // Indefinite: one eigen-direction pushed negative.
                 1 => {
-                    let v = Mat15::from_fn(|i, _| if i == case % N { 1.0 } else { 0.1 * rnd() });
+                    let v = MatN::from_fn(|i, _| if i == case % N { 1.0 } else { 0.1 * rnd() });
                     let v = v.column(0).into_owned();
                     p -= v * v.transpose() * (2.0 * p.norm());
                 }

@@ -22,6 +22,13 @@ pub enum InputError {
         /// Its value.
         value: f64,
     },
+    /// A named input that must be positive is not (`fix.sigma`).
+    NotPositive {
+        /// The input's name.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+    },
     /// A named input is beyond its physical range (`imu.max_gyro`, `imu.max_accel`,
     /// `log.max_speed`).
     OutOfRange {
@@ -47,6 +54,9 @@ impl fmt::Display for InputError {
             }
             InputError::NotFinite { name, value } => {
                 write!(f, "input {name} = {value} is not finite")
+            }
+            InputError::NotPositive { name, value } => {
+                write!(f, "input {name} = {value} must be positive")
             }
             InputError::OutOfRange { name, value, limit } => {
                 write!(

@@ -1,4 +1,4 @@
-//! The navigation filter: strapdown INS + 15-state indirect-feedback Kalman filter, fed IMU
+//! The navigation filter: strapdown INS + 17-state indirect-feedback Kalman filter, fed IMU
 //! samples and log readings, asked for its solution ([`crate::solution`]).
 //!
 //! # Schedule
@@ -23,7 +23,7 @@
 //! - [`inputs`]: input names, plausibility checks and [`InputError`];
 //! - `step`: the step as a transaction, its schedule (sub-steps, grid points) and the AVX2
 //!   build;
-//! - `update`: the gated log update, the recovery rule and the feedback;
+//! - `update`: the gated log update, the recovery rule, the position fix and the feedback;
 //! - `health`: covariance health (positive semi-definiteness, repair, tangent projection);
 //! - `report`: the solution by group ([`crate::solution`]);
 //! - [`codec`]: the versioned, checked state serialisation.
@@ -38,16 +38,16 @@ mod update;
 pub use codec::DecodeError;
 pub use inputs::{check_inputs, InputError, INPUT_NAMES, MAX_CALL_STEP, MAX_LATITUDE};
 pub use update::{
-    KF_STATUS_COASTING, KF_STATUS_INFLATED, KF_STATUS_NORMAL, KF_STATUS_REJECTED,
-    KF_STATUS_REPAIRED,
+    check_fix, FixOutcome, KF_STATUS_COASTING, KF_STATUS_FIX_REJECTED, KF_STATUS_INFLATED,
+    KF_STATUS_NORMAL, KF_STATUS_REJECTED, KF_STATUS_REPAIRED, MAX_FIX_SIGMA,
 };
 
 use crate::attitude::{quat_from_euler, quat_from_euler_jacobian};
 use crate::config::{Config, ConfigError};
-use crate::error_model::Mat15;
+use crate::error_model::MatN;
 use crate::kalman;
 use crate::solution::KfSolution;
-use crate::state::{BAX, BAY, BGX, BGY, BGZ, CE, CN, LB, Q0, SF, VE, VN};
+use crate::state::{BAX, BAY, BGX, BGY, BGZ, CE, CN, LB, PE, PN, Q0, SF, VE, VN};
 use crate::strapdown::{LatitudeMemo, NavState};
 use nalgebra::{Vector2, Vector3};
 
@@ -67,7 +67,7 @@ pub struct SensorEstimates {
     pub current: Vector2<f64>,
 }
 
-/// The E.M.-log-aided strapdown INS with its 15-state Kalman filter.
+/// The E.M.-log-aided strapdown INS with its 17-state Kalman filter.
 ///
 /// `REFERENCE` selects the computations: `false` (the default, [`Filter`]) the optimised
 /// ones; `true` ([`ReferenceFilter`]) the straightforward reference ones
@@ -79,7 +79,7 @@ pub struct Filter<const REFERENCE: bool = false> {
     cfg: Config,
     nav: NavState,
     est: SensorEstimates,
-    p: Mat15,
+    p: MatN,
     /// Completed grid points since start.
     grid_index: u64,
     /// Grid points per Kalman update.
@@ -88,9 +88,12 @@ pub struct Filter<const REFERENCE: bool = false> {
     grid_dt: f64,
     /// Time since the last grid point \[s\].
     acc_dt: f64,
-    /// ∫ compensated f^b dt since the last grid point [m/s].
+    /// The part of `acc_dt` over which the covariance is already propagated (by a position
+    /// fix inside the grid interval) \[s\]; 0 without fixes.
+    prop_dt: f64,
+    /// ∫ compensated f^b dt since the last propagation (grid point or fix) [m/s].
     acc_f: Vector3<f64>,
-    /// ∫ compensated ω_ib^b dt since the last grid point \[rad\].
+    /// ∫ compensated ω_ib^b dt since the last propagation (grid point or fix) \[rad\].
     acc_w: Vector3<f64>,
     /// Low-pass-filtered raw log reading [m/s] (time constant `log.smoothing_time`), fed with
     /// the mean reading of each update interval whose update was accepted; NaN until then.
@@ -110,11 +113,14 @@ pub struct Filter<const REFERENCE: bool = false> {
 pub type ReferenceFilter = Filter<true>;
 
 /// The initial error covariance of a configuration, at the initial attitude.
-fn initial_covariance(cfg: &Config) -> Mat15 {
+fn initial_covariance(cfg: &Config) -> MatN {
     let euler = Vector3::new(cfg.init_roll, cfg.init_pitch, cfg.init_heading);
-    let mut p = Mat15::zeros();
+    let mut p = MatN::zeros();
     for k in [VN, VE] {
         p[(k, k)] = cfg.sigma0_velocity.powi(2);
+    }
+    for k in [PN, PE] {
+        p[(k, k)] = cfg.sigma0_position.powi(2);
     }
     let jq = quat_from_euler_jacobian(&euler);
     let att = nalgebra::Matrix3::from_diagonal(&Vector3::new(
@@ -180,6 +186,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             grid_per_update,
             grid_dt: cfg.kf_period / grid_per_update as f64,
             acc_dt: 0.0,
+            prop_dt: 0.0,
             acc_f: Vector3::zeros(),
             acc_w: Vector3::zeros(),
             log_smoothed: f64::NAN,
@@ -210,8 +217,8 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         &self.est
     }
 
-    /// The 15×15 error covariance (state order of [`crate::state`]).
-    pub fn covariance(&self) -> &Mat15 {
+    /// The N×N error covariance (state order of [`crate::state`]).
+    pub fn covariance(&self) -> &MatN {
         &self.p
     }
 }

@@ -4,7 +4,7 @@
 use super::Filter;
 use crate::attitude::{euler_from_quat, euler_jacobian};
 use crate::solution::{EstimateSolution, Group, KfSolution, NavSolution, SigmaSolution, Solution};
-use crate::state::{BAX, BAY, BGX, BGY, BGZ, CE, CN, LB, Q0, SF, VE, VN};
+use crate::state::{BAX, BAY, BGX, BGY, BGZ, CE, CN, LB, PE, PN, Q0, SF, VE, VN};
 
 impl<const REFERENCE: bool> Filter<REFERENCE> {
     /// The current solution: navigation state, estimates, sigmas and Kalman counters.
@@ -93,6 +93,9 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             log_bias: sd(LB),
             current_north: sd(CN),
             current_east: sd(CE),
+            position_north: sd(PN),
+            position_east: sd(PE),
+            position_horizontal: (self.p[(PN, PN)].max(0.0) + self.p[(PE, PE)].max(0.0)).sqrt(),
         };
         self.refresh_attitude_sigmas(&mut s);
         s

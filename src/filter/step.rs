@@ -288,10 +288,11 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         }
     }
 
-    /// Covariance propagation over the grid interval just completed, then the log update if
-    /// one is due.
-    fn grid_point(&mut self, log_speed: f64, log_valid: bool) {
-        let dt = self.acc_dt;
+    /// Propagates the covariance (and the current estimate's decay) over the time since the
+    /// last propagation, `acc_dt − prop_dt`, with the mean compensated sensor values of that
+    /// time as the nominal point, and restarts the sums of f and ω.
+    pub(super) fn propagate_covariance(&mut self) {
+        let dt = self.acc_dt - self.prop_dt;
         let tau = self.cfg.current_tau(self.speed_through_water());
         let nom = Nominal {
             v_n: self.nav.v_n,
@@ -317,10 +318,18 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         }
         project_norm_direction(&mut self.p, &self.nav.q_bn);
         self.est.current *= (-dt / tau).exp();
-        self.grid_index += 1;
-        self.acc_dt = 0.0;
+        self.prop_dt = self.acc_dt;
         self.acc_f = Vector3::zeros();
         self.acc_w = Vector3::zeros();
+    }
+
+    /// Covariance propagation over the grid interval just completed, then the log update if
+    /// one is due.
+    fn grid_point(&mut self, log_speed: f64, log_valid: bool) {
+        self.propagate_covariance();
+        self.grid_index += 1;
+        self.acc_dt = 0.0;
+        self.prop_dt = 0.0;
         // Covariance health: a cheap check of the diagonal on every grid point, the full
         // positive-semi-definiteness check before every scheduled update.
         let update_due = self.grid_index % self.grid_per_update == 0;

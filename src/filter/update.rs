@@ -1,12 +1,36 @@
-//! The gated log update: the innovation gate with hysteresis, the recovery rule, and the
-//! feedback and reset of the estimated errors.
+//! The gated updates — the log's (with the innovation gate's hysteresis and the recovery
+//! rule) and the position fix's — and the feedback and reset of the estimated errors.
 
 use super::health::project_norm_direction;
+use super::inputs::{nav_in_domain, InputError, MAX_LATITUDE};
 use super::Filter;
-use crate::aiding::{log_measurement, LogEstimates};
-use crate::kalman;
-use crate::state::{BAX, BAY, BGX, BGY, BGZ, CE, CN, LB, Q0, Q1, Q2, Q3, SF, VE, VN};
+use crate::aiding::{
+    log_measurement, position_fix_measurement, LogEstimates, Measurement, PositionFix,
+};
+use crate::earth;
+use crate::kalman::{self, Gain, VecN};
+use crate::state::{BAX, BAY, BGX, BGY, BGZ, CE, CN, LB, PE, PN, Q0, Q1, Q2, Q3, SF, VE, VN};
 use nalgebra::{Vector2, Vector3, Vector4};
+
+/// The largest 1σ a position fix may state \[m\] (a larger one is almost surely a unit error;
+/// it would carry no information anyway).
+pub const MAX_FIX_SIGMA: f64 = 1e5;
+
+/// What became of a position fix that passed the input checks.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FixOutcome {
+    /// Applied: the position (and, through their correlations, the other states) corrected.
+    Applied {
+        /// Normalised innovation squared of the fix.
+        nis: f64,
+    },
+    /// Refused by the gate (`fix.gate`): the navigation solution, estimates and covariance are
+    /// unchanged; `kf.fix_rejected` counts it and `kf.status` says so.
+    Rejected {
+        /// Normalised innovation squared of the fix.
+        nis: f64,
+    },
+}
 
 /// `kf.status`: normal operation (aligning, or aligned), last update applied.
 pub const KF_STATUS_NORMAL: i32 = 0;
@@ -21,6 +45,9 @@ pub const KF_STATUS_INFLATED: i32 = 3;
 /// `kf.status`: the covariance was found not positive semi-definite (or not finite) since the
 /// last scheduled update and was repaired.
 pub const KF_STATUS_REPAIRED: i32 = 4;
+/// `kf.status`: the last position fix was refused by its gate (`fix.gate`); the next
+/// scheduled log update sets the status anew.
+pub const KF_STATUS_FIX_REJECTED: i32 = 5;
 
 impl<const REFERENCE: bool> Filter<REFERENCE> {
     /// The forward speed through water [m/s] used in H and in τ = d/v: the smoothed log
@@ -99,23 +126,97 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             outcome = KF_STATUS_INFLATED;
         }
         self.kf.consecutive_rejections = 0;
-        let dx = u.dx;
-        self.nav.v_n[0] -= dx[VN];
-        self.nav.v_n[1] -= dx[VE];
-        let q = self.nav.q_bn - Vector4::new(dx[Q0], dx[Q1], dx[Q2], dx[Q3]);
-        self.nav.q_bn = q / q.norm();
-        self.est.accel_bias += Vector2::new(dx[BAX], dx[BAY]);
-        self.est.gyro_bias += Vector3::new(dx[BGX], dx[BGY], dx[BGZ]);
-        self.est.log_scale_factor += dx[SF];
-        self.est.log_bias += dx[LB];
-        self.est.current += Vector2::new(dx[CN], dx[CE]);
+        self.apply(&u, &m);
+        self.kf.updates += 1;
+        outcome
+    }
+
+    /// Applies an accepted update: feedback of `K z` and reset of the error state, the
+    /// Joseph-form posterior, the tangent projection of the quaternion block.
+    fn apply(&mut self, u: &Gain, m: &Measurement) {
+        self.feed_back(&u.dx);
         self.p = if REFERENCE {
             u.joseph(&self.p, &m.h, &m.r)
         } else {
             u.joseph_low_rank(&self.p)
         };
         project_norm_direction(&mut self.p, &self.nav.q_bn);
-        self.kf.updates += 1;
-        outcome
     }
+
+    /// Feeds the estimated errors `dx` back into the navigation solution and the estimates
+    /// (signs of [`crate::state`]).
+    fn feed_back(&mut self, dx: &VecN) {
+        let nav = &mut self.nav;
+        let rm = earth::meridian_radius(nav.lat) + nav.h;
+        let rt_cos = (earth::transverse_radius(nav.lat) + nav.h) * nav.lat.cos();
+        nav.lat -= dx[PN] / rm;
+        nav.lon = earth::wrap_pi(nav.lon - dx[PE] / rt_cos);
+        nav.v_n[0] -= dx[VN];
+        nav.v_n[1] -= dx[VE];
+        let q = nav.q_bn - Vector4::new(dx[Q0], dx[Q1], dx[Q2], dx[Q3]);
+        nav.q_bn = q / q.norm();
+        self.est.accel_bias += Vector2::new(dx[BAX], dx[BAY]);
+        self.est.gyro_bias += Vector3::new(dx[BGX], dx[BGY], dx[BGZ]);
+        self.est.log_scale_factor += dx[SF];
+        self.est.log_bias += dx[LB];
+        self.est.current += Vector2::new(dx[CN], dx[CE]);
+    }
+
+    /// Applies a position fix now: its time of validity is the filter's current time
+    /// ([`Filter::time`]). The covariance is first propagated from the last grid point to now,
+    /// then the fix's innovation is gated against `fix.gate`.
+    ///
+    /// A fix with a non-finite value, a latitude beyond ±[`MAX_LATITUDE`], a longitude beyond
+    /// ±π or a σ outside (0, [`MAX_FIX_SIGMA`]] is an [`InputError`] and changes nothing; so
+    /// does one whose correction would leave the valid domain. A fix refused by the gate
+    /// changes only the counters and the status ([`FixOutcome::Rejected`]).
+    pub fn fix(&mut self, fix: &PositionFix) -> Result<FixOutcome, InputError> {
+        check_fix(fix)?;
+        let mut next = self.clone();
+        // (At a grid point the covariance is already the current one.)
+        if next.acc_dt > next.prop_dt {
+            next.propagate_covariance();
+        }
+        let m = position_fix_measurement(next.nav.lat, next.nav.lon, next.nav.h, fix);
+        let gated = kalman::gain(&next.p, &m.z, &m.h, &m.r).filter(|u| u.nis <= self.cfg.fix_gate);
+        let Some(u) = gated else {
+            let nis = kalman::gain(&next.p, &m.z, &m.h, &m.r).map_or(f64::INFINITY, |u| u.nis);
+            self.kf.fix_rejected += 1;
+            self.kf.status = KF_STATUS_FIX_REJECTED;
+            return Ok(FixOutcome::Rejected { nis });
+        };
+        next.apply(&u, &m);
+        next.kf.fix_updates += 1;
+        if !nav_in_domain(&next.nav) || !(0..crate::state::N).all(|k| next.p[(k, k)].is_finite()) {
+            return Err(InputError::Diverged {
+                what: "navigation solution",
+            });
+        }
+        *self = next;
+        Ok(FixOutcome::Applied { nis: u.nis })
+    }
+}
+
+/// Checks a position fix's values without touching any state.
+pub fn check_fix(fix: &PositionFix) -> Result<(), InputError> {
+    let checks = [
+        ("fix.latitude", fix.latitude, MAX_LATITUDE),
+        ("fix.longitude", fix.longitude, std::f64::consts::PI),
+        ("fix.sigma", fix.sigma, MAX_FIX_SIGMA),
+    ];
+    for (name, value, limit) in checks {
+        if !value.is_finite() {
+            return Err(InputError::NotFinite { name, value });
+        }
+        if value.abs() > limit {
+            return Err(InputError::OutOfRange { name, value, limit });
+        }
+    }
+    if fix.sigma <= 0.0 {
+        return Err(InputError::NotPositive {
+            name: "fix.sigma",
+            value: fix.sigma,
+        });
+    }
+    Ok(())
 }

@@ -46,6 +46,7 @@ pub fn run(args: &MontecarloArgs) -> Result<()> {
         record_every: 10.0,
         options: ScenarioOptions {
             sideslip_sigma: args.sideslip,
+            ..ScenarioOptions::default()
         },
     };
     ensure!(settings.runs >= 2, "--runs must be at least 2");
