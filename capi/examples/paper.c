@@ -195,6 +195,9 @@ static void print_solution(const EmLogInsSolution *s) {
     printf("sigma.log_bias %.17g\n", g->log_bias);
     printf("sigma.current_north %.17g\n", g->current_north);
     printf("sigma.current_east %.17g\n", g->current_east);
+    printf("sigma.position_north %.17g\n", g->position_north);
+    printf("sigma.position_east %.17g\n", g->position_east);
+    printf("sigma.position_horizontal %.17g\n", g->position_horizontal);
     printf("kf.updates %" PRIu64 "\n", k->updates);
     printf("kf.rejected %" PRIu64 "\n", k->rejected);
     printf("kf.consecutive_rejections %" PRIu64 "\n", k->consecutive_rejections);
@@ -203,6 +206,8 @@ static void print_solution(const EmLogInsSolution *s) {
     printf("kf.innovation_north %.17g\n", k->innovation_north);
     printf("kf.innovation_east %.17g\n", k->innovation_east);
     printf("kf.nis %.17g\n", k->nis);
+    printf("kf.fix_updates %" PRIu64 "\n", k->fix_updates);
+    printf("kf.fix_rejected %" PRIu64 "\n", k->fix_rejected);
 }
 
 int main(int argc, char **argv) {

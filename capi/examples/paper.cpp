@@ -208,6 +208,9 @@ void print_solution(const EmLogInsSolution &s) {
     real("sigma.log_bias", s.sigma.log_bias);
     real("sigma.current_north", s.sigma.current_north);
     real("sigma.current_east", s.sigma.current_east);
+    real("sigma.position_north", s.sigma.position_north);
+    real("sigma.position_east", s.sigma.position_east);
+    real("sigma.position_horizontal", s.sigma.position_horizontal);
     count("kf.updates", s.kf.updates);
     count("kf.rejected", s.kf.rejected);
     count("kf.consecutive_rejections", s.kf.consecutive_rejections);
@@ -216,6 +219,8 @@ void print_solution(const EmLogInsSolution &s) {
     real("kf.innovation_north", s.kf.innovation_north);
     real("kf.innovation_east", s.kf.innovation_east);
     real("kf.nis", s.kf.nis);
+    count("kf.fix_updates", s.kf.fix_updates);
+    count("kf.fix_rejected", s.kf.fix_rejected);
 }
 
 int run(int argc, char **argv) {

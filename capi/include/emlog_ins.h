@@ -46,9 +46,10 @@
 /**
  * Version of this C API (the header and the library's ABI). Incremented on every
  * incompatible change; compare it with `emlog_ins_api_version()` at run time, or use
- * `EMLOG_INS_CHECK_ABI()`.
+ * `EMLOG_INS_CHECK_ABI()`. Version 2: the position states (sigmas and fix counters in the
+ * solution, `sigma0_position` and `fix_gate` in the configuration) and `emlog_ins_fix`.
  */
-#define EMLOG_INS_API_VERSION 1
+#define EMLOG_INS_API_VERSION 2
 
 /**
  * `kf.status`: normal operation, the last scheduled update was applied.
@@ -77,6 +78,12 @@
  * the last scheduled update and was repaired.
  */
 #define EMLOG_INS_KF_STATUS_REPAIRED 4
+
+/**
+ * `kf.status`: the last position fix was refused by its gate `fix_gate` (the next scheduled
+ * log update sets the status anew).
+ */
+#define EMLOG_INS_KF_STATUS_FIX_REJECTED 5
 
 /**
  * The result of a function of this library. `EMLOG_INS_OK` (0) is success; every other value
@@ -141,7 +148,7 @@ typedef enum EmLogInsStatus {
 } EmLogInsStatus;
 
 /**
- * A navigation filter: the strapdown INS with its 15-state Kalman filter, created by
+ * A navigation filter: the strapdown INS with its 17-state Kalman filter, created by
  * `emlog_ins_new()` and destroyed by `emlog_ins_free()`. Opaque to C.
  */
 typedef struct EmLogIns EmLogIns;
@@ -309,6 +316,15 @@ typedef struct EmLogInsConfig {
      * `EMLOG_INS_ERROR_OUT_OF_RANGE`.
      */
     double log_max_speed;
+    /**
+     * `sigma0.position`: initial 1-sigma of the north and east position errors [m], in [0, 1e5].
+     */
+    double sigma0_position;
+    /**
+     * `fix.gate`: gate on the NIS of a position fix (chi-square, 2 dof): a fix whose NIS exceeds
+     * it is refused; default the 99.9 % point [1], in [0.1, 1e6].
+     */
+    double fix_gate;
 } EmLogInsConfig;
 
 /**
@@ -468,6 +484,18 @@ typedef struct EmLogInsSigma {
      * `sigma.current_east`: 1-sigma of the east current error [m/s].
      */
     double current_east;
+    /**
+     * `sigma.position_north`: 1-sigma of the north position error [m].
+     */
+    double position_north;
+    /**
+     * `sigma.position_east`: 1-sigma of the east position error [m].
+     */
+    double position_east;
+    /**
+     * `sigma.position_horizontal`: root-sum-square of the north and east position sigmas [m].
+     */
+    double position_horizontal;
 } EmLogInsSigma;
 
 /**
@@ -493,8 +521,8 @@ typedef struct EmLogInsKf {
     uint64_t repairs;
     /**
      * `kf.status`: 0 normal, 1 coasting without log, 2 update rejected, 3 update accepted after
-     * the recovery rule re-inflated the log-bias and current variances, 4 covariance repaired.
-     * One of the `EMLOG_INS_KF_STATUS_*` codes.
+     * the recovery rule re-inflated the log-bias and current variances, 4 covariance repaired, 5
+     * position fix refused by its gate. One of the `EMLOG_INS_KF_STATUS_*` codes.
      */
     int32_t status;
     /**
@@ -509,6 +537,14 @@ typedef struct EmLogInsKf {
      * `kf.nis`: normalised innovation squared of the last log update [1].
      */
     double nis;
+    /**
+     * `kf.fix_updates`: number of position fixes applied.
+     */
+    uint64_t fix_updates;
+    /**
+     * `kf.fix_rejected`: number of position fixes refused by the fix gate.
+     */
+    uint64_t fix_rejected;
 } EmLogInsKf;
 
 /**
@@ -685,6 +721,27 @@ enum EmLogInsStatus emlog_ins_step(struct EmLogIns *ins,
                                    const double *accel,
                                    double log_speed,
                                    bool log_valid);
+
+/**
+ * Applies a position fix (surface GNSS, USBL) now: geodetic `latitude` and `longitude`
+ * \[rad\] (WGS-84) with a 1-sigma `sigma` \[m\] per horizontal axis. Its time of validity is
+ * the filter's current time (the end of the last step). The fix is gated on its normalised
+ * innovation squared against `fix_gate`: a fix refused by the gate returns `EMLOG_INS_OK`,
+ * changes only `kf.fix_rejected` and `kf.status` (`EMLOG_INS_KF_STATUS_FIX_REJECTED`), and an
+ * applied one counts in `kf.fix_updates`.
+ *
+ * A NaN or infinite value (`EMLOG_INS_ERROR_NOT_FINITE`), a latitude beyond 89.5 deg, a
+ * longitude beyond pi in magnitude or a sigma outside (0, 1e5] m
+ * (`EMLOG_INS_ERROR_OUT_OF_RANGE`), or a correction that would leave the valid domain
+ * (`EMLOG_INS_ERROR_DIVERGED`) is rejected and leaves the filter exactly as before.
+ *
+ * # Safety
+ * `ins` is NULL or a live handle not used concurrently.
+ */
+enum EmLogInsStatus emlog_ins_fix(struct EmLogIns *ins,
+                                  double latitude,
+                                  double longitude,
+                                  double sigma);
 
 /**
  * Writes the current solution (navigation state, estimates, sigmas, Kalman counters) into

@@ -18,6 +18,7 @@
 // ("[s]", "[rad]"): they are not links.
 #![allow(rustdoc::broken_intra_doc_links)]
 
+use emlog_ins_core::aiding::PositionFix;
 use emlog_ins_core::config::Config;
 use emlog_ins_core::Filter;
 use std::cell::RefCell;
@@ -40,8 +41,9 @@ use EmLogInsStatus::*;
 
 /// Version of this C API (the header and the library's ABI). Incremented on every
 /// incompatible change; compare it with `emlog_ins_api_version()` at run time, or use
-/// `EMLOG_INS_CHECK_ABI()`.
-pub const EMLOG_INS_API_VERSION: u32 = 1;
+/// `EMLOG_INS_CHECK_ABI()`. Version 2: the position states (sigmas and fix counters in the
+/// solution, `sigma0_position` and `fix_gate` in the configuration) and `emlog_ins_fix`.
+pub const EMLOG_INS_API_VERSION: u32 = 2;
 
 /// `kf.status`: normal operation, the last scheduled update was applied.
 pub const EMLOG_INS_KF_STATUS_NORMAL: i32 = 0;
@@ -56,8 +58,11 @@ pub const EMLOG_INS_KF_STATUS_INFLATED: i32 = 3;
 /// `kf.status`: the covariance was found not positive semi-definite (or not finite) since
 /// the last scheduled update and was repaired.
 pub const EMLOG_INS_KF_STATUS_REPAIRED: i32 = 4;
+/// `kf.status`: the last position fix was refused by its gate `fix_gate` (the next scheduled
+/// log update sets the status anew).
+pub const EMLOG_INS_KF_STATUS_FIX_REJECTED: i32 = 5;
 
-/// A navigation filter: the strapdown INS with its 15-state Kalman filter, created by
+/// A navigation filter: the strapdown INS with its 17-state Kalman filter, created by
 /// `emlog_ins_new()` and destroyed by `emlog_ins_free()`. Opaque to C.
 pub struct EmLogIns {
     filter: Filter,
@@ -529,6 +534,41 @@ pub unsafe extern "C" fn emlog_ins_step(
     unsafe { run_on_mut(ins, call) }
 }
 
+/// Applies a position fix (surface GNSS, USBL) now: geodetic `latitude` and `longitude`
+/// \[rad\] (WGS-84) with a 1-sigma `sigma` \[m\] per horizontal axis. Its time of validity is
+/// the filter's current time (the end of the last step). The fix is gated on its normalised
+/// innovation squared against `fix_gate`: a fix refused by the gate returns `EMLOG_INS_OK`,
+/// changes only `kf.fix_rejected` and `kf.status` (`EMLOG_INS_KF_STATUS_FIX_REJECTED`), and an
+/// applied one counts in `kf.fix_updates`.
+///
+/// A NaN or infinite value (`EMLOG_INS_ERROR_NOT_FINITE`), a latitude beyond 89.5 deg, a
+/// longitude beyond pi in magnitude or a sigma outside (0, 1e5] m
+/// (`EMLOG_INS_ERROR_OUT_OF_RANGE`), or a correction that would leave the valid domain
+/// (`EMLOG_INS_ERROR_DIVERGED`) is rejected and leaves the filter exactly as before.
+///
+/// # Safety
+/// `ins` is NULL or a live handle not used concurrently.
+#[no_mangle]
+pub unsafe extern "C" fn emlog_ins_fix(
+    ins: *mut EmLogIns,
+    latitude: f64,
+    longitude: f64,
+    sigma: f64,
+) -> EmLogInsStatus {
+    let call = |h: &mut EmLogIns| {
+        let fix = PositionFix {
+            latitude,
+            longitude,
+            sigma,
+        };
+        // In place: the core's fix is a transaction.
+        h.filter.fix(&fix)?;
+        Ok(())
+    };
+    // SAFETY: forwarded contract.
+    unsafe { run_on_mut(ins, call) }
+}
+
 /// Writes the current solution (navigation state, estimates, sigmas, Kalman counters) into
 /// `*out`. The caller sets `out->struct_size = sizeof(EmLogInsSolution)` first; another
 /// value gives `EMLOG_INS_ERROR_VERSION_MISMATCH` and `*out` is not written.
@@ -662,6 +702,10 @@ mod tests {
         assert_eq!(EMLOG_INS_KF_STATUS_REJECTED, filter::KF_STATUS_REJECTED);
         assert_eq!(EMLOG_INS_KF_STATUS_INFLATED, filter::KF_STATUS_INFLATED);
         assert_eq!(EMLOG_INS_KF_STATUS_REPAIRED, filter::KF_STATUS_REPAIRED);
+        assert_eq!(
+            EMLOG_INS_KF_STATUS_FIX_REJECTED,
+            filter::KF_STATUS_FIX_REJECTED
+        );
     }
 
     #[test]

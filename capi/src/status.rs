@@ -151,7 +151,9 @@ impl From<InputError> for Failure {
         let status = match e {
             InputError::BadStep(_) => EMLOG_INS_ERROR_BAD_STEP,
             InputError::NotFinite { .. } => EMLOG_INS_ERROR_NOT_FINITE,
-            InputError::OutOfRange { .. } => EMLOG_INS_ERROR_OUT_OF_RANGE,
+            InputError::OutOfRange { .. } | InputError::NotPositive { .. } => {
+                EMLOG_INS_ERROR_OUT_OF_RANGE
+            }
             InputError::Diverged { .. } => EMLOG_INS_ERROR_DIVERGED,
         };
         Failure::new(status, e.to_string())

@@ -710,3 +710,47 @@ fn a_handle_may_move_between_threads() {
     assert_eq!(state(ins as *mut EmLogIns), reference.to_bytes());
     unsafe { emlog_ins_free(ins as *mut EmLogIns) };
 }
+
+#[test]
+fn position_fixes_are_checked_gated_and_counted() {
+    let (cfg, samples) = scenario(4, 20.0);
+    let ins = new_handle(&cfg);
+    for s in &samples[..525] {
+        assert_eq!(step(ins, s), EMLOG_INS_OK);
+    }
+    let nav = solution(ins).nav;
+    let (lat, lon) = (nav.latitude, nav.longitude);
+    assert_eq!(
+        unsafe { emlog_ins_fix(ptr::null_mut(), lat, lon, 5.0) },
+        EMLOG_INS_ERROR_NULL_POINTER
+    );
+    let before = state(ins);
+    for (la, lo, sigma, want, what) in [
+        (f64::NAN, lon, 5.0, EMLOG_INS_ERROR_NOT_FINITE, "fix.latitude"),
+        (lat, f64::INFINITY, 5.0, EMLOG_INS_ERROR_NOT_FINITE, "fix.longitude"),
+        (2.0, lon, 5.0, EMLOG_INS_ERROR_OUT_OF_RANGE, "fix.latitude"),
+        (lat, lon, 0.0, EMLOG_INS_ERROR_OUT_OF_RANGE, "fix.sigma"),
+        (lat, lon, -3.0, EMLOG_INS_ERROR_OUT_OF_RANGE, "fix.sigma"),
+    ] {
+        assert_eq!(unsafe { emlog_ins_fix(ins, la, lo, sigma) }, want, "{what}");
+        let why = text(unsafe { emlog_ins_last_error(ins) });
+        assert!(why.contains(what), "{why}");
+        assert_eq!(state(ins), before, "{what}");
+    }
+    // 2 km off: refused by the gate, only the counters and the status change.
+    let sol = solution(ins);
+    assert_eq!(
+        unsafe { emlog_ins_fix(ins, lat + 2000.0 / 6.36e6, lon, 5.0) },
+        EMLOG_INS_OK
+    );
+    let after = solution(ins);
+    assert_eq!((after.nav, after.est, after.sigma), (sol.nav, sol.est, sol.sigma));
+    assert_eq!((after.kf.fix_updates, after.kf.fix_rejected), (0, 1));
+    assert_eq!(after.kf.status, EMLOG_INS_KF_STATUS_FIX_REJECTED);
+    // A fix at the INS position is applied.
+    assert_eq!(unsafe { emlog_ins_fix(ins, lat, lon, 2.0) }, EMLOG_INS_OK);
+    let s = solution(ins);
+    assert_eq!(s.kf.fix_updates, 1);
+    assert!(s.sigma.position_horizontal < 3.0, "{:?}", s.sigma);
+    unsafe { emlog_ins_free(ins) };
+}

@@ -215,7 +215,9 @@ fn expected_status(
         Ok(()) => EMLOG_INS_OK,
         Err(InputError::BadStep(_)) => EMLOG_INS_ERROR_BAD_STEP,
         Err(InputError::NotFinite { .. }) => EMLOG_INS_ERROR_NOT_FINITE,
-        Err(InputError::OutOfRange { .. }) => EMLOG_INS_ERROR_OUT_OF_RANGE,
+        Err(InputError::OutOfRange { .. } | InputError::NotPositive { .. }) => {
+            EMLOG_INS_ERROR_OUT_OF_RANGE
+        }
         Err(InputError::Diverged { .. }) => EMLOG_INS_ERROR_DIVERGED,
     }
 }
