@@ -202,6 +202,11 @@ fn the_interface_is_the_issues_and_derived_from_the_core_tables() {
         "kf.nis",
         "kf.consecutive_rejections",
         "kf.repairs",
+        "sigma.position_north",
+        "sigma.position_east",
+        "sigma.position_horizontal",
+        "kf.fix_updates",
+        "kf.fix_rejected",
     ] {
         assert!(vars.iter().any(|v| v.name == name), "{name} missing");
     }
@@ -239,7 +244,9 @@ fn the_interface_is_the_issues_and_derived_from_the_core_tables() {
             "kf.rejected",
             "kf.status",
             "kf.consecutive_rejections",
-            "kf.repairs"
+            "kf.repairs",
+            "kf.fix_updates",
+            "kf.fix_rejected"
         ]
     );
 }

@@ -213,6 +213,7 @@ mod tests {
             record_every: 10.0,
             options: ScenarioOptions {
                 sideslip_sigma: 0.05,
+                ..ScenarioOptions::default()
             },
         };
         let cfg = Config::default();
