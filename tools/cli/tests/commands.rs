@@ -160,7 +160,7 @@ fn simulate_then_replay() {
     let header = out.lines().next().unwrap();
     assert!(header.starts_with("time,nav.latitude,"), "{header}");
     assert!(
-        header.ends_with(",kf.consecutive_rejections,kf.repairs"),
+        header.ends_with(",kf.consecutive_rejections,kf.repairs,sigma.position_north,sigma.position_east,sigma.position_horizontal,kf.fix_updates,kf.fix_rejected"),
         "{header}"
     );
     assert_eq!(out.lines().count(), 1001);
@@ -186,7 +186,7 @@ fn paper_writes_the_table_it_prints() {
     assert!(stdout.starts_with(&table));
     let sigma = read(&dir.join("sigma.csv"));
     let header = sigma.lines().next().unwrap();
-    assert!(header.ends_with(",sigma_current_east_m_per_s,sigma_roll_arcmin,sigma_pitch_arcmin,sigma_heading_arcmin,sigma_gyro_bias_x_deg_per_h,sigma_gyro_bias_y_deg_per_h,sigma_gyro_bias_z_deg_per_h"), "{header}");
+    assert!(header.ends_with(",sigma_current_east_m_per_s,sigma_position_north_m,sigma_position_east_m,sigma_position_horizontal_m,sigma_roll_arcmin,sigma_pitch_arcmin,sigma_heading_arcmin,sigma_gyro_bias_x_deg_per_h,sigma_gyro_bias_y_deg_per_h,sigma_gyro_bias_z_deg_per_h"), "{header}");
     assert_eq!(sigma.lines().count(), 1 + 1201);
 }
 
