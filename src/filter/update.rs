@@ -197,12 +197,23 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
     }
 }
 
+/// The names of a position fix's values ([`PositionFix`]'s fields), as the FMU's inputs and
+/// the inputs CSV's columns call them; the fix's Boolean is [`FIX_VALID_NAME`].
+pub const FIX_INPUT_NAMES: [&str; 3] = ["fix.latitude", "fix.longitude", "fix.sigma"];
+
+/// The name of the Boolean that says a position fix is given (the FMU input, the CSV column).
+pub const FIX_VALID_NAME: &str = "fix.valid";
+
+/// The start value of `fix.sigma` \[m\] where an interface holds one.
+pub const FIX_SIGMA_START: f64 = 5.0;
+
 /// Checks a position fix's values without touching any state.
 pub fn check_fix(fix: &PositionFix) -> Result<(), InputError> {
+    let [lat, lon, sigma] = FIX_INPUT_NAMES;
     let checks = [
-        ("fix.latitude", fix.latitude, MAX_LATITUDE),
-        ("fix.longitude", fix.longitude, std::f64::consts::PI),
-        ("fix.sigma", fix.sigma, MAX_FIX_SIGMA),
+        (lat, fix.latitude, MAX_LATITUDE),
+        (lon, fix.longitude, std::f64::consts::PI),
+        (sigma, fix.sigma, MAX_FIX_SIGMA),
     ];
     for (name, value, limit) in checks {
         if !value.is_finite() {
@@ -214,7 +225,7 @@ pub fn check_fix(fix: &PositionFix) -> Result<(), InputError> {
     }
     if fix.sigma <= 0.0 {
         return Err(InputError::NotPositive {
-            name: "fix.sigma",
+            name: sigma,
             value: fix.sigma,
         });
     }
