@@ -38,8 +38,9 @@ mod update;
 pub use codec::DecodeError;
 pub use inputs::{check_inputs, InputError, INPUT_NAMES, MAX_CALL_STEP, MAX_LATITUDE};
 pub use update::{
-    check_fix, FixOutcome, KF_STATUS_COASTING, KF_STATUS_FIX_REJECTED, KF_STATUS_INFLATED,
-    KF_STATUS_NORMAL, KF_STATUS_REJECTED, KF_STATUS_REPAIRED, MAX_FIX_SIGMA,
+    check_fix, FixOutcome, FIX_INPUT_NAMES, FIX_SIGMA_START, FIX_VALID_NAME, KF_STATUS_COASTING,
+    KF_STATUS_FIX_REJECTED, KF_STATUS_INFLATED, KF_STATUS_NORMAL, KF_STATUS_REJECTED,
+    KF_STATUS_REPAIRED, MAX_FIX_SIGMA,
 };
 
 use crate::attitude::{quat_from_euler, quat_from_euler_jacobian};
