@@ -24,6 +24,7 @@ pub mod config;
 pub mod earth;
 pub mod error_model;
 pub mod filter;
+pub mod fix_input;
 pub mod kalman;
 pub mod sim;
 pub mod solution;

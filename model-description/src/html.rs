@@ -54,6 +54,16 @@ f<sup>b</sup> in m/s&sup2;, body x forward, y starboard, z down) and the log rea
 <code>log.valid</code> is true). An input is checked when it is set, against the current
 <code>imu.max_gyro</code>/<code>imu.max_accel</code> (set those parameters first when raising
 them), and the held inputs are checked again when initialization ends.</li>
+<li><b>Position fixes</b> (surface GNSS, USBL): <code>fix.latitude</code>,
+<code>fix.longitude</code> (rad), <code>fix.sigma</code> (m, 1&sigma; per horizontal axis) and
+<code>fix.valid</code>. A fix is applied <b>once</b>: at the end of the first
+<code>fmi2DoStep</code> in which <code>fix.valid</code> is true with values different from the
+last fix applied; its time of validity is taken as the end of that step. A host that holds a
+10 s USBL fix over many steps therefore applies it once, and a host that sets a new 1 Hz GNSS
+fix applies each. The fix is gated by <code>fix.gate</code>: a refused fix is not an error, it
+is counted once in <code>kf.fix_rejected</code> and sets <code>kf.status</code> to 5. The fix's
+values are checked when set (finite, |latitude| &le; 89.5&deg;, |longitude| &le; &pi;,
+0 &lt; &sigma; &le; 1e5 m).</li>
 <li><b><code>fmi2DoStep(t<sub>c</sub>, h)</code></b> integrates the strapdown mechanization from
 t<sub>c</sub> to t<sub>c</sub>+h in sub-steps of at most <code>imu.max_step</code>, propagates the
 error covariance on its grid and runs the Kalman update with the log at every scheduled time
@@ -70,7 +80,7 @@ solution of the filter built from the current parameters. <code>init.*</code> is
 initial solution, including the misalignment the filter is to remove.</li>
 <li><b>Bad input is refused and changes nothing</b>: a non-finite input, a gyro or accelerometer
 sample beyond the plausible range (<code>imu.max_gyro</code>, <code>imu.max_accel</code>), a
-non-finite parameter value, h &le; 0, a <code>currentCommunicationPoint</code> other than the
+position fix value outside its range, a non-finite parameter value, h &le; 0, a <code>currentCommunicationPoint</code> other than the
 FMU's time, a step past a defined stop time, an unknown value reference or a parameter set
 after initialization each return <code>fmi2Error</code> with a message (category
 <code>logStatusError</code>) naming the function and the variable; the instance is left
@@ -82,7 +92,8 @@ time, <code>fmi2GetBooleanStatus(fmi2Terminated)</code> false; other kinds retur
 </ul>
 <h2>State</h2>
 <p><code>fmi2GetFMUstate</code>/<code>fmi2SetFMUstate</code> save and restore the complete
-instance state (FMI state, time, start and stop time, held inputs, parameters and the filter:
+instance state (FMI state, time, start and stop time, held inputs, the last position fix
+applied, parameters and the filter:
 navigation solution, estimates, covariance, schedule and counters); a restored run continues
 bit-identically. <code>fmi2SerializeFMUstate</code> writes it as a self-checking byte string:
 magic <code>EMLIFMU\0</code>, a format version, this FMU's GUID, the instance fields, the

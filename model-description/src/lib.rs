@@ -14,7 +14,8 @@
 //! [`Variable::role`]), so the binary and the XML cannot drift apart.
 //!
 //! The table is derived from the core's tables: the inputs from
-//! [`emlog_ins_core::filter::INPUT_NAMES`] (plus the Boolean `log.valid`), the parameters from
+//! [`emlog_ins_core::filter::INPUT_NAMES`] (plus the Boolean `log.valid`) and the position
+//! fix's [`emlog_ins_core::filter::FIX_INPUT_NAMES`] (plus the Boolean `fix.valid`), the parameters from
 //! [`emlog_ins_core::config::PARAMETERS`] and the outputs from [`emlog_ins_core::solution::OUTPUTS`],
 //! each block in the core's order.
 //!
@@ -27,10 +28,13 @@
 //! |---|---|
 //! | inputs `imu.gyro_x` … `log.speed` (Real) | 0 … 6, in [`INPUT_NAMES`] order |
 //! | `log.valid` (Boolean) | 7 |
+//! | `fix.latitude`, `fix.longitude`, `fix.sigma` (Real) | 8 … 10, in [`FIX_INPUT_NAMES`] order |
+//! | `fix.valid` (Boolean) | 11 |
 //! | parameters (Real) | 1000 + index in [`PARAMETERS`] |
 //! | outputs (Real or Integer) | 2000 + index in [`OUTPUTS`] |
 //!
-//! The order in `<ModelVariables>` is the same: inputs, `log.valid`, parameters, outputs.
+//! The order in `<ModelVariables>` is the same: inputs, `log.valid`, the fix's inputs,
+//! `fix.valid`, parameters, outputs.
 
 mod html;
 mod table;
@@ -41,13 +45,14 @@ pub use html::{documentation_html, documentation_html_for};
 pub use table::{
     display_unit_factor, lookup, roles, unit_definitions, variables, Causality, DisplayUnit,
     Initial, LookupError, Role, Start, UnitDefinition, VarType, Variability, Variable,
-    INDEPENDENT_NAME, INDEPENDENT_VR, LOG_VALID_VR, OUTPUT_VR_BASE, PARAMETER_VR_BASE,
+    FIX_VALID_VR, FIX_VR_BASE, INDEPENDENT_NAME, INDEPENDENT_VR, LOG_VALID_VR, OUTPUT_VR_BASE,
+    PARAMETER_VR_BASE,
 };
 pub use xml::{guid_for, model_description_xml, model_description_xml_for};
 pub use xml3::{fmi3_type_name, model_description_xml3, model_description_xml3_for};
 
 pub use emlog_ins_core::config::PARAMETERS;
-pub use emlog_ins_core::filter::INPUT_NAMES;
+pub use emlog_ins_core::filter::{FIX_INPUT_NAMES, FIX_VALID_NAME, INPUT_NAMES};
 pub use emlog_ins_core::solution::OUTPUTS;
 
 use std::sync::OnceLock;

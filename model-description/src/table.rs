@@ -1,7 +1,10 @@
 //! The variable table and the unit definitions.
 
 use emlog_ins_core::config::{Quantity, PARAMETERS};
-use emlog_ins_core::filter::INPUT_NAMES;
+use emlog_ins_core::filter::{
+    FIX_INPUT_NAMES, FIX_VALID_NAME, INPUT_NAMES, MAX_FIX_SIGMA, MAX_LATITUDE,
+};
+use emlog_ins_core::fix_input::FIX_START;
 use emlog_ins_core::solution::{QuantityKind, OUTPUTS};
 use emlog_ins_core::units::{DEG, DEG_PER_HOUR, G0};
 use std::fmt;
@@ -9,6 +12,12 @@ use std::sync::OnceLock;
 
 /// Value reference of the Boolean input `log.valid` (the Real inputs are 0 … 6).
 pub const LOG_VALID_VR: u32 = INPUT_NAMES.len() as u32;
+/// Value reference of the first Real input of a position fix: `fix.latitude`,
+/// `fix.longitude`, `fix.sigma` ([`FIX_INPUT_NAMES`] order) are this + 0, 1, 2 (after the
+/// existing inputs, so that none of them is renumbered).
+pub const FIX_VR_BASE: u32 = LOG_VALID_VR + 1;
+/// Value reference of the Boolean input `fix.valid`.
+pub const FIX_VALID_VR: u32 = FIX_VR_BASE + FIX_INPUT_NAMES.len() as u32;
 /// Value reference of the first parameter; parameter `i` of `PARAMETERS` is this + `i`.
 pub const PARAMETER_VR_BASE: u32 = 1000;
 /// Value reference of the first output; output `i` of `OUTPUTS` is this + `i`.
@@ -147,6 +156,10 @@ pub enum Role {
     Input(usize),
     /// The Boolean input `log.valid`.
     LogValid,
+    /// Real input `k` of a position fix ([`FIX_INPUT_NAMES`]: 0 latitude, 1 longitude, 2 σ).
+    Fix(usize),
+    /// The Boolean input `fix.valid`.
+    FixValid,
     /// Parameter `i` of `PARAMETERS` (read and written through its accessors on `Config`).
     Parameter(usize),
     /// Output `i` of `OUTPUTS` (read through its accessor on `Solution`).
@@ -333,11 +346,21 @@ const INPUT_DESCRIPTIONS: [&str; 7] = [
     "E.M. log reading: forward speed through the water, held over the communication step",
 ];
 
+const FIX_DESCRIPTIONS: [&str; 3] = [
+    "position fix (surface GNSS, USBL): geodetic latitude; applied once, at the end of the first step in which fix.valid is true with values different from the last fix applied",
+    "position fix: longitude; applied with fix.latitude and fix.sigma (see fix.valid)",
+    "position fix: 1-sigma of its error per horizontal axis (north, east); 0 < value <= 1e5 m",
+];
+
+const FIX_VALID_DESCRIPTION: &str = "true while fix.latitude, fix.longitude and fix.sigma hold a position fix: it is applied once, at the end of the first step in which fix.valid is true with values different from the last fix applied (its time of validity is the end of that step), gated by fix.gate (a refused fix counts in kf.fix_rejected)";
+
 fn build() -> Vec<Variable> {
     assert!(PARAMETERS.len() < (OUTPUT_VR_BASE - PARAMETER_VR_BASE) as usize);
     assert!(OUTPUTS.len() < (INDEPENDENT_VR - OUTPUT_VR_BASE) as usize);
-    assert!((LOG_VALID_VR as usize) < PARAMETER_VR_BASE as usize);
-    let mut vars = Vec::with_capacity(INPUT_NAMES.len() + 1 + PARAMETERS.len() + OUTPUTS.len());
+    assert!((FIX_VALID_VR as usize) < PARAMETER_VR_BASE as usize);
+    let mut vars = Vec::with_capacity(
+        INPUT_NAMES.len() + 1 + FIX_INPUT_NAMES.len() + 1 + PARAMETERS.len() + OUTPUTS.len(),
+    );
     for (k, name) in INPUT_NAMES.iter().enumerate() {
         // No min/max: the plausible range is the parameters imu.max_gyro and imu.max_accel.
         let (unit, display, start) = match k {
@@ -376,6 +399,50 @@ fn build() -> Vec<Variable> {
         description:
             "true while log.speed is a valid reading; a Kalman update due while it is false is skipped (coasting)",
         role: Role::LogValid,
+    });
+    let fix_start = [FIX_START.latitude, FIX_START.longitude, FIX_START.sigma];
+    for (k, name) in FIX_INPUT_NAMES.iter().enumerate() {
+        // The ranges check_fix enforces (the σ must also be > 0, which min cannot say).
+        let (unit, display, min, max) = match k {
+            0 => ("rad", Some("deg"), Some(-MAX_LATITUDE), Some(MAX_LATITUDE)),
+            1 => (
+                "rad",
+                Some("deg"),
+                Some(-std::f64::consts::PI),
+                Some(std::f64::consts::PI),
+            ),
+            _ => ("m", None, None, Some(MAX_FIX_SIGMA)),
+        };
+        vars.push(Variable {
+            name,
+            value_reference: FIX_VR_BASE + k as u32,
+            var_type: VarType::Real,
+            causality: Causality::Input,
+            variability: Variability::Continuous,
+            initial: None,
+            start: Some(Start::Real(fix_start[k])),
+            unit: Some(unit),
+            display_unit: display,
+            min,
+            max,
+            description: FIX_DESCRIPTIONS[k],
+            role: Role::Fix(k),
+        });
+    }
+    vars.push(Variable {
+        name: FIX_VALID_NAME,
+        value_reference: FIX_VALID_VR,
+        var_type: VarType::Boolean,
+        causality: Causality::Input,
+        variability: Variability::Discrete,
+        initial: None,
+        start: Some(Start::Boolean(false)),
+        unit: None,
+        display_unit: None,
+        min: None,
+        max: None,
+        description: FIX_VALID_DESCRIPTION,
+        role: Role::FixValid,
     });
     for (i, p) in PARAMETERS.iter().enumerate() {
         vars.push(Variable {

@@ -135,7 +135,13 @@ fn the_interface_is_the_issues_and_derived_from_the_core_tables() {
     };
     let mut inputs: Vec<&str> = INPUT_NAMES.to_vec();
     inputs.push("log.valid");
+    inputs.extend(FIX_INPUT_NAMES);
+    inputs.push(FIX_VALID_NAME);
     assert_eq!(names(Causality::Input), inputs);
+    assert_eq!(
+        (FIX_INPUT_NAMES, FIX_VALID_NAME),
+        (["fix.latitude", "fix.longitude", "fix.sigma"], "fix.valid")
+    );
     assert_eq!(
         INPUT_NAMES,
         [
@@ -226,7 +232,7 @@ fn the_interface_is_the_issues_and_derived_from_the_core_tables() {
     }
     for v in vars {
         let expected = match v.role {
-            Role::LogValid => VarType::Boolean,
+            Role::LogValid | Role::FixValid => VarType::Boolean,
             Role::Output(i) if OUTPUTS[i].kind == QuantityKind::Integer => VarType::Integer,
             _ => VarType::Real,
         };
@@ -295,6 +301,27 @@ fn causality_variability_initial_and_start_follow_the_fmi_rules() {
     assert_eq!(start("imu.accel_z"), Some(Start::Real(-9.80665)));
     assert_eq!(start("log.speed"), Some(Start::Real(0.0)));
     assert_eq!(start("log.valid"), Some(Start::Boolean(true)));
+    assert_eq!(start("fix.latitude"), Some(Start::Real(0.0)));
+    assert_eq!(start("fix.longitude"), Some(Start::Real(0.0)));
+    assert_eq!(start("fix.sigma"), Some(Start::Real(5.0)));
+    assert_eq!(start("fix.valid"), Some(Start::Boolean(false)));
+    // The fix's ranges are those the FMU checks (and the start values are inside them).
+    let var = |n: &str| variables().iter().find(|v| v.name == n).unwrap();
+    let lat = var("fix.latitude");
+    assert_eq!(
+        (lat.min, lat.max, lat.unit, lat.display_unit),
+        (
+            Some(-emlog_ins_core::filter::MAX_LATITUDE),
+            Some(emlog_ins_core::filter::MAX_LATITUDE),
+            Some("rad"),
+            Some("deg")
+        )
+    );
+    let sigma = var("fix.sigma");
+    assert_eq!(
+        (sigma.min, sigma.max, sigma.unit),
+        (None, Some(1e5), Some("m"))
+    );
 }
 
 #[test]
@@ -308,6 +335,15 @@ fn value_references_are_unique_and_lookup_checks_the_type() {
         lookup(VarType::Boolean, LOG_VALID_VR).unwrap().name,
         "log.valid"
     );
+    assert_eq!((LOG_VALID_VR, FIX_VR_BASE, FIX_VALID_VR), (7, 8, 11));
+    assert_eq!(
+        lookup(VarType::Boolean, FIX_VALID_VR).unwrap().name,
+        "fix.valid"
+    );
+    for (k, name) in FIX_INPUT_NAMES.iter().enumerate() {
+        let v = lookup(VarType::Real, FIX_VR_BASE + k as u32).unwrap();
+        assert_eq!((v.name, v.role), (*name, Role::Fix(k)));
+    }
     assert_eq!(
         lookup(VarType::Real, PARAMETER_VR_BASE).unwrap().name,
         PARAMETERS[0].name

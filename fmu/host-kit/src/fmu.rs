@@ -3,6 +3,7 @@
 use crate::c::{self, Comp, State, Vr};
 use crate::log::{callbacks, Log};
 use crate::{typed, FmiState, GUID, OK};
+use emlog_ins_core::aiding::PositionFix;
 use emlog_ins_core::sim::Sample;
 use emlog_ins_fmu::fmi::blob;
 use emlog_ins_fmu::fmi2::{fmi2CoSimulation, fmi2LastSuccessfulTime, fmi2Status};
@@ -267,6 +268,18 @@ impl Fmu {
         );
         assert_eq!(
             self.set_bool(&[vr("log.valid")], &[s.log_valid]),
+            fmi2Status::fmi2OK
+        );
+    }
+
+    /// Sets the held position fix (`fix.latitude`, `fix.longitude`, `fix.sigma`) and
+    /// `fix.valid` (asserting success).
+    pub fn set_fix(&self, fix: &PositionFix, valid: bool) {
+        let vrs: Vec<_> = md::FIX_INPUT_NAMES.iter().map(|n| vr(n)).collect();
+        let v = [fix.latitude, fix.longitude, fix.sigma];
+        assert_eq!(self.set_real(&vrs, &v), fmi2Status::fmi2OK, "{fix:?}");
+        assert_eq!(
+            self.set_bool(&[vr(md::FIX_VALID_NAME)], &[valid]),
             fmi2Status::fmi2OK
         );
     }

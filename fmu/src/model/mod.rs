@@ -8,14 +8,18 @@ mod variables;
 use crate::fmi::{
     FmiBool, FmiState, Model, Outcome, Phase, Reader, Refusal, ValueReference, Writer,
 };
+use emlog_ins_core::aiding::PositionFix;
 use emlog_ins_core::config::{Config, PARAMETERS};
-use emlog_ins_core::filter::{check_inputs, INPUT_NAMES};
+use emlog_ins_core::filter::{check_fix, check_inputs, FIX_INPUT_NAMES, INPUT_NAMES};
+use emlog_ins_core::fix_input::{fix_from_values, HeldFix};
 use emlog_ins_core::Filter;
 use emlog_ins_model_description::{self as md, Role};
 use outputs::FilterSlot;
 
 /// Number of Real inputs (`imu.gyro_*`, `imu.accel_*`, `log.speed`).
 const N_INPUTS: usize = INPUT_NAMES.len();
+/// Number of Real inputs of a position fix (`fix.latitude`, `fix.longitude`, `fix.sigma`).
+const N_FIX: usize = FIX_INPUT_NAMES.len();
 
 /// The start values of the Real inputs (from the variable table).
 fn input_starts() -> [f64; N_INPUTS] {
@@ -28,15 +32,26 @@ fn input_starts() -> [f64; N_INPUTS] {
     s
 }
 
-/// The start value of `log.valid` (from the variable table).
-fn log_valid_start() -> bool {
+/// The start values of the fix's Real inputs (from the variable table).
+fn fix_starts() -> [f64; N_FIX] {
+    let mut s = [0.0; N_FIX];
+    for v in md::variables() {
+        if let (Role::Fix(k), Some(md::Start::Real(x))) = (v.role, v.start) {
+            s[k] = x;
+        }
+    }
+    s
+}
+
+/// The start value of the Boolean input with `role` (from the variable table).
+fn boolean_start(role: Role) -> bool {
     md::variables()
         .iter()
-        .find_map(|v| match (v.role, v.start) {
-            (Role::LogValid, Some(md::Start::Boolean(b))) => Some(b),
+        .find_map(|v| match (v.start, v.role == role) {
+            (Some(md::Start::Boolean(b)), true) => Some(b),
             _ => None,
         })
-        .unwrap_or(true)
+        .unwrap_or(false)
 }
 
 /// The EmLogIns model.
@@ -48,6 +63,13 @@ pub(crate) struct EmLogIns {
     inputs: [f64; N_INPUTS],
     /// Held `log.valid`.
     log_valid: bool,
+    /// Held position fix: `fix.latitude`, `fix.longitude`, `fix.sigma` ([`FIX_INPUT_NAMES`]
+    /// order; always a valid fix: checked when set).
+    fix: [f64; N_FIX],
+    /// Held `fix.valid`.
+    fix_valid: bool,
+    /// The apply-once rule's memory: the last fix given to the filter.
+    held_fix: HeldFix,
     /// The filter, built at `fmi2ExitInitializationMode`, with its outputs cached.
     filter: FilterSlot,
 }
@@ -65,7 +87,10 @@ impl Model for EmLogIns {
         EmLogIns {
             config: Config::default(),
             inputs: input_starts(),
-            log_valid: log_valid_start(),
+            log_valid: boolean_start(Role::LogValid),
+            fix: fix_starts(),
+            fix_valid: boolean_start(Role::FixValid),
+            held_fix: HeldFix::new(),
             filter: FilterSlot::default(),
         }
     }
@@ -115,16 +140,45 @@ impl Model for EmLogIns {
         Ok("filter built")
     }
 
-    /// Advances the filter by `h` with the held inputs.
+    /// Advances the filter by `h` with the held inputs; then, when the held fix is due
+    /// (the apply-once rule of [`HeldFix`]), gives it to the filter at the step's end. The
+    /// step and its fix are one transaction: a fix the filter refuses as input (a correction
+    /// that would leave the valid domain) refuses the step. A fix refused by the gate is not
+    /// an error (it is counted in `kf.fix_rejected`).
     fn do_step(&mut self, h: f64) -> Outcome {
         let (i, log_valid) = (self.inputs, self.log_valid);
+        let step = |f: &mut Filter| {
+            f.step(h, &[i[0], i[1], i[2]], &[i[3], i[4], i[5]], i[6], log_valid)
+                .map_err(|e| Refusal::error(format!("{e}; the step was not done")))
+        };
+        let fix = fix_from_values(self.fix);
+        if !self.held_fix.due(self.fix_valid, &fix) {
+            return self
+                .filter
+                .step(step)
+                .ok_or_else(|| Refusal::error("no filter (internal error)"))?;
+        }
+        let mut held = self.held_fix;
         self.filter
-            .step(|f| f.step(h, &[i[0], i[1], i[2]], &[i[3], i[4], i[5]], i[6], log_valid))
-            .ok_or_else(|| Refusal::error("no filter (internal error)"))?
-            .map_err(|e| Refusal::error(format!("{e}; the step was not done")))
+            .modify(|f| {
+                let mut next = f.clone();
+                step(&mut next)?;
+                held.apply(&mut next, true, &fix).map_err(|e| {
+                    Refusal::error(format!(
+                        "the position fix at the end of the step: {e}; the step was not done"
+                    ))
+                })?;
+                *f = next;
+                Ok(())
+            })
+            .ok_or_else(|| Refusal::error("no filter (internal error)"))??;
+        self.held_fix = held;
+        Ok(())
     }
 
-    /// 7 × f64 held inputs ([`INPUT_NAMES`] order) · u8 `log.valid` · u32 parameter count +
+    /// 7 × f64 held inputs ([`INPUT_NAMES`] order) · u8 `log.valid` · 3 × f64 held fix
+    /// ([`FIX_INPUT_NAMES`] order) · u8 `fix.valid` · u8 a fix given [+ 3 × f64 the last fix
+    /// given to the filter, [`FIX_INPUT_NAMES`] order] · u32 parameter count +
     /// f64 per parameter ([`PARAMETERS`] order) · u8 filter present [+ u64 length + the
     /// core's `Filter::to_bytes()`].
     fn write_state(&self, w: &mut Writer) {
@@ -132,6 +186,19 @@ impl Model for EmLogIns {
             w.f64(x);
         }
         w.flag(self.log_valid);
+        for &x in &self.fix {
+            w.f64(x);
+        }
+        w.flag(self.fix_valid);
+        match self.held_fix.last() {
+            None => w.u8(0),
+            Some(last) => {
+                w.u8(1);
+                for x in emlog_ins_core::fix_input::fix_values(&last) {
+                    w.f64(x);
+                }
+            }
+        }
         w.u32(PARAMETERS.len() as u32);
         for p in PARAMETERS {
             w.f64((p.get)(&self.config));
@@ -153,6 +220,23 @@ impl Model for EmLogIns {
             *x = r.f64(&format!("held input {}", INPUT_NAMES[k]))?;
         }
         let log_valid = r.flag("log.valid")?;
+        let mut fix = [0.0; N_FIX];
+        for (k, x) in fix.iter_mut().enumerate() {
+            *x = r.f64(&format!("held input {}", FIX_INPUT_NAMES[k]))?;
+        }
+        check_fix(&fix_from_values(fix)).map_err(|e| format!("held {e}"))?;
+        let fix_valid = r.flag("fix.valid")?;
+        let last = if r.flag("last fix present")? {
+            let mut v = [0.0; N_FIX];
+            for (k, x) in v.iter_mut().enumerate() {
+                *x = r.f64(&format!("last fix's {}", FIX_INPUT_NAMES[k]))?;
+            }
+            let last: PositionFix = fix_from_values(v);
+            check_fix(&last).map_err(|e| format!("last fix given: {e}"))?;
+            Some(last)
+        } else {
+            None
+        };
         let m = r.u32("parameter count")? as usize;
         if m != PARAMETERS.len() {
             return Err(format!(
@@ -177,6 +261,9 @@ impl Model for EmLogIns {
             config,
             inputs,
             log_valid,
+            fix,
+            fix_valid,
+            held_fix: HeldFix::with_last(last),
             filter: FilterSlot::new(filter),
         })
     }

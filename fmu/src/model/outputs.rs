@@ -114,6 +114,17 @@ impl FilterSlot {
         Some(r)
     }
 
+    /// Runs `modify` on the filter and forgets every cached group (a position fix changes
+    /// the estimates and the covariance without moving the grid epoch); `None` without a
+    /// filter.
+    pub(super) fn modify<R>(&mut self, modify: impl FnOnce(&mut Filter) -> R) -> Option<R> {
+        let filter = self.filter.as_mut()?;
+        let r = modify(filter);
+        self.valid = 0;
+        self.sigma_kept = false;
+        Some(r)
+    }
+
     /// The solution, with the `wanted` groups current: the filter's (cached), or without a
     /// filter (before `fmi2ExitInitializationMode`) that of a filter built from `config`.
     pub(super) fn values(

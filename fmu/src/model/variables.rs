@@ -4,9 +4,11 @@
 //! written.
 
 use super::outputs::output;
-use super::{check_held, EmLogIns, N_INPUTS};
+use super::{check_held, EmLogIns, N_FIX, N_INPUTS};
 use crate::fmi::{FmiBool, FmiState, Outcome, Phase, Refusal, ValueReference};
 use emlog_ins_core::config::{Config, PARAMETERS};
+use emlog_ins_core::filter::check_fix;
+use emlog_ins_core::fix_input::fix_from_values;
 use emlog_ins_model_description::{
     self as md, lookup, Causality, FmiVersion, Role, VarType, Variable,
 };
@@ -37,6 +39,7 @@ impl EmLogIns {
         for (o, &vr) in out.iter_mut().zip(vrs) {
             *o = match (role_in(roles, vr), &values) {
                 (Some(Role::Input(k)), _) => self.inputs[k],
+                (Some(Role::Fix(k)), _) => self.fix[k],
                 (Some(Role::Parameter(i)), _) => (PARAMETERS[i].get)(&self.config),
                 (Some(Role::Output(i)), Some(values)) => output(values, i),
                 // Not reached: every reference was resolved as Real above.
@@ -77,7 +80,7 @@ impl EmLogIns {
         Ok(())
     }
 
-    /// Reads Boolean variables (`log.valid`) into `out`.
+    /// Reads Boolean variables (`log.valid`, `fix.valid`) into `out`.
     pub(super) fn get_boolean_into<B: FmiBool>(
         &self,
         at: Phase,
@@ -90,15 +93,19 @@ impl EmLogIns {
                 return Err(why_not(VarType::Boolean, vr, at.version));
             }
         }
-        for o in out.iter_mut() {
-            // The only Boolean variable is log.valid.
-            *o = B::from_bool(self.log_valid);
+        for (o, &vr) in out.iter_mut().zip(vrs) {
+            // The Boolean variables are the inputs log.valid and fix.valid.
+            *o = B::from_bool(match role_in(roles, vr) {
+                Some(Role::FixValid) => self.fix_valid,
+                _ => self.log_valid,
+            });
         }
         Ok(())
     }
 
     /// Writes Real variables. Inputs must be finite and (gyro, accelerometer) within
-    /// `imu.max_gyro`/`imu.max_accel` of the parameters as they will be; parameters must be
+    /// `imu.max_gyro`/`imu.max_accel` of the parameters as they will be, a position fix's
+    /// values within the ranges of the core's `check_fix`; parameters must be
     /// finite and may be set only before `fmi2ExitInitializationMode` (their ranges are
     /// checked there); outputs cannot be set.
     pub(super) fn set_reals(
@@ -117,11 +124,17 @@ impl EmLogIns {
         let mut config = self.config;
         let mut inputs = self.inputs;
         let mut set_inputs = [false; N_INPUTS];
+        let mut fix = self.fix;
+        let mut set_fix = false;
         for (&vr, &x) in vrs.iter().zip(values) {
             match role_in(roles, vr) {
                 Some(Role::Input(k)) => {
                     inputs[k] = x;
                     set_inputs[k] = true;
+                }
+                Some(Role::Fix(k)) => {
+                    fix[k] = x;
+                    set_fix = true;
                 }
                 Some(Role::Parameter(i)) => {
                     let p = var(VarType::Real, vr, v)?;
@@ -142,8 +155,14 @@ impl EmLogIns {
         if set_inputs.contains(&true) {
             check_set_inputs(&inputs, &set_inputs, &config)?;
         }
+        // The fix's values not set by this call are held ones, which are valid: an error names
+        // a value of this call.
+        if set_fix {
+            check_set_fix(&fix)?;
+        }
         self.config = config;
         self.inputs = inputs;
+        self.fix = fix;
         Ok(())
     }
 
@@ -156,7 +175,7 @@ impl EmLogIns {
         }
     }
 
-    /// Writes Boolean variables (`log.valid`).
+    /// Writes Boolean variables (`log.valid`, `fix.valid`).
     pub(super) fn set_booleans<B: FmiBool>(
         &mut self,
         at: Phase,
@@ -169,14 +188,16 @@ impl EmLogIns {
                 return Err(why_not(VarType::Boolean, vr, at.version));
             }
         }
-        let mut log_valid = self.log_valid;
+        let (mut log_valid, mut fix_valid) = (self.log_valid, self.fix_valid);
         for (&vr, &b) in vrs.iter().zip(values) {
             match role_in(roles, vr) {
                 Some(Role::LogValid) => log_valid = b.is_true(),
+                Some(Role::FixValid) => fix_valid = b.is_true(),
                 _ => return Err(not_settable(var(VarType::Boolean, vr, at.version)?)),
             }
         }
         self.log_valid = log_valid;
+        self.fix_valid = fix_valid;
         Ok(())
     }
 }
@@ -205,6 +226,11 @@ fn check_set_inputs(
     let masked: [f64; N_INPUTS] =
         std::array::from_fn(|k| if set_inputs[k] { inputs[k] } else { 0.0 });
     check_held(&masked, config)
+        .map_err(|e| Refusal::error(format!("{e}; the held value is unchanged")))
+}
+
+fn check_set_fix(fix: &[f64; N_FIX]) -> Outcome {
+    check_fix(&fix_from_values(*fix))
         .map_err(|e| Refusal::error(format!("{e}; the held value is unchanged")))
 }
 
