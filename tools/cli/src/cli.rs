@@ -4,6 +4,8 @@ use crate::summary::DEFAULT_TITLE;
 use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
 use emlog_ins_core::config::{find_parameter, Config};
+use emlog_ins_core::filter::{FIX_SIGMA_START, MAX_FIX_SIGMA};
+use emlog_ins_core::sim::FixSchedule;
 use std::path::PathBuf;
 
 /// The command-line front end of emlog-ins.
@@ -28,10 +30,14 @@ pub enum Command {
     /// The paper's covariance analysis: summary.json, sigma.csv, paper_table.txt in --out and
     /// the table on stdout.
     Paper(PaperArgs),
-    /// Monte Carlo of the running filter: runs.csv and consistency.json in --out.
+    /// Monte Carlo of the running filter: runs.csv and consistency.json in --out (with --fix,
+    /// position fixes applied at the end of the step that reaches their time).
     Montecarlo(MontecarloArgs),
     /// Simulated inputs (inputs.csv), truth (truth.csv) and the filter configuration with the
-    /// drawn misalignment (scenario.json) in --out.
+    /// drawn misalignment (scenario.json) in --out. With --fix, inputs.csv gains the columns
+    /// fix.latitude, fix.longitude, fix.sigma, fix.valid (each row holds the latest fix due by
+    /// the end of its step, valid from the first fix on); the sensor samples stay those
+    /// without --fix.
     Simulate(SimulateArgs),
     /// The core filter on an inputs CSV: every output after every step, into --out.
     Replay(ReplayArgs),
@@ -75,6 +81,64 @@ fn parse_set(s: &str) -> Result<(String, f64), String> {
     Ok((name.to_owned(), value))
 }
 
+/// The position-fix options shared by `montecarlo` and `simulate`.
+#[derive(Debug, Args)]
+pub struct FixArgs {
+    /// A schedule of position fixes (surface GNSS, USBL) drawn from the true position: one
+    /// every PERIOD seconds from START to END (repeatable; none: log only).
+    #[arg(long = "fix", value_name = "START:END:PERIOD", value_parser = parse_fix)]
+    pub fix: Vec<(f64, f64, f64)>,
+    /// 1-sigma of every fix per horizontal axis (north, east) [m].
+    #[arg(long = "fix-sigma", value_name = "S", default_value_t = FIX_SIGMA_START)]
+    pub fix_sigma: f64,
+}
+
+impl FixArgs {
+    /// The schedules, with `--fix-sigma` (empty without `--fix`).
+    pub fn schedules(&self) -> Result<Vec<FixSchedule>> {
+        anyhow::ensure!(
+            self.fix_sigma > 0.0 && self.fix_sigma <= MAX_FIX_SIGMA,
+            "--fix-sigma must be in (0, {MAX_FIX_SIGMA}] m"
+        );
+        Ok(self
+            .fix
+            .iter()
+            .map(|&(start, end, period)| FixSchedule {
+                start,
+                end,
+                period,
+                sigma: self.fix_sigma,
+            })
+            .collect())
+    }
+}
+
+/// Parses `START:END:PERIOD` [s]: 0 <= START <= END, PERIOD > 0.
+fn parse_fix(s: &str) -> Result<(f64, f64, f64), String> {
+    let parts: Vec<&str> = s.split(':').collect();
+    let [start, end, period] = parts.as_slice() else {
+        return Err("expected START:END:PERIOD (seconds)".to_owned());
+    };
+    let num = |what: &str, v: &str| -> Result<f64, String> {
+        v.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| format!("{what}: cannot parse {v:?}"))
+    };
+    let (start, end, period) = (
+        num("START", start)?,
+        num("END", end)?,
+        num("PERIOD", period)?,
+    );
+    if !(start >= 0.0 && end >= start && period > 0.0) {
+        return Err(format!(
+            "{s}: must be 0 <= START <= END and PERIOD > 0 (seconds)"
+        ));
+    }
+    Ok((start, end, period))
+}
+
 /// Options of `paper`.
 #[derive(Debug, Args)]
 #[command(allow_negative_numbers = true)]
@@ -115,6 +179,8 @@ pub struct MontecarloArgs {
     #[arg(long, value_name = "SIGMA", default_value_t = 0.0)]
     pub sideslip: f64,
     #[command(flatten)]
+    pub fixes: FixArgs,
+    #[command(flatten)]
     pub config: ConfigArgs,
 }
 
@@ -147,13 +213,16 @@ pub struct SimulateArgs {
     #[arg(long)]
     pub ideal: bool,
     #[command(flatten)]
+    pub fixes: FixArgs,
+    #[command(flatten)]
     pub config: ConfigArgs,
 }
 
 /// Options of `replay`.
 #[derive(Debug, Args)]
 pub struct ReplayArgs {
-    /// Inputs CSV, as `simulate` writes it.
+    /// Inputs CSV, as `simulate` writes it (with or without the fix columns; a held fix is
+    /// applied once, as the FMU applies it).
     #[arg(long, value_name = "FILE")]
     pub inputs: PathBuf,
     /// Parameters: a JSON object of parameters by name, or a scenario.json.

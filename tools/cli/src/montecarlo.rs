@@ -46,7 +46,7 @@ pub fn run(args: &MontecarloArgs) -> Result<()> {
         record_every: 10.0,
         options: ScenarioOptions {
             sideslip_sigma: args.sideslip,
-            ..ScenarioOptions::default()
+            fixes: args.fixes.schedules()?,
         },
     };
     ensure!(settings.runs >= 2, "--runs must be at least 2");
@@ -139,7 +139,7 @@ fn consistency_doc(
     let by_name = |v: &[(String, f64)]| -> Map<String, Value> {
         v.iter().map(|(k, v)| (k.clone(), json!(v))).collect()
     };
-    json!({
+    let mut doc = json!({
         "runs": settings.runs,
         "seed": settings.seed,
         "duration_s": settings.duration,
@@ -157,7 +157,24 @@ fn consistency_doc(
         "attitude_and_gyro_nees_within_band": verdict.nees_ok,
         "wall_time_s": elapsed,
         "parameters": params_json(cfg),
-    })
+    });
+    // (Only with fixes, so that a log-only campaign's file is unchanged.)
+    if !settings.options.fixes.is_empty() {
+        doc["fix_schedules"] = settings
+            .options
+            .fixes
+            .iter()
+            .map(|f| {
+                json!({
+                    "start_s": f.start,
+                    "end_s": f.end,
+                    "period_s": f.period,
+                    "sigma_m": f.sigma,
+                })
+            })
+            .collect();
+    }
+    doc
 }
 
 fn print_report(
@@ -171,6 +188,12 @@ fn print_report(
         "Monte Carlo: {} runs of {} s, seed {}, {:.1} s wall",
         settings.runs, settings.duration, settings.seed, elapsed
     );
+    for f in &settings.options.fixes {
+        println!(
+            "position fixes every {} s from {} s to {} s, sigma {} m",
+            f.period, f.start, f.end, f.sigma
+        );
+    }
     println!("rms(error/sigma) after 600 s, per group (target 0.7..1.4):");
     for (k, v) in &c.rms_normalized {
         println!("  {k:<12} {v:.3}");

@@ -4,21 +4,27 @@ use crate::cli::ReplayArgs;
 use crate::inputs;
 use crate::io::{plain, read_params, sci, CsvOut};
 use anyhow::{Context, Result};
+use emlog_ins_core::fix_input::HeldFix;
 use emlog_ins_core::solution::OUTPUTS;
 use emlog_ins_core::Filter;
 
 /// Runs `replay`: after every sample, the time at its end and every output of
-/// [`OUTPUTS`].
+/// [`OUTPUTS`]. A held fix (the fix columns) is applied at the end of a row's step by the
+/// FMU's rule ([`HeldFix`]: once, when valid with values different from the last fix given).
 pub fn run(args: &ReplayArgs) -> Result<()> {
-    let samples = inputs::read(&args.inputs)?;
+    let rows = inputs::read(&args.inputs)?;
     let cfg = read_params(&args.params)?;
     let mut filter = Filter::new(&cfg)?;
     let header = ["time"].into_iter().chain(OUTPUTS.iter().map(|o| o.name));
     let mut out = CsvOut::create(&args.out, header)?;
-    for s in &samples {
+    let mut held = HeldFix::new();
+    for row in &rows {
+        let s = &row.sample;
         filter
             .step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
             .with_context(|| format!("at t = {}", s.t))?;
+        held.apply(&mut filter, row.fix_valid, &row.fix)
+            .with_context(|| format!("the position fix at t = {}", s.t + s.dt))?;
         let sol = filter.solution();
         let values = OUTPUTS.iter().map(|spec| sci((spec.get)(&sol)));
         out.record([plain(s.t + s.dt)].into_iter().chain(values))?;
@@ -26,7 +32,7 @@ pub fn run(args: &ReplayArgs) -> Result<()> {
     out.finish()?;
     println!(
         "replayed {} samples into {}",
-        samples.len(),
+        rows.len(),
         args.out.display()
     );
     Ok(())

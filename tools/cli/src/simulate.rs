@@ -4,9 +4,11 @@ use crate::cli::SimulateArgs;
 use crate::inputs;
 use crate::io::{out_dir, params_json, plain, write_json, CsvOut};
 use anyhow::{ensure, Result};
-use emlog_ins_core::analysis::{draw_scenario, paper_truth};
+use emlog_ins_core::aiding::PositionFix;
+use emlog_ins_core::analysis::{draw_scenario_with, paper_truth, ScenarioOptions};
 use emlog_ins_core::earth::wrap_pi;
-use emlog_ins_core::sim::{SensorErrors, SensorSim, TruthState};
+use emlog_ins_core::fix_input::FIX_START;
+use emlog_ins_core::sim::{draw_fixes, SensorErrors, SensorSim, TruthState};
 
 /// Reads one truth quantity.
 type Get = fn(&TruthState) -> f64;
@@ -26,6 +28,12 @@ const TRUTH_COLUMNS: [(&str, Get); 11] = [
     ("current_east", |s| s.current[1]),
 ];
 
+/// The seed of the fixes' noise with `--ideal` (which has no drawn scenario to seed them).
+const IDEAL_FIX_SEED: u64 = 0x1DEA_F1C5;
+
+/// Slack when comparing a fix's time with a step's end \[s\] (as the Monte Carlo's).
+const FIX_TIME_SLACK: f64 = 1e-9;
+
 /// Runs `simulate`.
 pub fn run(args: &SimulateArgs) -> Result<()> {
     let dir = out_dir(&args.out)?;
@@ -36,22 +44,48 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         duration > 0.0 && rate > 0.0 && duration * rate <= 1e8,
         "--duration and --rate must be positive (at most 1e8 samples)"
     );
-    let (truth, errors, filter_cfg, noise_seed) = if args.ideal {
+    let schedules = args.fixes.schedules()?;
+    // The fixes are drawn from a stream of their own: the sensor samples do not depend on them.
+    let (truth, errors, filter_cfg, noise_seed, fixes) = if args.ideal {
         let (truth, fc) = paper_truth(&cfg, duration);
-        (truth, SensorErrors::default(), fc, 0)
+        let fixes = draw_fixes(&truth, &schedules, IDEAL_FIX_SEED);
+        (truth, SensorErrors::default(), fc, 0, fixes)
     } else {
-        let sc = draw_scenario(&cfg, seed, duration);
-        (sc.truth, sc.errors, sc.filter_cfg, sc.noise_seed)
+        let options = ScenarioOptions {
+            fixes: schedules.clone(),
+            ..ScenarioOptions::default()
+        };
+        let sc = draw_scenario_with(&cfg, seed, duration, &options);
+        (sc.truth, sc.errors, sc.filter_cfg, sc.noise_seed, sc.fixes)
     };
+    let with_fix = !schedules.is_empty();
     let n = (duration * rate).round() as usize;
     let inputs_csv = dir.join("inputs.csv");
-    let mut inputs_out = CsvOut::create(&inputs_csv, inputs::columns())?;
+    let header = if with_fix {
+        inputs::fix_columns()
+    } else {
+        inputs::columns()
+    };
+    let mut inputs_out = CsvOut::create(&inputs_csv, header)?;
     let mut truth_out = CsvOut::create(
         &dir.join("truth.csv"),
         ["time"].into_iter().chain(TRUTH_COLUMNS.map(|(c, _)| c)),
     )?;
+    // The fix each row holds: the latest whose time is at or before the end of its step.
+    let mut pending = fixes.iter().peekable();
+    let mut held: Option<PositionFix> = None;
+    let mut fixes_held = 0usize;
     for s in SensorSim::new(&truth, errors, rate, noise_seed).take(n) {
-        inputs_out.record(inputs::record(&s))?;
+        if with_fix {
+            while let Some((_, fix)) = pending.next_if(|(t, _)| *t <= s.t + s.dt + FIX_TIME_SLACK) {
+                held = Some(*fix);
+                fixes_held += 1;
+            }
+            let fix = held.unwrap_or(FIX_START);
+            inputs_out.record(inputs::record_with_fix(&s, &fix, held.is_some()))?;
+        } else {
+            inputs_out.record(inputs::record(&s))?;
+        }
         let t = s.t + s.dt;
         let ts = truth.state(t);
         truth_out.record(
@@ -63,7 +97,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     inputs_out.finish()?;
     truth_out.finish()?;
     let t0 = truth.state(0.0);
-    let scenario = serde_json::json!({
+    let mut scenario = serde_json::json!({
         "seed": seed,
         "ideal": args.ideal,
         "duration_s": duration,
@@ -84,6 +118,18 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             "heading": wrap_pi(filter_cfg.init_heading - t0.euler[2]),
         },
     });
+    if with_fix {
+        scenario["fixes"] = serde_json::json!({
+            "schedules": schedules.iter().map(|f| serde_json::json!({
+                "start_s": f.start,
+                "end_s": f.end,
+                "period_s": f.period,
+                "sigma_m": f.sigma,
+            })).collect::<Vec<_>>(),
+            "drawn": fixes.len(),
+            "in_inputs": fixes_held,
+        });
+    }
     write_json(&dir.join("scenario.json"), &scenario)?;
     println!("wrote {n} samples to {}", inputs_csv.display());
     Ok(())

@@ -342,3 +342,153 @@ fn summarize_writes_the_summary_of_a_time_series() {
         assert!(stderr.contains(why), "{extra:?}: {stderr}");
     }
 }
+
+/// The last row of a CSV as (header name → field).
+fn last_row(text: &str) -> std::collections::HashMap<String, String> {
+    let header = text.lines().next().unwrap().split(',');
+    let last = text.lines().last().unwrap().split(',');
+    header
+        .map(str::to_owned)
+        .zip(last.map(str::to_owned))
+        .collect()
+}
+
+#[test]
+fn simulate_with_fixes_then_replay_applies_each_fix_once_as_the_monte_carlo_does() {
+    use emlog_ins_core::analysis::{draw_scenario_with, ScenarioOptions};
+    use emlog_ins_core::config::Config;
+    use emlog_ins_core::sim::{FixSchedule, SensorSim};
+    use emlog_ins_core::Filter;
+
+    let dir = scratch("fixes");
+    let (plain, fixed) = (dir.join("plain"), dir.join("fixed"));
+    let sim = |out: &Path, extra: &[&str]| {
+        let args = [
+            "simulate",
+            "--out",
+            out.to_str().unwrap(),
+            "--duration",
+            "30",
+        ];
+        ok(&[&args[..], extra].concat());
+    };
+    sim(&plain, &[]);
+    sim(
+        &fixed,
+        &["--fix", "0:10:1", "--fix", "20:24:2", "--fix-sigma", "4"],
+    );
+    let (a, b) = (
+        read(&plain.join("inputs.csv")),
+        read(&fixed.join("inputs.csv")),
+    );
+    // The samples are those without fixes; the fix columns follow them.
+    assert_eq!(a.lines().count(), b.lines().count());
+    for (x, y) in a.lines().zip(b.lines()) {
+        let fields: Vec<&str> = y.split(',').collect();
+        assert_eq!(fields.len(), 14);
+        assert_eq!(fields[..10].join(","), x);
+    }
+    assert!(b
+        .lines()
+        .next()
+        .unwrap()
+        .ends_with(",log.valid,fix.latitude,fix.longitude,fix.sigma,fix.valid"));
+    // Valid from the first fix (at 0 s: due by the end of the first step) on.
+    assert!(b.lines().nth(1).unwrap().ends_with(",4,1"));
+    assert_eq!(
+        read(&plain.join("truth.csv")),
+        read(&fixed.join("truth.csv"))
+    );
+    let scenario: serde_json::Value =
+        serde_json::from_str(&read(&fixed.join("scenario.json"))).unwrap();
+    assert_eq!(scenario["fixes"]["drawn"], 14);
+    assert!(read(&plain.join("scenario.json")).find("fixes").is_none());
+
+    let replayed = dir.join("replay.csv");
+    ok(&[
+        "replay",
+        "--inputs",
+        fixed.join("inputs.csv").to_str().unwrap(),
+        "--params",
+        fixed.join("scenario.json").to_str().unwrap(),
+        "--out",
+        replayed.to_str().unwrap(),
+    ]);
+    let last = last_row(&read(&replayed));
+    assert_eq!(last["kf.fix_updates"], "1.4e1");
+    assert_eq!(last["kf.fix_rejected"], "0e0");
+
+    // The same as the Monte Carlo's loop on the same draw: every fix applied at the end of
+    // the step that reaches its time.
+    let schedules = [(0.0, 10.0, 1.0), (20.0, 24.0, 2.0)].map(|(start, end, period)| FixSchedule {
+        start,
+        end,
+        period,
+        sigma: 4.0,
+    });
+    let options = ScenarioOptions {
+        fixes: schedules.to_vec(),
+        ..ScenarioOptions::default()
+    };
+    let cfg = Config::default();
+    let sc = draw_scenario_with(&cfg, 1, 30.0, &options);
+    let mut filter = Filter::new(&sc.filter_cfg).unwrap();
+    let mut fixes = sc.fixes.iter().peekable();
+    for s in SensorSim::new(&sc.truth, sc.errors, 50.0, sc.noise_seed).take(1500) {
+        filter
+            .step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
+            .unwrap();
+        while let Some((_, fix)) = fixes.next_if(|(t, _)| *t <= s.t + s.dt + 1e-9) {
+            filter.fix(fix).unwrap();
+        }
+    }
+    let sol = filter.solution();
+    for o in emlog_ins_core::solution::OUTPUTS.iter() {
+        assert_eq!(last[o.name], format!("{:e}", (o.get)(&sol)), "{}", o.name);
+    }
+}
+
+#[test]
+fn fix_options_are_checked_and_montecarlo_takes_them() {
+    let dir = scratch("fix-options");
+    let out = dir.to_str().unwrap();
+    for (extra, why) in [
+        (vec!["--fix", "10:5:1"], "must be 0 <= START <= END"),
+        (vec!["--fix", "1:2"], "expected START:END:PERIOD"),
+        (vec!["--fix", "0:x:1"], "END: cannot parse"),
+        (
+            vec!["--fix", "0:1:1", "--fix-sigma", "0"],
+            "--fix-sigma must be in",
+        ),
+    ] {
+        let args = [&["simulate", "--out", out][..], &extra].concat();
+        let o = tools(&args);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(why), "{args:?}: {stderr}");
+    }
+    let mc = dir.join("mc");
+    let stdout = ok(&[
+        "montecarlo",
+        "--runs",
+        "2",
+        "--seed",
+        "4",
+        "--duration",
+        "610",
+        "--fix",
+        "0:60:1",
+        "--fix-sigma",
+        "3",
+        "--out",
+        mc.to_str().unwrap(),
+    ]);
+    assert!(
+        stdout.contains("position fixes every 1 s from 0 s to 60 s, sigma 3 m"),
+        "{stdout}"
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&read(&mc.join("consistency.json"))).unwrap();
+    assert_eq!(json["fix_schedules"][0]["sigma_m"], 3.0);
+    assert_eq!(json["fix_schedules"][0]["period_s"], 1.0);
+}
