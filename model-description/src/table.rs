@@ -413,12 +413,14 @@ fn build() -> Vec<Variable> {
             ),
             _ => ("m", None, None, Some(MAX_FIX_SIGMA)),
         };
+        // Discrete: a fix changes at instants and is held in between (a host must not
+        // interpolate it: every interpolated value would be a new fix).
         vars.push(Variable {
             name,
             value_reference: FIX_VR_BASE + k as u32,
             var_type: VarType::Real,
             causality: Causality::Input,
-            variability: Variability::Continuous,
+            variability: Variability::Discrete,
             initial: None,
             start: Some(Start::Real(fix_start[k])),
             unit: Some(unit),

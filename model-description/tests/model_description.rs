@@ -263,7 +263,8 @@ fn causality_variability_initial_and_start_follow_the_fmi_rules() {
         match v.causality {
             Causality::Input => {
                 assert!(v.initial.is_none() && v.start.is_some(), "{}", v.name);
-                let want = if v.var_type == VarType::Real {
+                // The fix is discrete: held between its instants, never interpolated.
+                let want = if v.var_type == VarType::Real && !matches!(v.role, Role::Fix(_)) {
                     Variability::Continuous
                 } else {
                     Variability::Discrete
