@@ -65,3 +65,12 @@ def other_scenario(tools_bin, tmp_path_factory) -> Scenario:
 def paper_scenario(tools_bin, tmp_path_factory) -> Scenario:
     """The paper's scenario exactly as tools/run-paper simulates it (seed 1, 1500 s)."""
     return make_scenario(tools_bin, tmp_path_factory.mktemp("paper"), seed=PAPER_SEED, duration=PAPER_DURATION)
+
+
+@pytest.fixture(scope="session")
+def fix_scenario(tools_bin, tmp_path_factory) -> Scenario:
+    """120 s with position fixes (seed 9): GNSS every 1 s for the first 30 s, then a USBL-like
+    fix every 10 s from 60 s to 90 s, each held in inputs.csv until the next; σ 5 m."""
+    return make_scenario(
+        tools_bin, tmp_path_factory.mktemp("fixes"), seed=9, duration=120.0, fixes=("0:30:1", "60:90:10"), fix_sigma=5.0
+    )

@@ -92,12 +92,25 @@ def json_exact(x: float) -> float:
     return y
 
 
-def make_scenario(tools_bin: Path, out: Path, seed: int, duration: float, sets: tuple[str, ...] = ()) -> Scenario:
-    """Simulates a scenario into ``out`` and replays it with the core; the scenario's
+def make_scenario(
+    tools_bin: Path,
+    out: Path,
+    seed: int,
+    duration: float,
+    sets: tuple[str, ...] = (),
+    fixes: tuple[str, ...] = (),
+    fix_sigma: float | None = None,
+) -> Scenario:
+    """Simulates a scenario into ``out`` (with position fixes on the schedules ``fixes``,
+    ``START:END:PERIOD``, when given) and replays it with the core; the scenario's
     parameters are first made exactly readable by both sides (:func:`json_exact`)."""
     cmd: list[str | Path] = [tools_bin, "simulate", "--out", out, "--seed", str(seed), "--duration", f"{duration:g}"]
     for s in sets:
         cmd += ["--set", s]
+    for f in fixes:
+        cmd += ["--fix", f]
+    if fix_sigma is not None:
+        cmd += ["--fix-sigma", f"{fix_sigma!r}"]
     run(cmd, stdout=subprocess.DEVNULL)
     path = out / "scenario.json"
     scenario = emlog_fmu.read_scenario(path)

@@ -20,9 +20,10 @@ FMI2_ERROR = 3
 N_BEFORE = 300  # steps run before the bad call (6 s: two log updates)
 N_AFTER = 300  # steps run after it, compared with the core's run
 
-#: The FMU's Real inputs (model-description order: the inputs.csv columns after time, dt).
-REAL_INPUTS = model().names("input", "Real")
-INPUTS = model().names("input")
+#: The FMU's Real inputs but the position fix's (model-description order: the columns of a
+#: log-only inputs.csv after time, dt); the fix's refusals: test_fixes.py.
+REAL_INPUTS = list(emlog_fmu.without_fix(model().names("input", "Real")))
+INPUTS = list(emlog_fmu.without_fix(model().names("input")))
 #: The Real inputs whose description bounds them by a parameter ("|value| <= imu.max_gyro"),
 #: with that parameter.
 BOUNDED = [

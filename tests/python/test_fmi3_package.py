@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 from emlog_ins_tools import fmu_package
-from emlog_ins_tools.fmu import TIME_COLUMNS
+from emlog_ins_tools.fmu import TIME_COLUMNS, without_fix
 from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 
@@ -159,12 +159,15 @@ def test_simulate_fmu_runs_it_like_the_fmi2_fmu(fmu_path, fmu3_path, package, sh
     sc = short_scenario
     n = 1500  # 30 s
     rows = sc.inputs[:n]
+    # The table's inputs: a log-only scenario has no fix columns (the fix inputs keep their
+    # start values: fix.valid false).
+    names = without_fix(package.inputs)
     dtype = [("time", np.float64)] + [
-        (name, np.bool_ if package.var(name).type == "Boolean" else np.float64) for name in package.inputs
+        (name, np.bool_ if package.var(name).type == "Boolean" else np.float64) for name in names
     ]
     signals = np.zeros(n, dtype=dtype)
     signals["time"] = rows[:, 0]
-    for k, name in enumerate(package.inputs):
+    for k, name in enumerate(names):
         col = rows[:, len(TIME_COLUMNS) + k]
         signals[name] = col != 0.0 if package.var(name).type == "Boolean" else col
     results = []

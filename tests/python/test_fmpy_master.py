@@ -4,7 +4,7 @@ FMU would run it: validation, start values, input table, default logging."""
 from __future__ import annotations
 
 import numpy as np
-from emlog_ins_tools.fmu import TIME_COLUMNS
+from emlog_ins_tools.fmu import TIME_COLUMNS, without_fix
 from fmpy import simulate_fmu
 
 
@@ -12,12 +12,15 @@ def test_simulate_fmu_runs_the_scenario(fmu_path, package, short_scenario):
     sc = short_scenario
     n = 3000  # 60 s
     rows = sc.inputs[:n]
+    # The table's inputs: a log-only scenario has no fix columns (the fix inputs keep their
+    # start values: fix.valid false).
+    names = without_fix(package.inputs)
     dtype = [("time", np.float64)] + [
-        (name, np.bool_ if package.var(name).type == "Boolean" else np.float64) for name in package.inputs
+        (name, np.bool_ if package.var(name).type == "Boolean" else np.float64) for name in names
     ]
     signals = np.zeros(n, dtype=dtype)
     signals["time"] = rows[:, 0]
-    for k, name in enumerate(package.inputs):
+    for k, name in enumerate(names):
         col = rows[:, len(TIME_COLUMNS) + k]
         signals[name] = col != 0.0 if package.var(name).type == "Boolean" else col
     messages = []

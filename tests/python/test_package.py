@@ -39,6 +39,10 @@ INPUTS = {
     "imu.accel_z": ("Real", "m/s2", -9.80665),
     "log.speed": ("Real", "m/s", None),
     "log.valid": ("Boolean", None, True),
+    "fix.latitude": ("Real", "rad", 0.0),
+    "fix.longitude": ("Real", "rad", 0.0),
+    "fix.sigma": ("Real", "m", 5.0),
+    "fix.valid": ("Boolean", None, False),
 }
 #: Integer outputs that must be there (counters and the status; others may be added: every
 #: Integer output is a unitless kf.* quantity, every other output a Real with a unit).

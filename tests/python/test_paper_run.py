@@ -25,6 +25,7 @@ FIGURES = (
     "attitude_error_3sigma.png",
     "sensor_errors_3sigma.png",
     "estimation_percent.png",
+    "position_error_3sigma.png",
 )
 
 

@@ -10,8 +10,10 @@
   a NULL from ``fmi2Instantiate`` raises :class:`InstantiateError`.
 * :func:`read_inputs` / :func:`read_scenario` read what ``emlog-ins-tools simulate`` writes
   (an ``inputs.csv`` has the columns ``time``, ``dt`` and every input of the FMU, in
-  model-description order: :attr:`Package.input_columns`); :func:`run_inputs` runs a whole
-  input table through an instance.
+  model-description order: :attr:`Package.input_columns`; or, without position fixes, every
+  input but the ``fix.*`` ones: :attr:`Package.input_columns_without_fix`);
+  :func:`run_inputs` runs a whole input table through an instance (a table without the fix
+  columns leaves the fix inputs at their start values: ``fix.valid`` false, no fix).
 
 Units are SI throughout (rad, rad/s, m/s, m/s²), as in the FMU's interface.
 """
@@ -49,7 +51,51 @@ from . import model_description
 #: FMU's inputs follow.
 TIME_COLUMNS = ("time", "dt")
 
+#: The prefix of the position fix's inputs (``fix.latitude``, ``fix.longitude``,
+#: ``fix.sigma``, ``fix.valid``), which an ``inputs.csv`` without fixes omits.
+FIX_PREFIX = "fix."
+
 FMI2_STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
+
+
+def without_fix(names: Sequence[str]) -> tuple[str, ...]:
+    """``names`` without the position fix's inputs (:data:`FIX_PREFIX`)."""
+    return tuple(n for n in names if not n.startswith(FIX_PREFIX))
+
+
+def accepted_headers(columns: Sequence[str]) -> tuple[tuple[str, ...], ...]:
+    """The ``inputs.csv`` headers an FMU with input columns ``columns`` runs: all of them,
+    or all but the position fix's."""
+    full = tuple(columns)
+    return (full, without_fix(full)) if without_fix(full) != full else (full,)
+
+
+class RowLayout:
+    """How a row of an ``inputs.csv`` with the input columns ``inputs`` (after
+    :data:`TIME_COLUMNS`) maps onto the FMU's Real and Boolean inputs: their value references,
+    the ctypes arrays a setter fills, and the row's columns. ``real``, ``boolean`` and ``vr``
+    are the version's ctypes types."""
+
+    def __init__(self, package, inputs: Sequence[str], real, boolean, vr):
+        col = {n: len(TIME_COLUMNS) + i for i, n in enumerate(inputs)}
+        reals = [n for n in package.real_inputs if n in col]
+        bools = [n for n in package.boolean_inputs if n in col]
+        #: The row's length.
+        self.width = len(TIME_COLUMNS) + len(inputs)
+        self.real_vr = (vr * len(reals))(*[package.vr(n) for n in reals])
+        self.real_val = (real * len(reals))()
+        self.real_cols = _getter([col[n] for n in reals])
+        self.bool_vr = (vr * len(bools))(*[package.vr(n) for n in bools])
+        self.bool_val = (boolean * len(bools))()
+        self.bool_cols = [col[n] for n in bools]
+
+
+def row_layouts(package, real, boolean, vr) -> dict[int, RowLayout]:
+    """The :class:`RowLayout` of every accepted header (:func:`accepted_headers`), by row
+    length."""
+    headers = accepted_headers(package.input_columns)
+    layouts = [RowLayout(package, h[len(TIME_COLUMNS) :], real, boolean, vr) for h in headers]
+    return {lay.width: lay for lay in layouts}
 
 
 class InstantiateError(Exception):
@@ -137,6 +183,8 @@ class Package:
             raise ValueError(f"inputs of unsupported type: {other}")
         #: The columns of an ``inputs.csv`` for this FMU.
         self.input_columns = TIME_COLUMNS + tuple(self.inputs)
+        #: The columns of an ``inputs.csv`` without position fixes.
+        self.input_columns_without_fix = without_fix(self.input_columns)
         #: Units, display units and descriptions (:mod:`emlog_ins_tools.model_description`).
         self.description = model_description.read(self.fmu_path)
 
@@ -182,15 +230,9 @@ class Instance:
             raise InstantiateError(f"fmi2Instantiate returned NULL ({e})", list(self.log)) from None
         self._closed = False
         p = package
-        n_real, n_bool = len(p.real_inputs), len(p.boolean_inputs)
-        self._in_vr = (fmi2ValueReference * n_real)(*[p.vr(n) for n in p.real_inputs])
-        self._in_val = (fmi2Real * n_real)()
-        self._bool_vr = (fmi2ValueReference * n_bool)(*[p.vr(n) for n in p.boolean_inputs])
-        self._bool_val = (fmi2Boolean * n_bool)()
-        # inputs.csv columns of the Real and of the Boolean inputs.
-        col = {n: len(TIME_COLUMNS) + i for i, n in enumerate(p.inputs)}
-        self._real_cols = _getter([col[n] for n in p.real_inputs])
-        self._bool_cols = [col[n] for n in p.boolean_inputs]
+        # The inputs.csv layouts (with and without the fix columns), by row length.
+        self._layouts = row_layouts(p, fmi2Real, fmi2Boolean, fmi2ValueReference)
+        self._by_reals = {len(lay.real_vr): lay for lay in self._layouts.values()}
         real_out = [n for n in p.outputs if p.var(n).type == "Real"]
         int_out = [n for n in p.outputs if p.var(n).type == "Integer"]
         other = [n for n in p.outputs if n not in real_out and n not in int_out]
@@ -252,23 +294,30 @@ class Instance:
 
     def set_inputs(self, reals: Sequence[float], booleans: Sequence[bool]) -> None:
         """Sets the Real inputs (:attr:`Package.real_inputs` order, SI) and the Boolean ones
-        (:attr:`Package.boolean_inputs` order)."""
-        self._in_val[:] = reals
-        self.slave.fmi2SetReal(self.slave.component, self._in_vr, len(self._in_val), self._in_val)
-        self._bool_val[:] = [1 if b else 0 for b in booleans]
-        self.slave.fmi2SetBoolean(self.slave.component, self._bool_vr, len(self._bool_val), self._bool_val)
+        (:attr:`Package.boolean_inputs` order): all of them, or all but the fix's."""
+        lay = self._by_reals.get(len(reals))
+        if lay is None or len(booleans) != len(lay.bool_vr):
+            raise ValueError(f"{len(reals)} Real and {len(booleans)} Boolean inputs match no input layout")
+        lay.real_val[:] = reals
+        self.slave.fmi2SetReal(self.slave.component, lay.real_vr, len(lay.real_val), lay.real_val)
+        lay.bool_val[:] = [1 if b else 0 for b in booleans]
+        self.slave.fmi2SetBoolean(self.slave.component, lay.bool_vr, len(lay.bool_val), lay.bool_val)
 
     def set_input_row(self, row: Sequence[float]) -> None:
-        """Sets the inputs from an ``inputs.csv`` row (:attr:`Package.input_columns`; a
+        """Sets the inputs from an ``inputs.csv`` row (:attr:`Package.input_columns`, or
+        :attr:`Package.input_columns_without_fix`, which leaves the fix inputs as they are; a
         Boolean is true when its column is not 0)."""
+        lay = self._layouts.get(len(row))
+        if lay is None:
+            raise ValueError(f"an inputs row of {len(row)} columns matches no input layout ({sorted(self._layouts)})")
         c = self.slave.component
-        v = self._in_val
-        v[:] = self._real_cols(row)
-        self.slave.fmi2SetReal(c, self._in_vr, len(v), v)
-        b = self._bool_val
-        for k, i in enumerate(self._bool_cols):
+        v = lay.real_val
+        v[:] = lay.real_cols(row)
+        self.slave.fmi2SetReal(c, lay.real_vr, len(v), v)
+        b = lay.bool_val
+        for k, i in enumerate(lay.bool_cols):
             b[k] = 1 if row[i] != 0.0 else 0
-        self.slave.fmi2SetBoolean(c, self._bool_vr, len(b), b)
+        self.slave.fmi2SetBoolean(c, lay.bool_vr, len(b), b)
 
     def do_step(self, t: float, h: float) -> None:
         """fmi2DoStep(t, h)."""
@@ -346,13 +395,15 @@ def _getter(idx: list[int]):
 
 def read_inputs(path: str | Path, columns: Sequence[str] | None = None) -> np.ndarray:
     """An ``inputs.csv`` as an (n, k) float64 array. Its header must be ``columns`` when
-    given (an FMU's :attr:`Package.input_columns`); it must start with :data:`TIME_COLUMNS`
-    in any case."""
+    given (an FMU's :attr:`Package.input_columns`), or ``columns`` without the position
+    fix's (:func:`without_fix`); it must start with :data:`TIME_COLUMNS` in any case."""
     path = Path(path)
     with path.open() as f:
         header = f.readline().strip().split(",")
-    if columns is not None and header != list(columns):
-        raise ValueError(f"{path}: header must be {','.join(columns)}, not {','.join(header)}")
+    if columns is not None and tuple(header) not in accepted_headers(columns):
+        raise ValueError(
+            f"{path}: header must be {','.join(columns)} (or without the {FIX_PREFIX}* columns), not {','.join(header)}"
+        )
     if tuple(header[: len(TIME_COLUMNS)]) != TIME_COLUMNS:
         raise ValueError(f"{path}: header must start with {','.join(TIME_COLUMNS)}, not {','.join(header)}")
     data = np.loadtxt(path, delimiter=",", skiprows=1, dtype=np.float64, ndmin=2)

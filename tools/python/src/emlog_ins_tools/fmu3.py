@@ -31,7 +31,7 @@ from fmpy.fmi3 import (
     fmi3ValueReference,
 )
 
-from .fmu import TIME_COLUMNS, InstantiateError, LogRecord, _decode, _getter
+from .fmu import TIME_COLUMNS, InstantiateError, LogRecord, _decode, row_layouts, without_fix
 
 #: Where FMI 3.0 puts the Linux x86-64 binary.
 PLATFORM_DIR = "x86_64-linux"
@@ -59,6 +59,7 @@ class Package3:
         if other:
             raise ValueError(f"inputs of unsupported type: {other}")
         self.input_columns = TIME_COLUMNS + tuple(self.inputs)
+        self.input_columns_without_fix = without_fix(self.input_columns)
 
     def var(self, name: str):
         """The model variable called ``name``."""
@@ -104,14 +105,7 @@ class Instance3:
             raise InstantiateError(f"fmi3InstantiateCoSimulation returned NULL ({e})", list(self.log)) from None
         self._closed = False
         p = package
-        n_real, n_bool = len(p.real_inputs), len(p.boolean_inputs)
-        self._in_vr = (fmi3ValueReference * n_real)(*[p.vr(n) for n in p.real_inputs])
-        self._in_val = (fmi3Float64 * n_real)()
-        self._bool_vr = (fmi3ValueReference * n_bool)(*[p.vr(n) for n in p.boolean_inputs])
-        self._bool_val = (fmi3Boolean * n_bool)()
-        col = {n: len(TIME_COLUMNS) + i for i, n in enumerate(p.inputs)}
-        self._real_cols = _getter([col[n] for n in p.real_inputs])
-        self._bool_cols = [col[n] for n in p.boolean_inputs]
+        self._layouts = row_layouts(p, fmi3Float64, fmi3Boolean, fmi3ValueReference)
         real_out = [n for n in p.outputs if p.var(n).type == "Float64"]
         int_out = [n for n in p.outputs if p.var(n).type == "Int32"]
         other = [n for n in p.outputs if n not in real_out and n not in int_out]
@@ -166,16 +160,19 @@ class Instance3:
     # -- stepping ------------------------------------------------------------------------
 
     def set_input_row(self, row: Sequence[float]) -> None:
-        """Sets the inputs from an ``inputs.csv`` row (a Boolean is true when its column is
-        not 0)."""
+        """Sets the inputs from an ``inputs.csv`` row, with or without the fix columns (a
+        Boolean is true when its column is not 0)."""
+        lay = self._layouts.get(len(row))
+        if lay is None:
+            raise ValueError(f"an inputs row of {len(row)} columns matches no input layout ({sorted(self._layouts)})")
         c = self.slave.component
-        v = self._in_val
-        v[:] = self._real_cols(row)
-        self.slave.fmi3SetFloat64(c, self._in_vr, len(v), v, len(v))
-        b = self._bool_val
-        for k, i in enumerate(self._bool_cols):
+        v = lay.real_val
+        v[:] = lay.real_cols(row)
+        self.slave.fmi3SetFloat64(c, lay.real_vr, len(v), v, len(v))
+        b = lay.bool_val
+        for k, i in enumerate(lay.bool_cols):
             b[k] = row[i] != 0.0
-        self.slave.fmi3SetBoolean(c, self._bool_vr, len(b), b, len(b))
+        self.slave.fmi3SetBoolean(c, lay.bool_vr, len(b), b, len(b))
 
     def do_step(self, t: float, h: float) -> tuple[bool, bool, bool, float]:
         """fmi3DoStep(t, h): (eventHandlingNeeded, terminateSimulation, earlyReturn,

@@ -9,7 +9,9 @@ Usage::
 Reads ``SCENARIO/inputs.csv``, ``truth.csv`` and ``scenario.json`` (written by
 ``emlog-ins-tools simulate``), drives the FMU with fmpy's ``FMU2Slave`` — instantiate,
 setupExperiment(0, duration), every parameter of scenario.json's "parameters" by name,
-enter/exit initialization, then per row: the 8 inputs, doStep(time, dt), every output — and
+enter/exit initialization, then per row: the inputs of its columns (the 8 of the IMU and the
+log, and the 4 of a position fix when the scenario has them, ``simulate --fix``), doStep(time,
+dt), every output — and
 writes into OUT:
 
 * ``timeseries.csv``: ``time`` (end of each step, s) and every output of the FMU, SI;

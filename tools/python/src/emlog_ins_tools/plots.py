@@ -8,7 +8,11 @@ Called by :mod:`emlog_ins_tools.paper_run`; writes into the output directory:
 * ``sensor_errors_3sigma.png`` — estimate − injected truth of every sensor-error and current
   state with ±3σ;
 * ``estimation_percent.png`` — 100·(1 − σ(t)/σ(0)) of every sensor-error and current state,
-  with the paper's figures marked.
+  with the paper's figures marked;
+* ``position_error_3sigma.png`` — the horizontal position error (FMU ``nav.latitude``,
+  ``nav.longitude`` − truth, north and east in metres) with ±3σ from ``sigma.position_north``
+  and ``sigma.position_east``; the position fixes applied (``kf.fix_updates``) are marked
+  (without fixes it shows the log-only growth).
 
 The vehicle's turns (|heading rate| > 0.5 °/s in the truth) are shaded in every time plot.
 
@@ -37,6 +41,9 @@ import numpy as np  # noqa: E402
 
 ARCMIN = math.pi / (180.0 * 60.0)  # rad
 G0 = 9.80665  # m/s²
+#: WGS-84 semi-major axis [m] and first eccentricity squared (the core's src/earth.rs).
+WGS84_A = 6_378_137.0
+WGS84_E2 = (1.0 / 298.257_223_563) * (2.0 - 1.0 / 298.257_223_563)
 
 #: The figures' display units where they are not the model description's: SI unit ->
 #: (label, SI per display unit). Angles in arcmin as in the paper's Figures 1-3.
@@ -108,6 +115,19 @@ def injected_truth(key: str, injected: dict, truth: np.ndarray, tcol: dict[str, 
 
 def _wrap_pi(x: np.ndarray) -> np.ndarray:
     return (x + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def position_error_ne(
+    lat: np.ndarray, lon: np.ndarray, true_lat: np.ndarray, true_lon: np.ndarray, height: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The horizontal position error (estimate − truth) north and east [m]: the latitude and
+    longitude differences times the WGS-84 meridian and transverse radii (+ height) at the
+    true latitude, as the core's position error states δp_N, δp_E are defined."""
+    s2 = np.sin(true_lat) ** 2
+    d = 1.0 - WGS84_E2 * s2
+    rm = WGS84_A * (1.0 - WGS84_E2) / (d * np.sqrt(d)) + height
+    rt = WGS84_A / np.sqrt(d) + height
+    return (lat - true_lat) * rm, _wrap_pi(lon - true_lon) * rt * np.cos(true_lat)
 
 
 def _turns(t: np.ndarray, heading: np.ndarray, threshold_deg_s: float = 0.5) -> list[tuple[float, float]]:
@@ -278,4 +298,35 @@ def make_figures(
     ax.grid(True, alpha=0.4)
     ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=9)
     save(fig, "estimation_percent.png")
+
+    # Horizontal position error with its +-3 sigma band (log only: the growth; with fixes:
+    # the drops at each fix).
+    north, east = position_error_ne(
+        outputs[:, col["nav.latitude"]],
+        outputs[:, col["nav.longitude"]],
+        truth[:, tcol["latitude"]],
+        truth[:, tcol["longitude"]],
+        truth[:, tcol["height"]],
+    )
+    fixes = outputs[:, col["kf.fix_updates"]] if "kf.fix_updates" in col else np.zeros_like(t)
+    fix_times = t[np.flatnonzero(np.diff(np.concatenate([[0.0], fixes])) > 0)]
+    fig, axes = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True, layout="constrained")
+    for ax, (axis, err) in zip(axes, (("north", north), ("east", east)), strict=True):
+        s3 = 3.0 * outputs[:, col[f"sigma.position_{axis}"]]
+        _shade(ax, spans, label=(axis == "north"))
+        ax.fill_between(t, -s3, s3, color="C0", alpha=0.2, label="±3σ (FMU sigma.position_*)")
+        ax.plot(t, err, color="C3", lw=1.0, label="error = estimate − truth")
+        if len(fix_times):
+            ax.plot(fix_times, np.zeros_like(fix_times), "|", color="k", ms=8, label="position fix applied")
+        ax.set_ylabel(f"{axis} position error [m]")
+        lim = max(float(np.max(np.abs(err))), float(np.max(s3))) * 1.15 or 1.0
+        ax.set_ylim(-lim, lim)
+        ax.set_title(axis, loc="left", fontsize=10)
+        ax.grid(True, alpha=0.4)
+    axes[0].legend(loc="upper left", ncols=2, fontsize=9)
+    axes[-1].set_xlabel("time [s]")
+    axes[-1].set_xlim(0, t[-1])
+    what = f"{len(fix_times)} position fixes applied" if len(fix_times) else "log only, no position fix"
+    fig.suptitle(f"Horizontal position error of the FMU's estimate against truth, with ±3σ\n({what}; {src})")
+    save(fig, "position_error_3sigma.png")
     return written
