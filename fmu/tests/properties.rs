@@ -144,7 +144,7 @@ fn seed_programs_simulate() {
 fn write_fuzz_corpus() {
     let states = valid();
     let programs = sequence::seed_programs();
-    assert_eq!(states.len(), 4);
+    assert_eq!(states.len(), 5);
     let Some(dir) = std::env::var_os("EMLOG_INS_WRITE_CORPUS") else {
         return;
     };

@@ -44,6 +44,17 @@ pub fn valid_states() -> Vec<(&'static str, Vec<u8>)> {
     drop(f);
     let f = Fmu::initialized("seed", false, 200);
     out.push(("step-complete", f.state_bytes()));
+    // With a position fix held and given (the model's last-fix fields present): a fix at the
+    // INS's initial position, applied at the end of the next step.
+    let fix = emlog_ins_core::aiding::PositionFix {
+        latitude: f.real("nav.latitude"),
+        longitude: f.real("nav.longitude"),
+        sigma: 5.0,
+    };
+    f.set_fix(&fix, true);
+    let t = f.time();
+    assert_eq!(f.do_step(t, 0.02), emlog_ins_fmi_host::fmi2OK);
+    out.push(("step-complete-fix", f.state_bytes()));
     // SAFETY: a live instance.
     unsafe { assert_eq!(c::fmi2Terminate(f.c), OK) };
     out.push(("terminated", f.state_bytes()));
