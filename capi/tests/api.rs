@@ -726,8 +726,20 @@ fn position_fixes_are_checked_gated_and_counted() {
     );
     let before = state(ins);
     for (la, lo, sigma, want, what) in [
-        (f64::NAN, lon, 5.0, EMLOG_INS_ERROR_NOT_FINITE, "fix.latitude"),
-        (lat, f64::INFINITY, 5.0, EMLOG_INS_ERROR_NOT_FINITE, "fix.longitude"),
+        (
+            f64::NAN,
+            lon,
+            5.0,
+            EMLOG_INS_ERROR_NOT_FINITE,
+            "fix.latitude",
+        ),
+        (
+            lat,
+            f64::INFINITY,
+            5.0,
+            EMLOG_INS_ERROR_NOT_FINITE,
+            "fix.longitude",
+        ),
         (2.0, lon, 5.0, EMLOG_INS_ERROR_OUT_OF_RANGE, "fix.latitude"),
         (lat, lon, 0.0, EMLOG_INS_ERROR_OUT_OF_RANGE, "fix.sigma"),
         (lat, lon, -3.0, EMLOG_INS_ERROR_OUT_OF_RANGE, "fix.sigma"),
@@ -744,7 +756,10 @@ fn position_fixes_are_checked_gated_and_counted() {
         EMLOG_INS_OK
     );
     let after = solution(ins);
-    assert_eq!((after.nav, after.est, after.sigma), (sol.nav, sol.est, sol.sigma));
+    assert_eq!(
+        (after.nav, after.est, after.sigma),
+        (sol.nav, sol.est, sol.sigma)
+    );
     assert_eq!((after.kf.fix_updates, after.kf.fix_rejected), (0, 1));
     assert_eq!(after.kf.status, EMLOG_INS_KF_STATUS_FIX_REJECTED);
     // A fix at the INS position is applied.
