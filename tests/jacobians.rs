@@ -237,11 +237,7 @@ fn measurement_noise_is_log_noise_rotated_to_ned() {
 #[test]
 fn jacobian_h_of_a_position_fix_matches_finite_differences() {
     use emlog_ins_core::aiding::{position_fix_measurement, PositionFix};
-    for (lat0, lon0, h) in [
-        (0.6458, 2.2166, 0.0),
-        (-1.1, -3.1, -200.0),
-        (0.1, 3.1, 5.0),
-    ] {
+    for (lat0, lon0, h) in [(0.6458, 2.2166, 0.0), (-1.1, -3.1, -200.0), (0.1, 3.1, 5.0)] {
         // Linearised at zero error: the fix is the true position, which is the INS position
         // plus the error state.
         let fix = PositionFix {
