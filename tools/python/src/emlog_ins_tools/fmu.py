@@ -159,24 +159,69 @@ def _callbacks(key: int) -> fmi2CallbackFunctions:
 
 
 # ---------------------------------------------------------------------------------------
+# What FMI 2.0 and FMI 3.0 tell apart for this wrapper, and the package and instance classes
+# both versions share (:class:`Package` and :class:`Instance` here, ``Package3`` and
+# ``Instance3`` in :mod:`emlog_ins_tools.fmu3`).
 
 
-class Package:
-    """An extracted FMU and its model description, indexed by variable name."""
+@dataclass(frozen=True)
+class Fmi:
+    """One FMI version as this wrapper sees it: its type names for the FMU's Real and Integer
+    variables, the ctypes types of a value and a value reference, fmpy's slave class, the C
+    function that instantiates, and the names of fmpy's FMU state calls."""
+
+    real: str
+    integer: str
+    c_real: type
+    c_integer: type
+    c_boolean: type
+    c_vr: type
+    slave: type
+    instantiate: str
+    get_state: str
+    set_state: str
+    free_state: str
+    serialize: str
+    deserialize: str
+
+
+FMI2 = Fmi(
+    real="Real",
+    integer="Integer",
+    c_real=fmi2Real,
+    c_integer=fmi2Integer,
+    c_boolean=fmi2Boolean,
+    c_vr=fmi2ValueReference,
+    slave=FMU2Slave,
+    instantiate="fmi2Instantiate",
+    get_state="getFMUstate",
+    set_state="setFMUstate",
+    free_state="freeFMUstate",
+    serialize="serializeFMUstate",
+    deserialize="deSerializeFMUstate",
+)
+
+
+class PackageBase:
+    """An extracted FMU and its model description, indexed by variable name (for the FMI
+    version :attr:`fmi`)."""
+
+    fmi: Fmi
 
     def __init__(self, fmu_path: str | Path, unzipdir: str | Path | None = None):
         self.fmu_path = Path(fmu_path)
         self.md = read_model_description(str(self.fmu_path))
+        self._check_version()
         self.unzipdir = str(extract(str(self.fmu_path), unzipdir=unzipdir))
-        self.guid = self.md.guid
+        self.guid = self._token()
         self.model_identifier = self.md.coSimulation.modelIdentifier
         self.variables = {v.name: v for v in self.md.modelVariables}
         #: Output names in model-description order.
-        self.outputs = [v.name for v in self.md.modelVariables if v.causality == "output"]
-        self.inputs = [v.name for v in self.md.modelVariables if v.causality == "input"]
-        self.parameters = [v.name for v in self.md.modelVariables if v.causality == "parameter"]
+        self.outputs = self._names("output")
+        self.inputs = self._names("input")
+        self.parameters = self._names("parameter")
         #: Real and Boolean inputs in model-description order.
-        self.real_inputs = [n for n in self.inputs if self.variables[n].type == "Real"]
+        self.real_inputs = [n for n in self.inputs if self.variables[n].type == self.fmi.real]
         self.boolean_inputs = [n for n in self.inputs if self.variables[n].type == "Boolean"]
         other = [n for n in self.inputs if n not in self.real_inputs and n not in self.boolean_inputs]
         if other:
@@ -185,8 +230,16 @@ class Package:
         self.input_columns = TIME_COLUMNS + tuple(self.inputs)
         #: The columns of an ``inputs.csv`` without position fixes.
         self.input_columns_without_fix = without_fix(self.input_columns)
-        #: Units, display units and descriptions (:mod:`emlog_ins_tools.model_description`).
-        self.description = model_description.read(self.fmu_path)
+
+    def _check_version(self) -> None:
+        """Raises ValueError if :attr:`md` is not of this version (no check by default)."""
+
+    def _token(self) -> str:
+        """The token an instance is instantiated with (the GUID)."""
+        return self.md.guid
+
+    def _names(self, causality: str) -> list[str]:
+        return [v.name for v in self.md.modelVariables if v.causality == causality]
 
     def var(self, name: str):
         """The model variable called ``name`` (KeyError naming it if there is none)."""
@@ -200,68 +253,91 @@ class Package:
         return self.var(name).valueReference
 
 
-class Instance:
-    """One Co-Simulation instance of an extracted :class:`Package`."""
+class Package(PackageBase):
+    """An extracted FMI 2.0 FMU and its model description, indexed by variable name."""
 
-    def __init__(
-        self,
-        package: Package,
-        instance_name: str = "emlog",
-        guid: str | None = None,
-        logging_on: bool = True,
-    ):
+    fmi = FMI2
+
+    def __init__(self, fmu_path: str | Path, unzipdir: str | Path | None = None):
+        super().__init__(fmu_path, unzipdir)
+        #: Units, display units and descriptions (:mod:`emlog_ins_tools.model_description`).
+        self.description = model_description.read(self.fmu_path)
+
+
+class InstanceBase:
+    """One Co-Simulation instance of an extracted package of the FMI version :attr:`fmi`,
+    with its own log. A subclass instantiates (:meth:`_instantiate`) and makes the raw
+    get and set calls (:meth:`_set_reals` and the like), whose signatures differ."""
+
+    fmi: Fmi
+
+    def __init__(self, package: PackageBase, instance_name: str, guid: str | None, **instantiate):
         self.package = package
+        self.instance_name = instance_name
         self.log: list[LogRecord] = []
-        self._key = next(_KEYS)
-        with _SINKS_LOCK:
-            _SINKS[self._key] = self.log
-        self.slave = FMU2Slave(
+        v = self.fmi
+        self.slave = v.slave(
             guid=package.guid if guid is None else guid,
             unzipDirectory=package.unzipdir,
             modelIdentifier=package.model_identifier,
             instanceName=instance_name,
         )
-        self._cb = _callbacks(self._key)
         try:
-            self.slave.instantiate(callbacks=self._cb, loggingOn=logging_on)
-        except Exception as e:  # fmpy raises a bare Exception when fmi2Instantiate gives NULL
+            self._instantiate(**instantiate)
+        except Exception as e:  # fmpy raises a bare Exception when instantiation gives NULL
             self.slave.freeLibrary()
             self._unregister()
-            raise InstantiateError(f"fmi2Instantiate returned NULL ({e})", list(self.log)) from None
+            raise InstantiateError(f"{v.instantiate} returned NULL ({e})", list(self.log)) from None
         self._closed = False
         p = package
         # The inputs.csv layouts (with and without the fix columns), by row length.
-        self._layouts = row_layouts(p, fmi2Real, fmi2Boolean, fmi2ValueReference)
-        self._by_reals = {len(lay.real_vr): lay for lay in self._layouts.values()}
-        real_out = [n for n in p.outputs if p.var(n).type == "Real"]
-        int_out = [n for n in p.outputs if p.var(n).type == "Integer"]
+        self._layouts = row_layouts(p, v.c_real, v.c_boolean, v.c_vr)
+        real_out = [n for n in p.outputs if p.var(n).type == v.real]
+        int_out = [n for n in p.outputs if p.var(n).type == v.integer]
         other = [n for n in p.outputs if n not in real_out and n not in int_out]
         if other:
             raise ValueError(f"outputs of unsupported type: {other}")
         index = {n: i for i, n in enumerate(p.outputs)}
         self._real_idx = np.array([index[n] for n in real_out], dtype=np.intp)
         self._int_idx = np.array([index[n] for n in int_out], dtype=np.intp)
-        self._real_vr = (fmi2ValueReference * len(real_out))(*[p.vr(n) for n in real_out])
-        self._real_val = (fmi2Real * len(real_out))()
-        self._int_vr = (fmi2ValueReference * len(int_out))(*[p.vr(n) for n in int_out])
-        self._int_val = (fmi2Integer * len(int_out))()
+        self._real_vr = (v.c_vr * len(real_out))(*[p.vr(n) for n in real_out])
+        self._real_val = (v.c_real * len(real_out))()
+        self._int_vr = (v.c_vr * len(int_out))(*[p.vr(n) for n in int_out])
+        self._int_val = (v.c_integer * len(int_out))()
         self._real_np = np.ctypeslib.as_array(self._real_val)
         self._int_np = np.ctypeslib.as_array(self._int_val)
 
-    # -- lifetime ------------------------------------------------------------------------
+    # -- what the versions do differently --------------------------------------------------
+
+    def _instantiate(self, **kw) -> None:
+        raise NotImplementedError
 
     def _unregister(self) -> None:
-        with _SINKS_LOCK:
-            _SINKS.pop(self._key, None)
+        """Forgets the instance's log routing (none by default)."""
+
+    def _set_reals(self, c, vr, values) -> None:
+        raise NotImplementedError
+
+    def _set_booleans(self, c, vr, values) -> None:
+        raise NotImplementedError
+
+    def _get_reals(self, c, vr, values) -> None:
+        raise NotImplementedError
+
+    def _get_integers(self, c, vr, values) -> None:
+        raise NotImplementedError
+
+    # -- lifetime ------------------------------------------------------------------------
 
     def close(self) -> None:
-        """Frees the instance (fmi2FreeInstance) and unloads the library; idempotent."""
+        """Frees the instance (fmi2FreeInstance, fmi3FreeInstance) and unloads the library;
+        idempotent."""
         if not getattr(self, "_closed", True):
             self._closed = True
             self.slave.freeInstance()
             self._unregister()
 
-    def __enter__(self) -> Instance:
+    def __enter__(self):
         return self
 
     def __exit__(self, *exc) -> None:
@@ -270,38 +346,16 @@ class Instance:
     # -- set-up --------------------------------------------------------------------------
 
     def set_parameters(self, params: dict[str, float]) -> None:
-        """Sets parameters by name (Real, Integer or Boolean variables)."""
+        """Sets parameters by name (Real, Integer or Boolean variables: in FMI 3.0 Float64,
+        Int32 or Boolean)."""
+        convert = {self.fmi.real: float, self.fmi.integer: int, "Boolean": bool}
         for name, value in params.items():
             v = self.package.var(name)
-            if v.type == "Real":
-                self.slave.setReal([v.valueReference], [float(value)])
-            elif v.type == "Integer":
-                self.slave.setInteger([v.valueReference], [int(value)])
-            elif v.type == "Boolean":
-                self.slave.setBoolean([v.valueReference], [bool(value)])
-            else:
+            if v.type not in convert:
                 raise ValueError(f"parameter {name} has unsupported type {v.type}")
-
-    def initialize(self, params: dict[str, float] | None = None, start: float = 0.0, stop: float | None = None) -> None:
-        """setupExperiment, parameters, enter and exit initialization mode."""
-        self.slave.setupExperiment(startTime=start, stopTime=stop)
-        if params:
-            self.set_parameters(params)
-        self.slave.enterInitializationMode()
-        self.slave.exitInitializationMode()
+            getattr(self.slave, f"set{v.type}")([v.valueReference], [convert[v.type](value)])
 
     # -- stepping ------------------------------------------------------------------------
-
-    def set_inputs(self, reals: Sequence[float], booleans: Sequence[bool]) -> None:
-        """Sets the Real inputs (:attr:`Package.real_inputs` order, SI) and the Boolean ones
-        (:attr:`Package.boolean_inputs` order): all of them, or all but the fix's."""
-        lay = self._by_reals.get(len(reals))
-        if lay is None or len(booleans) != len(lay.bool_vr):
-            raise ValueError(f"{len(reals)} Real and {len(booleans)} Boolean inputs match no input layout")
-        lay.real_val[:] = reals
-        self.slave.fmi2SetReal(self.slave.component, lay.real_vr, len(lay.real_val), lay.real_val)
-        lay.bool_val[:] = [1 if b else 0 for b in booleans]
-        self.slave.fmi2SetBoolean(self.slave.component, lay.bool_vr, len(lay.bool_val), lay.bool_val)
 
     def set_input_row(self, row: Sequence[float]) -> None:
         """Sets the inputs from an ``inputs.csv`` row (:attr:`Package.input_columns`, or
@@ -313,15 +367,11 @@ class Instance:
         c = self.slave.component
         v = lay.real_val
         v[:] = lay.real_cols(row)
-        self.slave.fmi2SetReal(c, lay.real_vr, len(v), v)
+        self._set_reals(c, lay.real_vr, v)
         b = lay.bool_val
         for k, i in enumerate(lay.bool_cols):
             b[k] = 1 if row[i] != 0.0 else 0
-        self.slave.fmi2SetBoolean(c, lay.bool_vr, len(b), b)
-
-    def do_step(self, t: float, h: float) -> None:
-        """fmi2DoStep(t, h)."""
-        self.slave.doStep(t, h)
+        self._set_booleans(c, lay.bool_vr, b)
 
     def outputs(self) -> np.ndarray:
         """Every output, in :attr:`Package.outputs` order, as float64 (integers exact)."""
@@ -332,40 +382,33 @@ class Instance:
     def outputs_into(self, out: np.ndarray) -> None:
         """Fills ``out`` (length ``len(package.outputs)``) with every output."""
         c = self.slave.component
-        self.slave.fmi2GetReal(c, self._real_vr, len(self._real_idx), self._real_val)
+        self._get_reals(c, self._real_vr, self._real_val)
         out[self._real_idx] = self._real_np
         if len(self._int_idx):
-            self.slave.fmi2GetInteger(c, self._int_vr, len(self._int_idx), self._int_val)
+            self._get_integers(c, self._int_vr, self._int_val)
             out[self._int_idx] = self._int_np
-
-    def output(self, name: str) -> float:
-        """One output by name."""
-        v = self.package.var(name)
-        if v.type == "Integer":
-            return float(self.slave.getInteger([v.valueReference])[0])
-        return self.slave.getReal([v.valueReference])[0]
 
     # -- FMU state -----------------------------------------------------------------------
 
     def get_state(self):
-        """fmi2GetFMUstate (a new state; free it with :meth:`free_state`)."""
-        return self.slave.getFMUstate()
+        """fmi2GetFMUstate, fmi3GetFMUState (a new state; free it with :meth:`free_state`)."""
+        return getattr(self.slave, self.fmi.get_state)()
 
     def set_state(self, state) -> None:
-        """fmi2SetFMUstate."""
-        self.slave.setFMUstate(state)
+        """fmi2SetFMUstate, fmi3SetFMUState."""
+        getattr(self.slave, self.fmi.set_state)(state)
 
     def free_state(self, state) -> None:
-        """fmi2FreeFMUstate."""
-        self.slave.freeFMUstate(state)
+        """fmi2FreeFMUstate, fmi3FreeFMUState."""
+        getattr(self.slave, self.fmi.free_state)(state)
 
     def serialize(self, state) -> bytes:
-        """fmi2SerializedFMUstateSize + fmi2SerializeFMUstate."""
-        return self.slave.serializeFMUstate(state)
+        """The serialized FMU state size, then the state serialized."""
+        return getattr(self.slave, self.fmi.serialize)(state)
 
     def deserialize(self, blob: bytes):
-        """fmi2DeSerializeFMUstate into a new state."""
-        return self.slave.deSerializeFMUstate(blob)
+        """fmi2DeSerializeFMUstate, fmi3DeserializeFMUState into a new state."""
+        return getattr(self.slave, self.fmi.deserialize)(blob)
 
     def snapshot(self) -> bytes:
         """The serialized current state (the state handle is freed again)."""
@@ -380,6 +423,75 @@ class Instance:
     def messages(self, min_status: int = 0) -> list[str]:
         """The logged messages with status >= ``min_status``."""
         return [r.message for r in self.log if r.status >= min_status]
+
+
+class Instance(InstanceBase):
+    """One FMI 2.0 Co-Simulation instance of an extracted :class:`Package`."""
+
+    fmi = FMI2
+
+    def __init__(
+        self,
+        package: Package,
+        instance_name: str = "emlog",
+        guid: str | None = None,
+        logging_on: bool = True,
+    ):
+        super().__init__(package, instance_name, guid, logging_on=logging_on)
+        self._by_reals = {len(lay.real_vr): lay for lay in self._layouts.values()}
+
+    def _instantiate(self, logging_on: bool) -> None:
+        self._key = next(_KEYS)
+        with _SINKS_LOCK:
+            _SINKS[self._key] = self.log
+        self._cb = _callbacks(self._key)
+        self.slave.instantiate(callbacks=self._cb, loggingOn=logging_on)
+
+    def _unregister(self) -> None:
+        with _SINKS_LOCK:
+            _SINKS.pop(self._key, None)
+
+    def _set_reals(self, c, vr, values) -> None:
+        self.slave.fmi2SetReal(c, vr, len(values), values)
+
+    def _set_booleans(self, c, vr, values) -> None:
+        self.slave.fmi2SetBoolean(c, vr, len(values), values)
+
+    def _get_reals(self, c, vr, values) -> None:
+        self.slave.fmi2GetReal(c, vr, len(values), values)
+
+    def _get_integers(self, c, vr, values) -> None:
+        self.slave.fmi2GetInteger(c, vr, len(values), values)
+
+    def initialize(self, params: dict[str, float] | None = None, start: float = 0.0, stop: float | None = None) -> None:
+        """setupExperiment, parameters, enter and exit initialization mode."""
+        self.slave.setupExperiment(startTime=start, stopTime=stop)
+        if params:
+            self.set_parameters(params)
+        self.slave.enterInitializationMode()
+        self.slave.exitInitializationMode()
+
+    def set_inputs(self, reals: Sequence[float], booleans: Sequence[bool]) -> None:
+        """Sets the Real inputs (:attr:`Package.real_inputs` order, SI) and the Boolean ones
+        (:attr:`Package.boolean_inputs` order): all of them, or all but the fix's."""
+        lay = self._by_reals.get(len(reals))
+        if lay is None or len(booleans) != len(lay.bool_vr):
+            raise ValueError(f"{len(reals)} Real and {len(booleans)} Boolean inputs match no input layout")
+        lay.real_val[:] = reals
+        self._set_reals(self.slave.component, lay.real_vr, lay.real_val)
+        lay.bool_val[:] = [1 if b else 0 for b in booleans]
+        self._set_booleans(self.slave.component, lay.bool_vr, lay.bool_val)
+
+    def do_step(self, t: float, h: float) -> None:
+        """fmi2DoStep(t, h)."""
+        self.slave.doStep(t, h)
+
+    def output(self, name: str) -> float:
+        """One output by name."""
+        v = self.package.var(name)
+        if v.type == "Integer":
+            return float(self.slave.getInteger([v.valueReference])[0])
+        return self.slave.getReal([v.valueReference])[0]
 
 
 def _getter(idx: list[int]):

@@ -17,64 +17,59 @@ Units are SI throughout, as in the FMU's interface.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from pathlib import Path
 
-import numpy as np
-from fmpy import extract, read_model_description
 from fmpy.fmi3 import (
     FMU3Slave,
     fmi3Boolean,
     fmi3Float64,
     fmi3Int32,
-    fmi3LogMessageCallback,
     fmi3ValueReference,
 )
 
-from .fmu import TIME_COLUMNS, InstantiateError, LogRecord, _decode, row_layouts, without_fix
+from .fmu import Fmi, InstanceBase, LogRecord, PackageBase, _decode
 
 #: Where FMI 3.0 puts the Linux x86-64 binary.
 PLATFORM_DIR = "x86_64-linux"
 
+FMI3 = Fmi(
+    real="Float64",
+    integer="Int32",
+    c_real=fmi3Float64,
+    c_integer=fmi3Int32,
+    c_boolean=fmi3Boolean,
+    c_vr=fmi3ValueReference,
+    slave=FMU3Slave,
+    instantiate="fmi3InstantiateCoSimulation",
+    get_state="getFMUState",
+    set_state="setFMUState",
+    free_state="freeFMUState",
+    serialize="serializeFMUState",
+    deserialize="deserializeFMUState",
+)
 
-class Package3:
+
+class Package3(PackageBase):
     """An extracted FMI 3.0 FMU and its model description, indexed by variable name."""
 
+    fmi = FMI3
+
     def __init__(self, fmu_path: str | Path, unzipdir: str | Path | None = None):
-        self.fmu_path = Path(fmu_path)
-        self.md = read_model_description(str(self.fmu_path))
+        super().__init__(fmu_path, unzipdir)
+        self.independent = self._names("independent")
+
+    def _check_version(self) -> None:
         if not self.md.fmiVersion.startswith("3."):
             raise ValueError(f"{self.fmu_path} is FMI {self.md.fmiVersion}, not FMI 3.0")
-        self.unzipdir = str(extract(str(self.fmu_path), unzipdir=unzipdir))
-        self.guid = self.md.instantiationToken
-        self.model_identifier = self.md.coSimulation.modelIdentifier
-        self.variables = {v.name: v for v in self.md.modelVariables}
-        self.outputs = [v.name for v in self.md.modelVariables if v.causality == "output"]
-        self.inputs = [v.name for v in self.md.modelVariables if v.causality == "input"]
-        self.parameters = [v.name for v in self.md.modelVariables if v.causality == "parameter"]
-        self.independent = [v.name for v in self.md.modelVariables if v.causality == "independent"]
-        self.real_inputs = [n for n in self.inputs if self.variables[n].type == "Float64"]
-        self.boolean_inputs = [n for n in self.inputs if self.variables[n].type == "Boolean"]
-        other = [n for n in self.inputs if n not in self.real_inputs and n not in self.boolean_inputs]
-        if other:
-            raise ValueError(f"inputs of unsupported type: {other}")
-        self.input_columns = TIME_COLUMNS + tuple(self.inputs)
-        self.input_columns_without_fix = without_fix(self.input_columns)
 
-    def var(self, name: str):
-        """The model variable called ``name``."""
-        try:
-            return self.variables[name]
-        except KeyError:
-            raise KeyError(f"{self.fmu_path.name} has no variable {name!r}") from None
-
-    def vr(self, name: str) -> int:
-        """The value reference of ``name``."""
-        return self.var(name).valueReference
+    def _token(self) -> str:
+        return self.md.instantiationToken
 
 
-class Instance3:
+class Instance3(InstanceBase):
     """One FMI 3.0 Co-Simulation instance of an extracted :class:`Package3`."""
+
+    fmi = FMI3
 
     def __init__(
         self,
@@ -84,71 +79,27 @@ class Instance3:
         logging_on: bool = True,
         event_mode_used: bool = False,
     ):
-        self.package = package
-        self.instance_name = instance_name
-        self.log: list[LogRecord] = []
-        log = self.log
+        super().__init__(package, instance_name, guid, logging_on=logging_on, event_mode_used=event_mode_used)
+
+    def _instantiate(self, logging_on: bool, event_mode_used: bool) -> None:
+        log, instance_name = self.log, self.instance_name
 
         def record(env, status, category, message):  # pragma: no cover - called from C
             log.append(LogRecord(instance_name, int(status), _decode(category), _decode(message)))
 
-        self.slave = FMU3Slave(
-            guid=package.guid if guid is None else guid,
-            unzipDirectory=package.unzipdir,
-            modelIdentifier=package.model_identifier,
-            instanceName=instance_name,
-        )
-        try:
-            self.slave.instantiate(loggingOn=logging_on, eventModeUsed=event_mode_used, logMessage=record)
-        except Exception as e:  # fmpy raises a bare Exception when instantiation gives NULL
-            self.slave.freeLibrary()
-            raise InstantiateError(f"fmi3InstantiateCoSimulation returned NULL ({e})", list(self.log)) from None
-        self._closed = False
-        p = package
-        self._layouts = row_layouts(p, fmi3Float64, fmi3Boolean, fmi3ValueReference)
-        real_out = [n for n in p.outputs if p.var(n).type == "Float64"]
-        int_out = [n for n in p.outputs if p.var(n).type == "Int32"]
-        other = [n for n in p.outputs if n not in real_out and n not in int_out]
-        if other:
-            raise ValueError(f"outputs of unsupported type: {other}")
-        index = {n: i for i, n in enumerate(p.outputs)}
-        self._real_idx = np.array([index[n] for n in real_out], dtype=np.intp)
-        self._int_idx = np.array([index[n] for n in int_out], dtype=np.intp)
-        self._real_vr = (fmi3ValueReference * len(real_out))(*[p.vr(n) for n in real_out])
-        self._real_val = (fmi3Float64 * len(real_out))()
-        self._int_vr = (fmi3ValueReference * len(int_out))(*[p.vr(n) for n in int_out])
-        self._int_val = (fmi3Int32 * len(int_out))()
-        self._real_np = np.ctypeslib.as_array(self._real_val)
-        self._int_np = np.ctypeslib.as_array(self._int_val)
+        self.slave.instantiate(loggingOn=logging_on, eventModeUsed=event_mode_used, logMessage=record)
 
-    # -- lifetime ------------------------------------------------------------------------
+    def _set_reals(self, c, vr, values) -> None:
+        self.slave.fmi3SetFloat64(c, vr, len(values), values, len(values))
 
-    def close(self) -> None:
-        """Frees the instance (fmi3FreeInstance) and unloads the library; idempotent."""
-        if not getattr(self, "_closed", True):
-            self._closed = True
-            self.slave.freeInstance()
+    def _set_booleans(self, c, vr, values) -> None:
+        self.slave.fmi3SetBoolean(c, vr, len(values), values, len(values))
 
-    def __enter__(self) -> Instance3:
-        return self
+    def _get_reals(self, c, vr, values) -> None:
+        self.slave.fmi3GetFloat64(c, vr, len(values), values, len(values))
 
-    def __exit__(self, *exc) -> None:
-        self.close()
-
-    # -- set-up --------------------------------------------------------------------------
-
-    def set_parameters(self, params: dict[str, float]) -> None:
-        """Sets parameters by name (Float64, Int32 or Boolean variables)."""
-        for name, value in params.items():
-            v = self.package.var(name)
-            if v.type == "Float64":
-                self.slave.setFloat64([v.valueReference], [float(value)])
-            elif v.type == "Int32":
-                self.slave.setInt32([v.valueReference], [int(value)])
-            elif v.type == "Boolean":
-                self.slave.setBoolean([v.valueReference], [bool(value)])
-            else:
-                raise ValueError(f"parameter {name} has unsupported type {v.type}")
+    def _get_integers(self, c, vr, values) -> None:
+        self.slave.fmi3GetInt32(c, vr, len(values), values, len(values))
 
     def initialize(self, params: dict[str, float] | None = None, start: float = 0.0, stop: float | None = None) -> None:
         """Parameters, then enter (with the experiment's times) and exit Initialization Mode."""
@@ -157,84 +108,14 @@ class Instance3:
         self.slave.enterInitializationMode(startTime=start, stopTime=stop)
         self.slave.exitInitializationMode()
 
-    # -- stepping ------------------------------------------------------------------------
-
-    def set_input_row(self, row: Sequence[float]) -> None:
-        """Sets the inputs from an ``inputs.csv`` row, with or without the fix columns (a
-        Boolean is true when its column is not 0)."""
-        lay = self._layouts.get(len(row))
-        if lay is None:
-            raise ValueError(f"an inputs row of {len(row)} columns matches no input layout ({sorted(self._layouts)})")
-        c = self.slave.component
-        v = lay.real_val
-        v[:] = lay.real_cols(row)
-        self.slave.fmi3SetFloat64(c, lay.real_vr, len(v), v, len(v))
-        b = lay.bool_val
-        for k, i in enumerate(lay.bool_cols):
-            b[k] = row[i] != 0.0
-        self.slave.fmi3SetBoolean(c, lay.bool_vr, len(b), b, len(b))
-
     def do_step(self, t: float, h: float) -> tuple[bool, bool, bool, float]:
         """fmi3DoStep(t, h): (eventHandlingNeeded, terminateSimulation, earlyReturn,
         lastSuccessfulTime)."""
         return self.slave.doStep(t, h)
 
-    def outputs(self) -> np.ndarray:
-        """Every output, in :attr:`Package3.outputs` order, as float64 (integers exact)."""
-        out = np.empty(len(self.package.outputs))
-        self.outputs_into(out)
-        return out
-
-    def outputs_into(self, out: np.ndarray) -> None:
-        """Fills ``out`` with every output."""
-        c = self.slave.component
-        n = len(self._real_idx)
-        self.slave.fmi3GetFloat64(c, self._real_vr, n, self._real_val, n)
-        out[self._real_idx] = self._real_np
-        if len(self._int_idx):
-            m = len(self._int_idx)
-            self.slave.fmi3GetInt32(c, self._int_vr, m, self._int_val, m)
-            out[self._int_idx] = self._int_np
-
     def time(self) -> float:
         """The independent variable ``time`` (the current communication point)."""
         return self.slave.getFloat64([self.package.vr(self.package.independent[0])])[0]
-
-    # -- FMU state -----------------------------------------------------------------------
-
-    def get_state(self):
-        """fmi3GetFMUState (a new state; free it with :meth:`free_state`)."""
-        return self.slave.getFMUState()
-
-    def set_state(self, state) -> None:
-        """fmi3SetFMUState."""
-        self.slave.setFMUState(state)
-
-    def free_state(self, state) -> None:
-        """fmi3FreeFMUState."""
-        self.slave.freeFMUState(state)
-
-    def serialize(self, state) -> bytes:
-        """fmi3SerializedFMUStateSize + fmi3SerializeFMUState."""
-        return self.slave.serializeFMUState(state)
-
-    def deserialize(self, blob: bytes):
-        """fmi3DeserializeFMUState into a new state."""
-        return self.slave.deserializeFMUState(blob)
-
-    def snapshot(self) -> bytes:
-        """The serialized current state (the state handle is freed again)."""
-        st = self.get_state()
-        try:
-            return self.serialize(st)
-        finally:
-            self.free_state(st)
-
-    # -- log -----------------------------------------------------------------------------
-
-    def messages(self, min_status: int = 0) -> list[str]:
-        """The logged messages with status >= ``min_status``."""
-        return [r.message for r in self.log if r.status >= min_status]
 
 
 __all__ = ["PLATFORM_DIR", "Instance3", "Package3"]
