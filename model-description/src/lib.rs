@@ -38,6 +38,7 @@
 
 mod html;
 mod table;
+mod writer;
 mod xml;
 mod xml3;
 
