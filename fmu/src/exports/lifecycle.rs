@@ -1,15 +1,11 @@
 //! Inquiry, logging, creation and destruction, initialization, termination and reset.
 
-use super::call;
-use super::M;
-use crate::fmi::call::{opt_str, slice};
-use crate::fmi::instance::{log_to, Instance, Sim};
-use crate::fmi::machine::FmiState;
+use super::{call, M};
+use crate::fmi::call::opt_str;
+use crate::fmi::lifecycle;
 use crate::fmi::v2::{mask, Fmi2};
-use crate::fmi::{Model, Refusal, Status};
 use crate::fmi2::*;
-use emlog_ins_model_description::LOG_STATUS_ERROR;
-use std::ffi::{c_char, CString};
+use std::ffi::c_char;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
 
@@ -44,14 +40,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     categories: *const fmi2String,
 ) -> fmi2Status {
     call(c, "fmi2SetDebugLogging", mask::ANY, |inst| {
-        let cats = slice(categories, nCategories, "categories[]")?;
-        let mut names = Vec::with_capacity(cats.len());
-        for (i, &s) in cats.iter().enumerate() {
-            names.push(
-                opt_str(s).ok_or_else(|| Refusal::error(format!("categories[{i}] is NULL")))?,
-            );
-        }
-        inst.set_debug_logging(loggingOn != fmi2False, &names)
+        lifecycle::set_debug_logging(inst, loggingOn != fmi2False, categories, nCategories)
     })
 }
 
@@ -81,42 +70,21 @@ pub unsafe extern "C" fn fmi2Instantiate(
         if callbacks.logger.is_none() {
             return ptr::null_mut();
         }
-        let name = opt_str(instanceName);
-        let cname = CString::new(name.clone().unwrap_or_default().replace('\0', ""))
-            .expect("NUL bytes removed");
-        let refuse = |why: String| {
-            log_to::<Fmi2>(
-                &callbacks,
-                &cname,
-                Status::Error,
-                LOG_STATUS_ERROR,
-                &format!("fmi2Instantiate: {why}; no instance was created"),
-            );
-            ptr::null_mut()
-        };
-        match name.as_deref() {
-            None => return refuse("instanceName is NULL".into()),
-            Some("") => return refuse("instanceName is empty".into()),
-            Some(_) => {}
+        let f = "fmi2Instantiate";
+        let (name, cname) = lifecycle::instance_name(instanceName);
+        let refuse = |why: String| lifecycle::refuse::<Fmi2>(&callbacks, &cname, f, &why);
+        if let Err(why) = lifecycle::check_name(name.as_deref()) {
+            return refuse(why);
         }
         if fmuType != fmi2CoSimulation {
             return refuse(format!(
                 "fmuType {fmuType} is not supported: this FMU is Co-Simulation only (fmi2CoSimulation = {fmi2CoSimulation})"
             ));
         }
-        let expected = M::GUID;
-        match opt_str(fmuGUID) {
-            None => return refuse(format!("fmuGUID is NULL (expected {expected})")),
-            Some(g) if g != expected => {
-                return refuse(format!(
-                    "fmuGUID {g:?} does not match this FMU's GUID {expected} (modelDescription.xml and binary differ)"
-                ))
-            }
-            Some(_) => {}
+        if let Err(why) = lifecycle::check_token::<M>(opt_str(fmuGUID), "fmuGUID", "GUID") {
+            return refuse(why);
         }
-        let inst = Box::new(Instance::<M, Fmi2>::new(cname, callbacks, loggingOn != fmi2False));
-        inst.event("fmi2Instantiate: instance created (Co-Simulation)");
-        Box::into_raw(inst) as fmi2Component
+        lifecycle::create::<M, Fmi2>(cname, callbacks, loggingOn != fmi2False, f)
     }))
     .unwrap_or(ptr::null_mut())
 }
@@ -127,16 +95,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
 /// `c` is NULL or a living instance, not used afterwards.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
-    let inst = c as *mut Instance<M, Fmi2>;
-    if !Instance::is_valid(inst) {
-        return;
-    }
-    let _ = catch_unwind(AssertUnwindSafe(|| {
-        let mut b = Box::from_raw(inst);
-        b.event("fmi2FreeInstance: instance freed");
-        b.invalidate();
-        drop(b);
-    }));
+    lifecycle::free::<M, Fmi2>(c, "fmi2FreeInstance");
 }
 
 /// `fmi2SetupExperiment`: the start time, and optionally the stop time (a step past it is
@@ -154,29 +113,11 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     stopTime: fmi2Real,
 ) -> fmi2Status {
     call(c, "fmi2SetupExperiment", mask::INSTANTIATED, |inst| {
-        let tol_defined = toleranceDefined != fmi2False;
-        let stop_defined = stopTimeDefined != fmi2False;
-        if !startTime.is_finite() {
-            return Err(Refusal::error(format!(
-                "startTime = {startTime} s is not finite"
-            )));
-        }
-        if stop_defined && !(stopTime.is_finite() && stopTime >= startTime) {
-            return Err(Refusal::error(format!(
-                "stopTime = {stopTime} s is not finite and at or after startTime = {startTime} s"
-            )));
-        }
-        if tol_defined && !(tolerance.is_finite() && tolerance > 0.0) {
-            return Err(Refusal::error(format!(
-                "tolerance = {tolerance} is not finite and positive"
-            )));
-        }
-        let sim = &mut inst.sim;
-        sim.start_time = startTime;
-        sim.time = startTime;
-        sim.stop_time = stop_defined.then_some(stopTime);
-        sim.tolerance = tol_defined.then_some(tolerance);
-        Ok(())
+        inst.sim.set_experiment(
+            (toleranceDefined != fmi2False).then_some(tolerance),
+            startTime,
+            (stopTimeDefined != fmi2False).then_some(stopTime),
+        )
     })
 }
 
@@ -190,12 +131,7 @@ pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2St
         c,
         "fmi2EnterInitializationMode",
         mask::INSTANTIATED,
-        |inst| {
-            inst.sim.state = FmiState::InitializationMode;
-            inst.sim.time = inst.sim.start_time;
-            inst.event("fmi2EnterInitializationMode: in Initialization Mode");
-            Ok(())
-        },
+        |inst| lifecycle::enter_initialization(inst, "fmi2EnterInitializationMode"),
     )
 }
 
@@ -211,14 +147,7 @@ pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Sta
         c,
         "fmi2ExitInitializationMode",
         mask::INITIALIZATION,
-        |inst| {
-            let done = inst.sim.exit_initialization()?;
-            inst.event(&format!(
-                "fmi2ExitInitializationMode: {done}, time {} s",
-                inst.sim.time
-            ));
-            Ok(())
-        },
+        |inst| lifecycle::exit_initialization(inst, "fmi2ExitInitializationMode", ""),
     )
 }
 
@@ -229,9 +158,7 @@ pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Sta
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
     call(c, "fmi2Terminate", mask::STEP_COMPLETE, |inst| {
-        inst.sim.state = FmiState::Terminated;
-        inst.event(&format!("fmi2Terminate: terminated at {} s", inst.sim.time));
-        Ok(())
+        lifecycle::terminate(inst, "fmi2Terminate")
     })
 }
 
@@ -243,8 +170,6 @@ pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
     call(c, "fmi2Reset", mask::ANY, |inst| {
-        inst.sim = Sim::new();
-        inst.event("fmi2Reset: back to the instantiated state");
-        Ok(())
+        lifecycle::reset(inst, "fmi2Reset")
     })
 }

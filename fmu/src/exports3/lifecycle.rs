@@ -2,13 +2,11 @@
 
 use super::{call, M};
 use crate::fmi::call::{opt_str, slice};
-use crate::fmi::instance::{log_to, Instance, Sim};
-use crate::fmi::machine::FmiState;
+use crate::fmi::lifecycle;
 use crate::fmi::v3::{mask, Fmi3};
-use crate::fmi::{Model, Refusal, Status};
 use crate::fmi3::*;
-use emlog_ins_model_description::{self as md, LOG_STATUS_ERROR};
-use std::ffi::{c_char, CString};
+use emlog_ins_model_description as md;
+use std::ffi::{c_char, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
 
@@ -34,35 +32,13 @@ pub unsafe extern "C" fn fmi3SetDebugLogging(
     categories: *const fmi3String,
 ) -> fmi3Status {
     call(instance, "fmi3SetDebugLogging", mask::ANY, |inst| {
-        let cats = slice(categories, nCategories, "categories[]")?;
-        let mut names = Vec::with_capacity(cats.len());
-        for (i, &s) in cats.iter().enumerate() {
-            names.push(
-                opt_str(s).ok_or_else(|| Refusal::error(format!("categories[{i}] is NULL")))?,
-            );
-        }
-        inst.set_debug_logging(loggingOn != fmi3False, &names)
+        lifecycle::set_debug_logging(inst, loggingOn != fmi3False, categories, nCategories)
     })
 }
 
 /// Logs why an instantiation function returns NULL (when there is a logger).
-fn refuse(callbacks: &fmi3Callbacks, name: &CString, function: &str, why: &str) -> fmi3Instance {
-    log_to::<Fmi3>(
-        callbacks,
-        name,
-        Status::Error,
-        LOG_STATUS_ERROR,
-        &format!("{function}: {why}; no instance was created"),
-    );
-    ptr::null_mut()
-}
-
-/// The instance name as a C string (NUL bytes removed; NULL as empty).
-unsafe fn name_of(instanceName: fmi3String) -> (Option<String>, CString) {
-    let name = opt_str(instanceName);
-    let c = CString::new(name.clone().unwrap_or_default().replace('\0', ""))
-        .expect("NUL bytes removed");
-    (name, c)
+fn refuse(callbacks: &fmi3Callbacks, name: &CStr, function: &str, why: &str) -> fmi3Instance {
+    lifecycle::refuse::<Fmi3>(callbacks, name, function, why)
 }
 
 /// `fmi3InstantiateCoSimulation`: checks the instance name, the instantiation token and the
@@ -102,32 +78,14 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
             instance_environment: instanceEnvironment,
             log_message: logMessage,
         };
-        let (name, cname) = name_of(instanceName);
+        let (name, cname) = lifecycle::instance_name(instanceName);
         let f = "fmi3InstantiateCoSimulation";
-        match name.as_deref() {
-            None => return refuse(&callbacks, &cname, f, "instanceName is NULL"),
-            Some("") => return refuse(&callbacks, &cname, f, "instanceName is empty"),
-            Some(_) => {}
+        if let Err(why) = lifecycle::check_name(name.as_deref()) {
+            return refuse(&callbacks, &cname, f, &why);
         }
-        let expected = M::GUID;
-        match opt_str(instantiationToken) {
-            None => {
-                return refuse(
-                    &callbacks,
-                    &cname,
-                    f,
-                    &format!("instantiationToken is NULL (expected {expected})"),
-                )
-            }
-            Some(t) if t != expected => {
-                return refuse(
-                    &callbacks,
-                    &cname,
-                    f,
-                    &format!("instantiationToken {t:?} does not match this FMU's token {expected} (modelDescription.xml and binary differ)"),
-                )
-            }
-            Some(_) => {}
+        let token = opt_str(instantiationToken);
+        if let Err(why) = lifecycle::check_token::<M>(token, "instantiationToken", "token") {
+            return refuse(&callbacks, &cname, f, &why);
         }
         if eventModeUsed != fmi3False {
             return refuse(
@@ -157,13 +115,7 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
                 );
             }
         }
-        let inst = Box::new(Instance::<M, Fmi3>::new(
-            cname,
-            callbacks,
-            loggingOn != fmi3False,
-        ));
-        inst.event("fmi3InstantiateCoSimulation: instance created (Co-Simulation)");
-        Box::into_raw(inst) as fmi3Instance
+        lifecycle::create::<M, Fmi3>(cname, callbacks, loggingOn != fmi3False, f)
     }))
     .unwrap_or(ptr::null_mut())
 }
@@ -188,7 +140,7 @@ pub unsafe extern "C" fn fmi3InstantiateModelExchange(
             instance_environment: instanceEnvironment,
             log_message: logMessage,
         };
-        let (_, cname) = name_of(instanceName);
+        let (_, cname) = lifecycle::instance_name(instanceName);
         refuse(
             &callbacks,
             &cname,
@@ -224,7 +176,7 @@ pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
             instance_environment: instanceEnvironment,
             log_message: logMessage,
         };
-        let (_, cname) = name_of(instanceName);
+        let (_, cname) = lifecycle::instance_name(instanceName);
         refuse(
             &callbacks,
             &cname,
@@ -241,16 +193,7 @@ pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
 /// `instance` is NULL or a living instance, not used afterwards.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3FreeInstance(instance: fmi3Instance) {
-    let inst = instance as *mut Instance<M, Fmi3>;
-    if !Instance::is_valid(inst) {
-        return;
-    }
-    let _ = catch_unwind(AssertUnwindSafe(|| {
-        let mut b = Box::from_raw(inst);
-        b.event("fmi3FreeInstance: instance freed");
-        b.invalidate();
-        drop(b);
-    }));
+    lifecycle::free::<M, Fmi3>(instance, "fmi3FreeInstance");
 }
 
 /// `fmi3EnterInitializationMode`: the start time, and optionally the stop time (a step past
@@ -268,38 +211,15 @@ pub unsafe extern "C" fn fmi3EnterInitializationMode(
     stopTimeDefined: fmi3Boolean,
     stopTime: fmi3Float64,
 ) -> fmi3Status {
-    call(
-        instance,
-        "fmi3EnterInitializationMode",
-        mask::INSTANTIATED,
-        |inst| {
-            let tol_defined = toleranceDefined != fmi3False;
-            let stop_defined = stopTimeDefined != fmi3False;
-            if !startTime.is_finite() {
-                return Err(Refusal::error(format!(
-                    "startTime = {startTime} s is not finite"
-                )));
-            }
-            if stop_defined && !(stopTime.is_finite() && stopTime >= startTime) {
-                return Err(Refusal::error(format!(
-                    "stopTime = {stopTime} s is not finite and at or after startTime = {startTime} s"
-                )));
-            }
-            if tol_defined && !(tolerance.is_finite() && tolerance > 0.0) {
-                return Err(Refusal::error(format!(
-                    "tolerance = {tolerance} is not finite and positive"
-                )));
-            }
-            let sim = &mut inst.sim;
-            sim.start_time = startTime;
-            sim.time = startTime;
-            sim.stop_time = stop_defined.then_some(stopTime);
-            sim.tolerance = tol_defined.then_some(tolerance);
-            sim.state = FmiState::InitializationMode;
-            inst.event("fmi3EnterInitializationMode: in Initialization Mode");
-            Ok(())
-        },
-    )
+    let f = "fmi3EnterInitializationMode";
+    call(instance, f, mask::INSTANTIATED, |inst| {
+        inst.sim.set_experiment(
+            (toleranceDefined != fmi3False).then_some(tolerance),
+            startTime,
+            (stopTimeDefined != fmi3False).then_some(stopTime),
+        )?;
+        lifecycle::enter_initialization(inst, f)
+    })
 }
 
 /// `fmi3ExitInitializationMode`: the model checks what was set and gets ready to step (this
@@ -310,19 +230,10 @@ pub unsafe extern "C" fn fmi3EnterInitializationMode(
 /// `instance` is NULL or a living instance.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3ExitInitializationMode(instance: fmi3Instance) -> fmi3Status {
-    call(
-        instance,
-        "fmi3ExitInitializationMode",
-        mask::INITIALIZATION,
-        |inst| {
-            let done = inst.sim.exit_initialization()?;
-            inst.event(&format!(
-                "fmi3ExitInitializationMode: {done}, time {} s, in Step Mode",
-                inst.sim.time
-            ));
-            Ok(())
-        },
-    )
+    let f = "fmi3ExitInitializationMode";
+    call(instance, f, mask::INITIALIZATION, |inst| {
+        lifecycle::exit_initialization(inst, f, ", in Step Mode")
+    })
 }
 
 /// `fmi3Terminate`.
@@ -332,9 +243,7 @@ pub unsafe extern "C" fn fmi3ExitInitializationMode(instance: fmi3Instance) -> f
 #[no_mangle]
 pub unsafe extern "C" fn fmi3Terminate(instance: fmi3Instance) -> fmi3Status {
     call(instance, "fmi3Terminate", mask::STEP_MODE, |inst| {
-        inst.sim.state = FmiState::Terminated;
-        inst.event(&format!("fmi3Terminate: terminated at {} s", inst.sim.time));
-        Ok(())
+        lifecycle::terminate(inst, "fmi3Terminate")
     })
 }
 
@@ -346,8 +255,6 @@ pub unsafe extern "C" fn fmi3Terminate(instance: fmi3Instance) -> fmi3Status {
 #[no_mangle]
 pub unsafe extern "C" fn fmi3Reset(instance: fmi3Instance) -> fmi3Status {
     call(instance, "fmi3Reset", mask::ANY, |inst| {
-        inst.sim = Sim::new();
-        inst.event("fmi3Reset: back to the instantiated state");
-        Ok(())
+        lifecycle::reset(inst, "fmi3Reset")
     })
 }

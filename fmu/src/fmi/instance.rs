@@ -42,6 +42,41 @@ impl<M: Model> Sim<M> {
         }
     }
 
+    /// The experiment (`fmi2SetupExperiment`, the arguments of `fmi3EnterInitializationMode`):
+    /// the start time (also the time), and the stop time and the tolerance when defined,
+    /// checked first; a refusal changes nothing.
+    pub(crate) fn set_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Outcome {
+        if !start_time.is_finite() {
+            return Err(Refusal::error(format!(
+                "startTime = {start_time} s is not finite"
+            )));
+        }
+        if let Some(stop) = stop_time {
+            if !(stop.is_finite() && stop >= start_time) {
+                return Err(Refusal::error(format!(
+                    "stopTime = {stop} s is not finite and at or after startTime = {start_time} s"
+                )));
+            }
+        }
+        if let Some(tol) = tolerance {
+            if !(tol.is_finite() && tol > 0.0) {
+                return Err(Refusal::error(format!(
+                    "tolerance = {tol} is not finite and positive"
+                )));
+            }
+        }
+        self.start_time = start_time;
+        self.time = start_time;
+        self.stop_time = stop_time;
+        self.tolerance = tolerance;
+        Ok(())
+    }
+
     /// Exiting Initialization Mode: the model's initialization, then Step Complete (Step
     /// Mode) at the start time; on failure nothing changes. Returns the model's description of what it did.
     pub(crate) fn exit_initialization(&mut self) -> Outcome<&'static str> {

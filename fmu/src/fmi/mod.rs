@@ -33,6 +33,7 @@
 pub mod blob;
 pub(crate) mod call;
 pub(crate) mod instance;
+pub(crate) mod lifecycle;
 pub(crate) mod machine;
 mod refusal;
 pub(crate) mod saved;
