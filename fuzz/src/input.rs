@@ -102,6 +102,48 @@ impl<'a> Input<'a> {
             }
         }
     }
+
+    /// A value reference: mostly one of `declared` (a byte below 0xF0 picks one), sometimes
+    /// any (a byte from 0xF0 on, then the `u32`).
+    pub fn value_reference(&mut self, declared: &[u32]) -> u32 {
+        let b = self.byte();
+        if b < 0xF0 {
+            declared[usize::from(b) % declared.len()]
+        } else {
+            self.u32()
+        }
+    }
+
+    /// The value references of a getter or setter ([`References`]): a header byte (their
+    /// number in its low nibble, at most `max`; flags above), then each reference.
+    pub fn references(&mut self, declared: &[u32], max: usize) -> References {
+        let header = self.byte();
+        let n = usize::from(header & 0x0F) % (max + 1);
+        let vrs = (0..n).map(|_| self.value_reference(declared)).collect();
+        References { vrs, header }
+    }
+
+    /// `n` plausible values of the FMU's inputs in `INPUT_NAMES` order (the IMU's angular
+    /// rates and specific forces, then the log's speed), a byte each.
+    pub fn plausible_inputs(&mut self, n: usize) -> Vec<f64> {
+        (0..n)
+            .map(|k| {
+                let r = f64::from(self.byte() as i8) / 128.0;
+                match k {
+                    0..=2 => 0.05 * r,
+                    5 => -9.8 + r,
+                    3 | 4 => r,
+                    _ => 2.0 + r,
+                }
+            })
+            .collect()
+    }
+
+    /// One of `names` (a byte picks it), or NULL (one past the last).
+    pub fn name_or_null(&mut self, names: &[std::ffi::CString]) -> *const std::ffi::c_char {
+        let i = usize::from(self.byte()) % (names.len() + 1);
+        names.get(i).map_or(std::ptr::null(), |s| s.as_ptr())
+    }
 }
 
 /// Whether the harnesses tolerate non-finite outputs after accepted calls: set the
@@ -175,5 +217,45 @@ mod tests {
         // Either refused by the core (unchanged) or folded: never a huge accepted step.
         let s = step_size(1e300, 10.0);
         assert!(s == 1e300 || s < 10.0);
+    }
+}
+
+/// The value references a program passes to a getter or setter, and the header byte that
+/// announced them, whose flags ask for a NULL `vr[]` or a NULL `value[]`.
+#[derive(Clone, Debug)]
+pub struct References {
+    /// The value references.
+    pub vrs: Vec<u32>,
+    /// The header byte.
+    pub header: u8,
+}
+
+impl References {
+    /// Whether `vr[]` is to be NULL.
+    pub fn null_vr(&self) -> bool {
+        self.header & 0x30 == 0x30
+    }
+
+    /// Whether `value[]` is to be NULL.
+    pub fn null_values(&self) -> bool {
+        self.header & 0xC0 == 0xC0
+    }
+}
+
+/// `v`'s pointer, or NULL when `null`.
+pub fn or_null<T>(v: &[T], null: bool) -> *const T {
+    if null {
+        std::ptr::null()
+    } else {
+        v.as_ptr()
+    }
+}
+
+/// `v`'s pointer, or NULL when `null`.
+pub fn or_null_mut<T>(v: &mut [T], null: bool) -> *mut T {
+    if null {
+        std::ptr::null_mut()
+    } else {
+        v.as_mut_ptr()
     }
 }

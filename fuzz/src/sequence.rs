@@ -11,10 +11,11 @@
 
 #![allow(dead_code)]
 
-use crate::input::{allow_nonfinite, step_size, Input};
+use crate::input::{allow_nonfinite, or_null, or_null_mut, step_size, Input};
 use emlog_ins_fmi_host::{c, header, snapshot_bytes, status, value_references, vr, with_checksum};
 use emlog_ins_fmi_host::{callbacks, FmiState, Fmu, Log, DISCARD, ERROR, GUID, OK};
-use emlog_ins_model_description::{variables, Causality, VarType, INPUT_NAMES, LOG_CATEGORIES};
+use emlog_ins_fmi_host::{log_category_names, real_outputs};
+use emlog_ins_model_description::INPUT_NAMES;
 use std::collections::HashSet;
 use std::ffi::{c_char, c_int, c_uint, CString};
 use std::ptr;
@@ -121,11 +122,7 @@ pub fn run(data: &[u8]) -> Counts {
         check_bad_instantiations();
     }
     let fmu = Fmu::with_logging("sequence", flags & 1 != 0);
-    let outputs = variables()
-        .iter()
-        .filter(|v| v.causality == Causality::Output && v.var_type == VarType::Real)
-        .map(|v| v.value_reference)
-        .collect();
+    let outputs = real_outputs().into_iter().collect();
     let mut m = Machine {
         input,
         blobs: vec![fmu.state_bytes()],
@@ -136,14 +133,7 @@ pub fn run(data: &[u8]) -> Counts {
         log_speed: vr("log.speed"),
         finite_expected: true,
         counts: Counts::default(),
-        names: LOG_CATEGORIES
-            .iter()
-            .map(|c| CString::new(c.name).expect("no NUL"))
-            .chain([
-                CString::new("noSuchCategory").expect("no NUL"),
-                CString::new("").expect("no NUL"),
-            ])
-            .collect(),
+        names: log_category_names(&["noSuchCategory", ""]),
     };
     while !m.input.is_empty() {
         let op = OPS[usize::from(m.input.byte()) % OPS.len()];
@@ -221,38 +211,11 @@ impl Machine<'_> {
         usize::from(self.input.byte()) % SLOTS
     }
 
-    /// A value reference: mostly a declared one, sometimes anything.
-    fn value_reference(&mut self) -> c_uint {
-        let b = self.input.byte();
-        if b < 0xF0 {
-            self.vrs[usize::from(b) % self.vrs.len()]
-        } else {
-            self.input.u32()
-        }
-    }
-
     /// `nvr` and the value references; `null` when the program asks for a NULL `vr[]`.
     fn references(&mut self) -> (Vec<c_uint>, bool, bool) {
-        let b = self.input.byte();
-        let n = usize::from(b & 0x0F) % (MAX_NVR + 1);
-        let v = (0..n).map(|_| self.value_reference()).collect();
-        (v, b & 0x30 == 0x30, b & 0xC0 == 0xC0)
-    }
-
-    fn ptr<T>(v: &[T], null: bool) -> *const T {
-        if null {
-            ptr::null()
-        } else {
-            v.as_ptr()
-        }
-    }
-
-    fn ptr_mut<T>(v: &mut [T], null: bool) -> *mut T {
-        if null {
-            ptr::null_mut()
-        } else {
-            v.as_mut_ptr()
-        }
+        let r = self.input.references(&self.vrs, MAX_NVR);
+        let (null_vr, null_v) = (r.null_vr(), r.null_values());
+        (r.vrs, null_vr, null_v)
     }
 
     /// The FMU's FMI state and time, from its serialized state.
@@ -308,9 +271,9 @@ impl Machine<'_> {
                 self.call("fmi2SetReal", |c| unsafe {
                     c::fmi2SetReal(
                         c,
-                        Self::ptr(&vrs, null_vr),
+                        or_null(&vrs, null_vr),
                         vrs.len(),
-                        Self::ptr(&values, null_v),
+                        or_null(&values, null_v),
                     )
                 });
             }
@@ -320,9 +283,9 @@ impl Machine<'_> {
                 let s = self.call("fmi2GetReal", |c| unsafe {
                     c::fmi2GetReal(
                         c,
-                        Self::ptr(&vrs, null_vr),
+                        or_null(&vrs, null_vr),
                         vrs.len(),
-                        Self::ptr_mut(&mut values, null_v),
+                        or_null_mut(&mut values, null_v),
                     )
                 });
                 if s == OK {
@@ -335,9 +298,9 @@ impl Machine<'_> {
                 self.call("fmi2SetInteger", |c| unsafe {
                     c::fmi2SetInteger(
                         c,
-                        Self::ptr(&vrs, null_vr),
+                        or_null(&vrs, null_vr),
                         vrs.len(),
-                        Self::ptr(&values, null_v),
+                        or_null(&values, null_v),
                     )
                 });
             }
@@ -347,9 +310,9 @@ impl Machine<'_> {
                 let s = self.call("fmi2GetInteger", |c| unsafe {
                     c::fmi2GetInteger(
                         c,
-                        Self::ptr(&vrs, null_vr),
+                        or_null(&vrs, null_vr),
                         vrs.len(),
-                        Self::ptr_mut(&mut values, null_v),
+                        or_null_mut(&mut values, null_v),
                     )
                 });
                 if s == OK {
@@ -372,9 +335,9 @@ impl Machine<'_> {
                 self.call("fmi2SetBoolean", |c| unsafe {
                     c::fmi2SetBoolean(
                         c,
-                        Self::ptr(&vrs, null_vr),
+                        or_null(&vrs, null_vr),
                         vrs.len(),
-                        Self::ptr(&values, null_v),
+                        or_null(&values, null_v),
                     )
                 });
             }
@@ -384,9 +347,9 @@ impl Machine<'_> {
                 let s = self.call("fmi2GetBoolean", |c| unsafe {
                     c::fmi2GetBoolean(
                         c,
-                        Self::ptr(&vrs, null_vr),
+                        or_null(&vrs, null_vr),
                         vrs.len(),
-                        Self::ptr_mut(&mut values, null_v),
+                        or_null_mut(&mut values, null_v),
                     )
                 });
                 if s == OK {
@@ -399,9 +362,9 @@ impl Machine<'_> {
                 let s = self.call("fmi2SetString", |c| unsafe {
                     c::fmi2SetString(
                         c,
-                        Self::ptr(&vrs, null_vr),
+                        or_null(&vrs, null_vr),
                         vrs.len(),
-                        Self::ptr(&values, null_v),
+                        or_null(&values, null_v),
                     )
                 });
                 assert!(s != OK || vrs.is_empty(), "there are no String variables");
@@ -412,9 +375,9 @@ impl Machine<'_> {
                 let s = self.call("fmi2GetString", |c| unsafe {
                     c::fmi2GetString(
                         c,
-                        Self::ptr(&vrs, null_vr),
+                        or_null(&vrs, null_vr),
                         vrs.len(),
-                        Self::ptr_mut(&mut values, null_v),
+                        or_null_mut(&mut values, null_v),
                     )
                 });
                 assert!(s != OK || vrs.is_empty(), "there are no String variables");
@@ -436,18 +399,8 @@ impl Machine<'_> {
                 }
             }
             Op::PlausibleStep => {
-                let names = INPUT_NAMES;
-                let vrs: Vec<c_uint> = names.iter().map(|n| vr(n)).collect();
-                let mut v = [0.0; 7];
-                for (k, x) in v.iter_mut().enumerate() {
-                    let r = f64::from(self.input.byte() as i8) / 128.0;
-                    *x = match k {
-                        0..=2 => 0.05 * r,
-                        5 => -9.8 + r,
-                        3 | 4 => r,
-                        _ => 2.0 + r,
-                    };
-                }
+                let vrs: Vec<c_uint> = INPUT_NAMES.iter().map(|n| vr(n)).collect();
+                let v = self.input.plausible_inputs(vrs.len());
                 self.call("fmi2SetReal", |c| unsafe {
                     c::fmi2SetReal(c, vrs.as_ptr(), vrs.len(), v.as_ptr())
                 });
@@ -646,12 +599,11 @@ impl Machine<'_> {
                 let n = usize::from(b >> 1) % 4;
                 let mut cats: Vec<*const c_char> = Vec::with_capacity(n);
                 for _ in 0..n {
-                    let i = usize::from(self.input.byte()) % (self.names.len() + 1);
-                    cats.push(self.names.get(i).map_or(ptr::null(), |s| s.as_ptr()));
+                    cats.push(self.input.name_or_null(&self.names));
                 }
                 let null = b & 0x80 != 0;
                 self.call("fmi2SetDebugLogging", |c| unsafe {
-                    c::fmi2SetDebugLogging(c, c_int::from(b & 1), n, Self::ptr(&cats, null))
+                    c::fmi2SetDebugLogging(c, c_int::from(b & 1), n, or_null(&cats, null))
                 });
             }
             Op::Unsupported => {
@@ -662,9 +614,9 @@ impl Machine<'_> {
                     0 => self.call("fmi2GetDirectionalDerivative", |c| unsafe {
                         c::fmi2GetDirectionalDerivative(
                             c,
-                            Self::ptr(&vrs, null_vr),
+                            or_null(&vrs, null_vr),
                             vrs.len(),
-                            Self::ptr(&vrs, null_vr),
+                            or_null(&vrs, null_vr),
                             vrs.len(),
                             values.as_ptr(),
                             values.as_mut_ptr(),
@@ -673,7 +625,7 @@ impl Machine<'_> {
                     1 => self.call("fmi2SetRealInputDerivatives", |c| unsafe {
                         c::fmi2SetRealInputDerivatives(
                             c,
-                            Self::ptr(&vrs, null_vr),
+                            or_null(&vrs, null_vr),
                             vrs.len(),
                             order.as_ptr(),
                             values.as_ptr(),
@@ -682,7 +634,7 @@ impl Machine<'_> {
                     _ => self.call("fmi2GetRealOutputDerivatives", |c| unsafe {
                         c::fmi2GetRealOutputDerivatives(
                             c,
-                            Self::ptr(&vrs, null_vr),
+                            or_null(&vrs, null_vr),
                             vrs.len(),
                             order.as_ptr(),
                             values.as_mut_ptr(),

@@ -11,12 +11,11 @@
 
 #![allow(dead_code)]
 
-use crate::input::{allow_nonfinite, step_size, Input};
+use crate::input::{allow_nonfinite, or_null, or_null_mut, step_size, Input};
 use emlog_ins_fmi_host::c3::{self, Inst, State, Vr};
+use emlog_ins_fmi_host::{log_category_names, real_outputs, value_references, vr};
 use emlog_ins_fmi_host::{record3, Log, ERROR, GUID, OK};
-use emlog_ins_model_description::{
-    variables, Causality, VarType, INDEPENDENT_VR, INPUT_NAMES, LOG_CATEGORIES,
-};
+use emlog_ins_model_description::{INDEPENDENT_VR, INPUT_NAMES};
 use std::collections::HashSet;
 use std::ffi::{c_char, c_int, c_void, CString};
 use std::ptr;
@@ -83,7 +82,7 @@ pub fn run(data: &[u8]) -> Counts {
         "fmi3InstantiateCoSimulation failed: {:?}",
         log.all()
     );
-    let mut vrs: Vec<Vr> = variables().iter().map(|v| v.value_reference).collect();
+    let mut vrs = value_references();
     vrs.push(INDEPENDENT_VR);
     let mut m = Machine {
         input,
@@ -92,17 +91,9 @@ pub fn run(data: &[u8]) -> Counts {
         slots: [ptr::null_mut(); SLOTS],
         blobs: Vec::new(),
         vrs,
-        outputs: variables()
-            .iter()
-            .filter(|v| v.causality == Causality::Output && v.var_type == VarType::Real)
-            .map(|v| v.value_reference)
-            .collect(),
+        outputs: real_outputs().into_iter().collect(),
         counts: Counts::default(),
-        names: LOG_CATEGORIES
-            .iter()
-            .map(|c| CString::new(c.name).expect("no NUL"))
-            .chain([CString::new("noSuchCategory").expect("no NUL")])
-            .collect(),
+        names: log_category_names(&["noSuchCategory"]),
     };
     let b = m.state_bytes();
     m.blobs.push(b);
@@ -172,22 +163,13 @@ impl Machine<'_> {
         s
     }
 
-    fn value_reference(&mut self) -> Vr {
-        let b = self.input.byte();
-        if b < 0xF0 {
-            self.vrs[usize::from(b) % self.vrs.len()]
-        } else {
-            self.input.u32()
-        }
-    }
-
     /// The value references, `nValues` (sometimes not `nValueReferences`) and NULL flags.
     fn references(&mut self) -> (Vec<Vr>, usize, bool, bool) {
-        let b = self.input.byte();
-        let n = usize::from(b & 0x0F) % (MAX_NVR + 1);
-        let v: Vec<Vr> = (0..n).map(|_| self.value_reference()).collect();
-        let n_values = if b & 0x30 == 0x10 { n + 1 } else { n };
-        (v, n_values, b & 0x30 == 0x30, b & 0xC0 == 0xC0)
+        let r = self.input.references(&self.vrs, MAX_NVR);
+        let n = r.vrs.len();
+        let n_values = if r.header & 0x30 == 0x10 { n + 1 } else { n };
+        let (null_vr, null_v) = (r.null_vr(), r.null_values());
+        (r.vrs, n_values, null_vr, null_v)
     }
 
     fn step(&mut self, op: u8) {
@@ -219,14 +201,26 @@ impl Machine<'_> {
                 let (vrs, nv, null_vr, null_v) = self.references();
                 let values: Vec<f64> = (0..nv).map(|_| self.input.double()).collect();
                 self.call("fmi3SetFloat64", |c| unsafe {
-                    c3::fmi3SetFloat64(c, p(&vrs, null_vr), vrs.len(), p(&values, null_v), nv)
+                    c3::fmi3SetFloat64(
+                        c,
+                        or_null(&vrs, null_vr),
+                        vrs.len(),
+                        or_null(&values, null_v),
+                        nv,
+                    )
                 });
             }
             3 => {
                 let (vrs, nv, null_vr, null_v) = self.references();
                 let mut values = vec![f64::NAN; nv];
                 let s = self.call("fmi3GetFloat64", |c| unsafe {
-                    c3::fmi3GetFloat64(c, p(&vrs, null_vr), vrs.len(), pm(&mut values, null_v), nv)
+                    c3::fmi3GetFloat64(
+                        c,
+                        or_null(&vrs, null_vr),
+                        vrs.len(),
+                        or_null_mut(&mut values, null_v),
+                        nv,
+                    )
                 });
                 if s == OK && !allow_nonfinite() {
                     for (r, x) in vrs.iter().zip(&values) {
@@ -240,14 +234,26 @@ impl Machine<'_> {
                 let (vrs, nv, null_vr, null_v) = self.references();
                 let values: Vec<i32> = (0..nv).map(|_| self.input.i32()).collect();
                 self.call("fmi3SetInt32", |c| unsafe {
-                    c3::fmi3SetInt32(c, p(&vrs, null_vr), vrs.len(), p(&values, null_v), nv)
+                    c3::fmi3SetInt32(
+                        c,
+                        or_null(&vrs, null_vr),
+                        vrs.len(),
+                        or_null(&values, null_v),
+                        nv,
+                    )
                 });
             }
             5 => {
                 let (vrs, nv, null_vr, null_v) = self.references();
                 let mut values = vec![-1; nv];
                 let s = self.call("fmi3GetInt32", |c| unsafe {
-                    c3::fmi3GetInt32(c, p(&vrs, null_vr), vrs.len(), pm(&mut values, null_v), nv)
+                    c3::fmi3GetInt32(
+                        c,
+                        or_null(&vrs, null_vr),
+                        vrs.len(),
+                        or_null_mut(&mut values, null_v),
+                        nv,
+                    )
                 });
                 if s == OK {
                     assert!(
@@ -260,14 +266,26 @@ impl Machine<'_> {
                 let (vrs, nv, null_vr, null_v) = self.references();
                 let values: Vec<u8> = (0..nv).map(|_| self.input.byte()).collect();
                 self.call("fmi3SetBoolean", |c| unsafe {
-                    c3::fmi3SetBoolean(c, p(&vrs, null_vr), vrs.len(), p(&values, null_v), nv)
+                    c3::fmi3SetBoolean(
+                        c,
+                        or_null(&vrs, null_vr),
+                        vrs.len(),
+                        or_null(&values, null_v),
+                        nv,
+                    )
                 });
             }
             7 => {
                 let (vrs, nv, null_vr, null_v) = self.references();
                 let mut values = vec![7u8; nv];
                 let s = self.call("fmi3GetBoolean", |c| unsafe {
-                    c3::fmi3GetBoolean(c, p(&vrs, null_vr), vrs.len(), pm(&mut values, null_v), nv)
+                    c3::fmi3GetBoolean(
+                        c,
+                        or_null(&vrs, null_vr),
+                        vrs.len(),
+                        or_null_mut(&mut values, null_v),
+                        nv,
+                    )
                 });
                 if s == OK {
                     assert!(values.iter().all(|&v| v <= 1), "{values:?}");
@@ -279,11 +297,23 @@ impl Machine<'_> {
                 let mut u = vec![0u64; nv];
                 let s = if self.input.byte() & 1 == 0 {
                     self.call("fmi3GetFloat32", |c| unsafe {
-                        c3::fmi3GetFloat32(c, p(&vrs, null_vr), vrs.len(), pm(&mut f, null_v), nv)
+                        c3::fmi3GetFloat32(
+                            c,
+                            or_null(&vrs, null_vr),
+                            vrs.len(),
+                            or_null_mut(&mut f, null_v),
+                            nv,
+                        )
                     })
                 } else {
                     self.call("fmi3GetUInt64", |c| unsafe {
-                        c3::fmi3GetUInt64(c, p(&vrs, null_vr), vrs.len(), pm(&mut u, null_v), nv)
+                        c3::fmi3GetUInt64(
+                            c,
+                            or_null(&vrs, null_vr),
+                            vrs.len(),
+                            or_null_mut(&mut u, null_v),
+                            nv,
+                        )
                     })
                 };
                 assert!(
@@ -405,10 +435,7 @@ impl Machine<'_> {
                 let b = self.input.byte();
                 let n = usize::from(b >> 1) % 3;
                 let cats: Vec<*const c_char> = (0..n)
-                    .map(|_| {
-                        let i = usize::from(self.input.byte()) % (self.names.len() + 1);
-                        self.names.get(i).map_or(ptr::null(), |s| s.as_ptr())
-                    })
+                    .map(|_| self.input.name_or_null(&self.names))
                     .collect();
                 self.call("fmi3SetDebugLogging", |c| unsafe {
                     c3::fmi3SetDebugLogging(c, b & 1, n, cats.as_ptr())
@@ -419,46 +446,11 @@ impl Machine<'_> {
 
     /// Sets a plausible IMU sample and log reading (the FMU's state may refuse it).
     fn plausible_inputs(&mut self) {
-        let vrs: Vec<Vr> = INPUT_NAMES
-            .iter()
-            .map(|n| {
-                variables()
-                    .iter()
-                    .find(|v| v.name == *n)
-                    .expect("input")
-                    .value_reference
-            })
-            .collect();
-        let v: Vec<f64> = (0..vrs.len())
-            .map(|k| {
-                let r = f64::from(self.input.byte() as i8) / 128.0;
-                match k {
-                    0..=2 => 0.05 * r,
-                    5 => -9.8 + r,
-                    3 | 4 => r,
-                    _ => 2.0 + r,
-                }
-            })
-            .collect();
+        let vrs: Vec<Vr> = INPUT_NAMES.iter().map(|n| vr(n)).collect();
+        let v = self.input.plausible_inputs(vrs.len());
         self.call("fmi3SetFloat64", |c| unsafe {
             c3::fmi3SetFloat64(c, vrs.as_ptr(), vrs.len(), v.as_ptr(), v.len())
         });
-    }
-}
-
-fn p<T>(v: &[T], null: bool) -> *const T {
-    if null {
-        ptr::null()
-    } else {
-        v.as_ptr()
-    }
-}
-
-fn pm<T>(v: &mut [T], null: bool) -> *mut T {
-    if null {
-        ptr::null_mut()
-    } else {
-        v.as_mut_ptr()
     }
 }
 

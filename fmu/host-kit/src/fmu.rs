@@ -43,6 +43,16 @@ pub fn integer_outputs() -> Vec<Vr> {
         .collect()
 }
 
+/// The log category names as C strings, then `extra` (names a host may pass wrongly).
+pub fn log_category_names(extra: &[&str]) -> Vec<CString> {
+    md::LOG_CATEGORIES
+        .iter()
+        .map(|c| c.name)
+        .chain(extra.iter().copied())
+        .map(|n| CString::new(n).expect("no NUL"))
+        .collect()
+}
+
 /// The FMI state and time of one of this FMU's serialized states (its header; see
 /// [`emlog_ins_fmu::fmi::blob`]).
 pub fn header(bytes: &[u8]) -> (FmiState, f64) {
