@@ -11,15 +11,23 @@ import functools
 import json
 import os
 import subprocess
+import threading
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import pytest
 from emlog_ins_tools import fmu as emlog_fmu
 from emlog_ins_tools import model_description
-from emlog_ins_tools.fmu import Instance, Package
+from emlog_ins_tools.fmu import Instance, InstanceBase, Package
+from fmpy import simulate_fmu
+from fmpy.fmi1 import FMICallException
 
 ROOT = Path(__file__).resolve().parents[2]
+
+#: fmi2Error and fmi3Error.
+FMI_ERROR = 3
 
 TARGET = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
 FMU = TARGET / "fmu" / "EmLogIns.fmu"
@@ -156,3 +164,119 @@ def assert_matches(actual: np.ndarray, expected: np.ndarray, names: list[str], w
             f"{what}: {int(bad.sum())} values differ; first at row {i}, {names[j]}: "
             f"{actual[i, j]!r} != {expected[i, j]!r}"
         )
+
+
+def expect_refused(
+    inst: InstanceBase, action: Callable[[], object], mentions: tuple[str, ...], fmi: str = "fmi2"
+) -> list[str]:
+    """Runs ``action``, which must raise FMICallException with ``fmi``'s Error status (fmi2Error,
+    fmi3Error), log an error that mentions one of ``mentions``, and leave the serialized state
+    unchanged; returns the errors logged."""
+    before = inst.snapshot()
+    n_log = len(inst.log)
+    with pytest.raises(FMICallException) as e:
+        action()
+    assert e.value.status == FMI_ERROR, f"{e.value} (expected {fmi}Error)"
+    msgs = [r.message for r in inst.log[n_log:] if r.status >= FMI_ERROR]
+    assert msgs, f"no error message was logged for {e.value}"
+    text = "\n".join(msgs)
+    assert any(m in text for m in mentions), f"the logged error does not name any of {mentions}: {text!r}"
+    assert inst.snapshot() == before, "the refused call changed the FMU state"
+    return msgs
+
+
+def interleaved_outputs(a: InstanceBase, b: InstanceBase, a_sc: Scenario, b_sc: Scenario, n: int):
+    """Steps the initialized instances ``a`` and ``b`` alternately through the first ``n``
+    rows of their scenarios' inputs; the outputs of each after every step."""
+    names = a.package.outputs
+    out_a, out_b = np.empty((n, len(names))), np.empty((n, len(names)))
+    for i in range(n):
+        ra, rb = a_sc.inputs[i], b_sc.inputs[i]
+        a.set_input_row(ra)
+        b.set_input_row(rb)
+        a.do_step(ra[0], ra[1])
+        b.do_step(rb[0], rb[1])
+        a.outputs_into(out_a[i])
+        b.outputs_into(out_b[i])
+    return out_a, out_b
+
+
+def run_in_threads(start_instance: Callable[[Scenario, str], InstanceBase], scenarios: list[Scenario]) -> list[np.ndarray]:
+    """Runs every scenario at the same time, each in a thread of its own on its own instance
+    (``start_instance(scenario, name)``, initialized); their outputs. No thread hangs or
+    fails."""
+    results: list[np.ndarray | None] = [None] * len(scenarios)
+    errors: list[BaseException] = []
+    barrier = threading.Barrier(len(scenarios))
+
+    def work(k: int) -> None:
+        try:
+            sc = scenarios[k]
+            with start_instance(sc, f"thread{k}") as inst:
+                barrier.wait(timeout=30)
+                results[k] = emlog_fmu.run_inputs(inst, sc.inputs)
+        except BaseException as e:  # reported below, in the main thread
+            errors.append(e)
+            barrier.abort()
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(len(scenarios))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=120)
+    assert not any(t.is_alive() for t in threads), "a thread hung"
+    assert not errors, errors
+    return results
+
+
+# -- fmpy's own master -----------------------------------------------------------------------
+
+
+def input_signals(package, rows: np.ndarray, names: Sequence[str]) -> np.ndarray:
+    """The input table of ``simulate_fmu`` for the inputs.csv rows ``rows`` whose inputs are
+    ``names`` (in that order): the time, and each input (a Boolean true when its column is
+    not 0)."""
+
+    def is_boolean(name: str) -> bool:
+        return package.var(name).type == "Boolean"
+
+    dtype = [("time", np.float64)] + [(name, np.bool_ if is_boolean(name) else np.float64) for name in names]
+    signals = np.zeros(len(rows), dtype=dtype)
+    signals["time"] = rows[:, 0]
+    for k, name in enumerate(names):
+        col = rows[:, len(emlog_fmu.TIME_COLUMNS) + k]
+        signals[name] = col != 0.0 if is_boolean(name) else col
+    return signals
+
+
+def simulate_rows(path: Path, sc: Scenario, rows: np.ndarray, signals: np.ndarray, outputs: list[str], logger):
+    """fmpy's own master (``simulate_fmu``, the FMU validated) over ``rows``: from 0 to the end
+    of the last row's step, in steps of 0.02 s, with ``sc``'s parameters as start values and
+    the input table ``signals``."""
+    return simulate_fmu(
+        str(path),
+        validate=True,
+        start_time=0.0,
+        stop_time=float(rows[-1, 0] + rows[-1, 1]),
+        step_size=0.02,
+        output_interval=0.02,
+        start_values=sc.params,
+        input=signals,
+        output=outputs,
+        logger=logger,
+    )
+
+
+def result_columns(result, names: list[str]) -> np.ndarray:
+    """The columns ``names`` of a ``simulate_fmu`` result as float64."""
+    return np.column_stack([result[name].astype(np.float64) for name in names])
+
+
+def assert_near_the_core(out: np.ndarray, ref: np.ndarray, names: list[str]) -> None:
+    """Every output within 1e-6 of its column's scale of the core's run: fmpy samples the input
+    table at its own communication points (start + k·h), which differ from the table's times
+    by rounding, so the comparison is to a column scale, not bits."""
+    scale = np.max(np.abs(ref), axis=0) + 1e-300
+    err = np.max(np.abs(out - ref), axis=0) / scale
+    worst = int(np.argmax(err))
+    assert err[worst] < 1e-6, f"{names[worst]} differs from the core's run by {err[worst]:.3g} of its scale"

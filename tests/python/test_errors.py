@@ -7,14 +7,13 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Callable
 
 import numpy as np
 import pytest
 from emlog_ins_tools import fmu as emlog_fmu
 from emlog_ins_tools.fmu import Instance, InstantiateError
 from fmpy.fmi1 import FMICallException
-from helpers import assert_matches, model, start
+from helpers import assert_matches, expect_refused, model, start
 
 FMI2_ERROR = 3
 N_BEFORE = 300  # steps run before the bad call (6 s: two log updates)
@@ -41,22 +40,6 @@ def _limit(package, name: str) -> float:
 def _column(name: str) -> int:
     """The inputs.csv column of input ``name``."""
     return len(emlog_fmu.TIME_COLUMNS) + INPUTS.index(name)
-
-
-def expect_refused(inst: Instance, action: Callable[[], object], mentions: tuple[str, ...]) -> list[str]:
-    """Runs ``action``, which must raise FMICallException with fmi2Error, log an error that
-    mentions one of ``mentions``, and leave the serialized state unchanged."""
-    before = inst.snapshot()
-    n_log = len(inst.log)
-    with pytest.raises(FMICallException) as e:
-        action()
-    assert e.value.status == FMI2_ERROR, f"{e.value} (expected fmi2Error)"
-    msgs = [r.message for r in inst.log[n_log:] if r.status >= FMI2_ERROR]
-    assert msgs, f"no error message was logged for {e.value}"
-    text = "\n".join(msgs)
-    assert any(m in text for m in mentions), f"the logged error does not name any of {mentions}: {text!r}"
-    assert inst.snapshot() == before, "the refused call changed the FMU state"
-    return msgs
 
 
 def continue_and_compare(inst: Instance, sc, names) -> None:

@@ -16,9 +16,8 @@ import pytest
 from emlog_ins_tools import fmu as emlog_fmu
 from emlog_ins_tools.fmu3 import Instance3
 from emlog_ins_tools.plots import position_error_ne
-from fmpy import simulate_fmu
 from fmpy.fmi1 import FMICallException
-from helpers import assert_matches, start
+from helpers import assert_matches, assert_near_the_core, input_signals, result_columns, simulate_rows, start
 
 FMI2_ERROR = 3
 FIX_REALS = ("fix.latitude", "fix.longitude", "fix.sigma")
@@ -243,36 +242,15 @@ def test_simulate_fmu_holds_the_fixes_and_applies_each_once(fmu_path, package, f
     sc = fix_scenario
     n = 4000  # 80 s
     rows = sc.inputs[:n]
-    dtype = [("time", np.float64)] + [
-        (name, np.bool_ if package.var(name).type == "Boolean" else np.float64) for name in package.inputs
-    ]
-    signals = np.zeros(n, dtype=dtype)
-    signals["time"] = rows[:, 0]
-    for k, name in enumerate(package.inputs):
-        col = rows[:, len(emlog_fmu.TIME_COLUMNS) + k]
-        signals[name] = col != 0.0 if package.var(name).type == "Boolean" else col
+    signals = input_signals(package, rows, package.inputs)
     messages = []
-    result = simulate_fmu(
-        str(fmu_path),
-        validate=True,
-        start_time=0.0,
-        stop_time=float(rows[-1, 0] + rows[-1, 1]),
-        step_size=0.02,
-        output_interval=0.02,
-        start_values=sc.params,
-        input=signals,
-        output=package.outputs,
-        logger=lambda *a, m=messages: m.append(a),
-    )
+    result = simulate_rows(fmu_path, sc, rows, signals, package.outputs, lambda *a, m=messages: m.append(a))
     assert not [m for m in messages if m[2] >= FMI2_ERROR], messages
     ref = sc.ref_outputs(package.outputs)[:n]
     k = package.outputs.index("kf.fix_updates")
     assert result["kf.fix_updates"][-1] == ref[-1, k] == 34
-    out = np.column_stack([result[name].astype(np.float64) for name in package.outputs])[1:]
-    scale = np.max(np.abs(ref), axis=0) + 1e-300
-    err = np.max(np.abs(out - ref), axis=0) / scale
-    worst = int(np.argmax(err))
-    assert err[worst] < 1e-6, f"{package.outputs[worst]} differs from the core's run by {err[worst]:.3g} of its scale"
+    out = result_columns(result, package.outputs)[1:]
+    assert_near_the_core(out, ref, package.outputs)
 
 
 def test_the_position_error_of_the_figure_is_in_metres():

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import ctypes
 import math
-import threading
 from collections.abc import Callable
 
 import numpy as np
@@ -18,7 +17,9 @@ from emlog_ins_tools.fmu import Instance, InstantiateError
 from emlog_ins_tools.fmu3 import Instance3
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi3 import fmi3Boolean, fmi3Float64, fmi3ValueReference
-from helpers import assert_matches
+
+import helpers
+from helpers import assert_matches, interleaved_outputs, run_in_threads
 
 FMI3_ERROR = 3
 N_BEFORE = 300
@@ -32,18 +33,9 @@ def start3(package3, sc, name: str = "emlog3", **kw) -> Instance3:
 
 def expect_refused(inst: Instance3, action: Callable[[], object], mentions: tuple[str, ...]) -> str:
     """``action`` raises FMICallException with fmi3Error, logs an error naming one of
-    ``mentions``, and leaves the serialized state unchanged."""
-    before = inst.snapshot()
-    n_log = len(inst.log)
-    with pytest.raises(FMICallException) as e:
-        action()
-    assert e.value.status == FMI3_ERROR, f"{e.value} (expected fmi3Error)"
-    msgs = [r.message for r in inst.log[n_log:] if r.status >= FMI3_ERROR]
-    assert msgs, f"no error message was logged for {e.value}"
-    text = "\n".join(msgs)
-    assert any(m in text for m in mentions), f"the logged error does not name any of {mentions}: {text!r}"
-    assert inst.snapshot() == before, "the refused call changed the FMU state"
-    return text
+    ``mentions``, and leaves the serialized state unchanged (:func:`helpers.expect_refused`);
+    the errors logged, as one text."""
+    return "\n".join(helpers.expect_refused(inst, action, mentions, fmi="fmi3"))
 
 
 def raw_status(inst: Instance3, function: str, *args) -> int:
@@ -301,41 +293,14 @@ def test_two_instances_interleaved(package3, short_scenario, other_scenario):
     a_sc, b_sc = short_scenario, other_scenario
     n = 2000
     names = package3.outputs
-    out_a, out_b = np.empty((n, len(names))), np.empty((n, len(names)))
     with start3(package3, a_sc, "a") as a, start3(package3, b_sc, "b") as b:
-        for i in range(n):
-            ra, rb = a_sc.inputs[i], b_sc.inputs[i]
-            a.set_input_row(ra)
-            b.set_input_row(rb)
-            a.do_step(ra[0], ra[1])
-            b.do_step(rb[0], rb[1])
-            a.outputs_into(out_a[i])
-            b.outputs_into(out_b[i])
+        out_a, out_b = interleaved_outputs(a, b, a_sc, b_sc, n)
     assert_matches(out_a, a_sc.ref_outputs(names)[:n], names, "instance a")
     assert_matches(out_b, b_sc.ref_outputs(names)[:n], names, "instance b")
 
 
 def test_instances_in_threads(package3, short_scenario, other_scenario):
     scenarios = [short_scenario, other_scenario, short_scenario, other_scenario]
-    results: list[np.ndarray | None] = [None] * len(scenarios)
-    errors: list[BaseException] = []
-    barrier = threading.Barrier(len(scenarios))
-
-    def work(k: int) -> None:
-        try:
-            sc = scenarios[k]
-            with start3(package3, sc, f"thread{k}") as inst:
-                barrier.wait(timeout=30)
-                results[k] = emlog_fmu.run_inputs(inst, sc.inputs)
-        except BaseException as e:
-            errors.append(e)
-            barrier.abort()
-
-    threads = [threading.Thread(target=work, args=(k,)) for k in range(len(scenarios))]
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join(timeout=120)
-    assert not any(t.is_alive() for t in threads) and not errors, errors
+    results = run_in_threads(lambda sc, name: start3(package3, sc, name), scenarios)
     for k, sc in enumerate(scenarios):
         assert_matches(results[k], sc.ref_outputs(package3.outputs), package3.outputs, f"thread {k}")

@@ -13,9 +13,9 @@ from pathlib import Path
 
 import numpy as np
 from emlog_ins_tools import fmu_package
-from emlog_ins_tools.fmu import TIME_COLUMNS, without_fix
-from fmpy import simulate_fmu
+from emlog_ins_tools.fmu import without_fix
 from fmpy.validation import validate_fmu
+from helpers import input_signals, result_columns, simulate_rows
 
 #: Every function of fmi3Functions.h (FMI 3.0.2): an FMU binary exports them all, whatever
 #: interface types it supports.
@@ -161,32 +161,13 @@ def test_simulate_fmu_runs_it_like_the_fmi2_fmu(fmu_path, fmu3_path, package, sh
     rows = sc.inputs[:n]
     # The table's inputs: a log-only scenario has no fix columns (the fix inputs keep their
     # start values: fix.valid false).
-    names = without_fix(package.inputs)
-    dtype = [("time", np.float64)] + [
-        (name, np.bool_ if package.var(name).type == "Boolean" else np.float64) for name in names
-    ]
-    signals = np.zeros(n, dtype=dtype)
-    signals["time"] = rows[:, 0]
-    for k, name in enumerate(names):
-        col = rows[:, len(TIME_COLUMNS) + k]
-        signals[name] = col != 0.0 if package.var(name).type == "Boolean" else col
+    signals = input_signals(package, rows, without_fix(package.inputs))
     results = []
     for path in (fmu_path, fmu3_path):
         messages = []
-        result = simulate_fmu(
-            str(path),
-            validate=True,
-            start_time=0.0,
-            stop_time=float(rows[-1, 0] + rows[-1, 1]),
-            step_size=0.02,
-            output_interval=0.02,
-            start_values=sc.params,
-            input=signals,
-            output=package.outputs,
-            logger=lambda *a, m=messages: m.append(a),
-        )
+        result = simulate_rows(path, sc, rows, signals, package.outputs, lambda *a, m=messages: m.append(a))
         assert len(result) == n + 1
-        results.append(np.column_stack([result[name].astype(np.float64) for name in package.outputs]))
+        results.append(result_columns(result, package.outputs))
     assert np.isfinite(results[1]).all()
     assert np.array_equal(results[0], results[1])
     assert results[1][-1, package.outputs.index("kf.updates")] > 0
