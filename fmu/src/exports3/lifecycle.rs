@@ -120,6 +120,33 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
     .unwrap_or(ptr::null_mut())
 }
 
+/// NULL from the instantiation function `function` of another interface type, after
+/// logging that this FMU is Co-Simulation only.
+///
+/// # Safety
+/// `instanceName` is NULL or NUL-terminated.
+unsafe fn not_co_simulation(
+    instanceName: fmi3String,
+    instanceEnvironment: fmi3InstanceEnvironment,
+    logMessage: fmi3LogMessageCallback,
+    function: &str,
+) -> fmi3Instance {
+    catch_unwind(AssertUnwindSafe(|| {
+        let callbacks = fmi3Callbacks {
+            instance_environment: instanceEnvironment,
+            log_message: logMessage,
+        };
+        let (_, cname) = lifecycle::instance_name(instanceName);
+        refuse(
+            &callbacks,
+            &cname,
+            function,
+            "not supported: this FMU is Co-Simulation only (use fmi3InstantiateCoSimulation)",
+        )
+    }))
+    .unwrap_or(ptr::null_mut())
+}
+
 /// `fmi3InstantiateModelExchange`: NULL (this FMU is Co-Simulation only), after logging why.
 ///
 /// # Safety
@@ -135,20 +162,12 @@ pub unsafe extern "C" fn fmi3InstantiateModelExchange(
     logMessage: fmi3LogMessageCallback,
 ) -> fmi3Instance {
     let _ = (instantiationToken, resourcePath, visible, loggingOn);
-    catch_unwind(AssertUnwindSafe(|| {
-        let callbacks = fmi3Callbacks {
-            instance_environment: instanceEnvironment,
-            log_message: logMessage,
-        };
-        let (_, cname) = lifecycle::instance_name(instanceName);
-        refuse(
-            &callbacks,
-            &cname,
-            "fmi3InstantiateModelExchange",
-            "not supported: this FMU is Co-Simulation only (use fmi3InstantiateCoSimulation)",
-        )
-    }))
-    .unwrap_or(ptr::null_mut())
+    not_co_simulation(
+        instanceName,
+        instanceEnvironment,
+        logMessage,
+        "fmi3InstantiateModelExchange",
+    )
 }
 
 /// `fmi3InstantiateScheduledExecution`: NULL (this FMU is Co-Simulation only), after logging
@@ -171,20 +190,12 @@ pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
 ) -> fmi3Instance {
     let _ = (instantiationToken, resourcePath, visible, loggingOn);
     let _ = (clockUpdate, lockPreemption, unlockPreemption);
-    catch_unwind(AssertUnwindSafe(|| {
-        let callbacks = fmi3Callbacks {
-            instance_environment: instanceEnvironment,
-            log_message: logMessage,
-        };
-        let (_, cname) = lifecycle::instance_name(instanceName);
-        refuse(
-            &callbacks,
-            &cname,
-            "fmi3InstantiateScheduledExecution",
-            "not supported: this FMU is Co-Simulation only (use fmi3InstantiateCoSimulation)",
-        )
-    }))
-    .unwrap_or(ptr::null_mut())
+    not_co_simulation(
+        instanceName,
+        instanceEnvironment,
+        logMessage,
+        "fmi3InstantiateScheduledExecution",
+    )
 }
 
 /// `fmi3FreeInstance`: frees the instance (NULL is accepted and ignored).
