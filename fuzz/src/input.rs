@@ -103,6 +103,13 @@ impl<'a> Input<'a> {
         }
     }
 
+    /// The experiment's arguments: a flags byte (bit 0: tolerance defined; bit 1: stop time
+    /// defined), then the tolerance, the start time and the stop time.
+    pub fn experiment(&mut self) -> (u8, f64, f64, f64) {
+        let flags = self.byte();
+        (flags, self.double(), self.double(), self.double())
+    }
+
     /// A value reference: mostly one of `declared` (a byte below 0xF0 picks one), sometimes
     /// any (a byte from 0xF0 on, then the `u32`).
     pub fn value_reference(&mut self, declared: &[u32]) -> u32 {

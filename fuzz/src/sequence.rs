@@ -238,12 +238,7 @@ impl Machine<'_> {
         self.counts.ops.insert(op_name(op));
         match op {
             Op::SetupExperiment => {
-                let flags = self.input.byte();
-                let (tol, start, stop) = (
-                    self.input.double(),
-                    self.input.double(),
-                    self.input.double(),
-                );
+                let (flags, tol, start, stop) = self.input.experiment();
                 self.call("fmi2SetupExperiment", |c| unsafe {
                     c::fmi2SetupExperiment(
                         c,

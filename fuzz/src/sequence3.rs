@@ -175,12 +175,7 @@ impl Machine<'_> {
     fn step(&mut self, op: u8) {
         match op {
             0 => {
-                let flags = self.input.byte();
-                let (tol, start, stop) = (
-                    self.input.double(),
-                    self.input.double(),
-                    self.input.double(),
-                );
+                let (flags, tol, start, stop) = self.input.experiment();
                 self.call("fmi3EnterInitializationMode", |c| unsafe {
                     c3::fmi3EnterInitializationMode(
                         c,
