@@ -185,6 +185,13 @@ def expect_refused(
     return msgs
 
 
+def continue_and_compare(inst: InstanceBase, sc: Scenario, names: list[str], first: int, n: int) -> None:
+    """The ``n`` rows of ``sc`` from row ``first`` on give exactly the core's outputs."""
+    rows = sc.inputs[first : first + n]
+    got = emlog_fmu.run_inputs(inst, rows)
+    assert_matches(got, sc.ref_outputs(names)[first : first + n], names, "after the refused call")
+
+
 def interleaved_outputs(a: InstanceBase, b: InstanceBase, a_sc: Scenario, b_sc: Scenario, n: int):
     """Steps the initialized instances ``a`` and ``b`` alternately through the first ``n``
     rows of their scenarios' inputs; the outputs of each after every step."""

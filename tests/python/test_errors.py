@@ -13,6 +13,7 @@ import pytest
 from emlog_ins_tools import fmu as emlog_fmu
 from emlog_ins_tools.fmu import Instance, InstantiateError
 from fmpy.fmi1 import FMICallException
+import helpers
 from helpers import assert_matches, expect_refused, model, start
 
 FMI2_ERROR = 3
@@ -42,11 +43,9 @@ def _column(name: str) -> int:
     return len(emlog_fmu.TIME_COLUMNS) + INPUTS.index(name)
 
 
-def continue_and_compare(inst: Instance, sc, names) -> None:
+def continue_and_compare(inst, sc, names) -> None:
     """The next N_AFTER rows give exactly the core's outputs."""
-    rows = sc.inputs[N_BEFORE : N_BEFORE + N_AFTER]
-    got = emlog_fmu.run_inputs(inst, rows)
-    assert_matches(got, sc.ref_outputs(names)[N_BEFORE : N_BEFORE + N_AFTER], names, "after the refused call")
+    helpers.continue_and_compare(inst, sc, names, N_BEFORE, N_AFTER)
 
 
 @pytest.fixture

@@ -17,7 +17,6 @@ from emlog_ins_tools.fmu import Instance, InstantiateError
 from emlog_ins_tools.fmu3 import Instance3
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi3 import fmi3Boolean, fmi3Float64, fmi3ValueReference
-
 import helpers
 from helpers import assert_matches, interleaved_outputs, run_in_threads
 
@@ -54,9 +53,8 @@ def running3(package3, short_scenario):
 
 
 def continue_and_compare(inst, sc, names) -> None:
-    rows = sc.inputs[N_BEFORE : N_BEFORE + N_AFTER]
-    got = emlog_fmu.run_inputs(inst, rows)
-    assert_matches(got, sc.ref_outputs(names)[N_BEFORE : N_BEFORE + N_AFTER], names, "after the refused call")
+    """The next N_AFTER rows give exactly the core's outputs."""
+    helpers.continue_and_compare(inst, sc, names, N_BEFORE, N_AFTER)
 
 
 N_AFTER = 200
