@@ -110,6 +110,17 @@ impl<'a> Input<'a> {
         (flags, self.double(), self.double(), self.double())
     }
 
+    /// A serialized state to deserialize, chosen by the byte `how`: one of `saved` (bit 7
+    /// clear), or 16 × (the next byte) bytes of the input (bit 7 set).
+    pub fn blob(&mut self, how: u8, saved: &[Vec<u8>]) -> Vec<u8> {
+        if how & 0x80 == 0 {
+            saved[usize::from(how) % saved.len()].clone()
+        } else {
+            let n = usize::from(self.byte()) * 16;
+            self.bytes(n).to_vec()
+        }
+    }
+
     /// A value reference: mostly one of `declared` (a byte below 0xF0 picks one), sometimes
     /// any (a byte from 0xF0 on, then the `u32`).
     pub fn value_reference(&mut self, declared: &[u32]) -> u32 {

@@ -492,12 +492,7 @@ impl Machine<'_> {
             Op::DeSerialize => {
                 let k = self.slot();
                 let how = self.input.byte();
-                let mut blob = if how & 0x80 == 0 {
-                    self.blobs[usize::from(how) % self.blobs.len()].clone()
-                } else {
-                    let n = usize::from(self.input.byte()) * 16;
-                    self.input.bytes(n).to_vec()
-                };
+                let mut blob = self.input.blob(how, &self.blobs);
                 for _ in 0..(how >> 4) & 3 {
                     if blob.is_empty() {
                         break;

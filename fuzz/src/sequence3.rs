@@ -389,12 +389,7 @@ impl Machine<'_> {
             15 => {
                 let k = usize::from(self.input.byte()) % SLOTS;
                 let how = self.input.byte();
-                let mut blob = if how & 0x80 == 0 {
-                    self.blobs[usize::from(how) % self.blobs.len()].clone()
-                } else {
-                    let n = usize::from(self.input.byte()) * 16;
-                    self.input.bytes(n).to_vec()
-                };
+                let mut blob = self.input.blob(how, &self.blobs);
                 if how & 0x40 != 0 && !blob.is_empty() {
                     let at = usize::from(u16::from_le_bytes(self.input.array())) % blob.len();
                     blob[at] ^= self.input.byte() | 1;
