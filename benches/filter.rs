@@ -8,7 +8,7 @@ use emlog_ins_core::aiding::{log_measurement, LogEstimates};
 use emlog_ins_core::analysis::{draw_scenario, paper_truth};
 use emlog_ins_core::config::{Config, QuaternionBlock};
 use emlog_ins_core::error_model::{
-    discretize, process_noise_density, system_matrix, Mat15, Nominal,
+    discretize, process_noise_density, system_matrix, MatN, Nominal,
 };
 use emlog_ins_core::kalman;
 use emlog_ins_core::sim::{Sample, SensorSim, TruthState};
@@ -58,7 +58,7 @@ fn nominal(t: &TruthState, w: Vector3<f64>, f: Vector3<f64>) -> Nominal {
 }
 
 /// F and the noise density at a nominal point (the start of every propagation).
-fn error_model(nom: &Nominal, cfg: &Config) -> (Mat15, Mat15) {
+fn error_model(nom: &Nominal, cfg: &Config) -> (MatN, MatN) {
     (
         system_matrix(nom, QuaternionBlock::Derived),
         process_noise_density(nom, cfg.noise_accel, cfg.noise_gyro, cfg.sigma0_current),
