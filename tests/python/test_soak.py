@@ -164,9 +164,12 @@ def test_soak_24h_at_50hz_through_fmpy(package):
     # Counters advanced in every hour.
     assert all(b > a for a, b in zip(updates_at_hour, updates_at_hour[1:])), updates_at_hour
     # 1-sigmas bounded: never above 10× their initial value (or 10 m/s for the velocity,
-    # whose initial sigma is 0).
+    # whose initial sigma is 0) — but for the position's, which without fixes grow with the
+    # distance run (checked below against the position error).
+    position = np.array([names[i].startswith("sigma.position_") for i in sigma_idx])
     bound = np.maximum(10.0 * sigma0, 10.0)
-    assert (max_sigma <= bound).all(), {names[i]: m for i, m in zip(sigma_idx, max_sigma) if m > bound[sigma_idx.index(i)]}
+    over = (max_sigma > bound) & ~position
+    assert not over.any(), {names[i]: m for i, m, o in zip(sigma_idx, max_sigma, over) if o}
     # Position: a sanity bound only. On a straight run without position fixes the log's
     # scale-factor error (2 %) is unobservable and a heading error cannot be told from a
     # cross-track sea current (the filter estimates one), so the dead-reckoning error grows
@@ -176,8 +179,16 @@ def test_soak_24h_at_50hz_through_fmpy(package):
     lat_err = abs(out[idx["nav.latitude"]] - float(latitude(np.array(duration)))) * A
     lon_err = abs(out[idx["nav.longitude"]] - LON0) * A * math.cos(LAT0)
     err = math.hypot(lat_err, lon_err)
-    print(f"soak: final position error {err:.0f} m after {SPEED * duration / 1000:.0f} km")
+    sigma_h = out[idx["sigma.position_horizontal"]]
+    print(
+        f"soak: final position error {err:.0f} m after {SPEED * duration / 1000:.0f} km, "
+        f"sigma.position_horizontal {sigma_h:.0f} m"
+    )
     assert err < 0.2 * SPEED * duration + 2000.0
+    # The position sigma tells the truth about it: the error within 3 sigma, the sigma
+    # within the same sanity bound.
+    assert err <= 3.0 * sigma_h, (err, sigma_h)
+    assert max_sigma[position].max() < 0.2 * SPEED * duration + 2000.0
 
 
 class _Sc:
