@@ -149,6 +149,9 @@ macro_rules! parameter_table {
             (log_max_speed, "log.max_speed", Velocity, 0.1, 1e3, 50.0, "largest plausible log reading in magnitude; larger readings are rejected"),
             (sigma0_position, "sigma0.position", Length, 0.0, 1e5, 0.0, "initial 1-sigma of the north and east position errors"),
             (fix_gate, "fix.gate", Ratio, 0.1, 1e6, $crate::config::CHI2_2DOF_999, "gate on the NIS of a position fix (chi-square, 2 dof): a fix whose NIS exceeds it is refused; default the 99.9 % point"),
+            (imu_mount_roll, "imu.mount_roll", Angle, -::core::f64::consts::PI, ::core::f64::consts::PI, 0.0, "IMU mounting, roll: the rotation from the IMU's case axes (those of the imu.gyro and imu.accel inputs) to the vehicle body axes is yaw, then pitch, then roll, like the attitude's from NED to body"),
+            (imu_mount_pitch, "imu.mount_pitch", Angle, -::core::f64::consts::FRAC_PI_2, ::core::f64::consts::FRAC_PI_2, 0.0, "IMU mounting, pitch of the case axes relative to the body axes (see imu.mount_roll)"),
+            (imu_mount_yaw, "imu.mount_yaw", Angle, -::core::f64::consts::PI, ::core::f64::consts::PI, 0.0, "IMU mounting, yaw of the case axes relative to the body axes, positive from body x towards body y (see imu.mount_roll)"),
         }
     };
 }
@@ -274,6 +277,22 @@ impl Config {
         find_parameter(name).map(|p| (p.get)(self))
     }
 
+    /// The IMU mounting `C_c^b`, the rotation from the IMU's case axes to the vehicle body
+    /// axes (`ω_ib^b = C_c^b ω_ib^c`), from `imu.mount_roll`, `imu.mount_pitch` and
+    /// `imu.mount_yaw` as the body's attitude is from roll, pitch and heading
+    /// (`C_c^b = R_z(yaw) R_y(pitch) R_x(roll)`, [`crate::attitude::quat_from_euler`]); `None`
+    /// when all three are zero (the case axes are the body axes and the inputs are used as
+    /// given, bit for bit).
+    pub fn imu_mounting(&self) -> Option<nalgebra::Matrix3<f64>> {
+        let m = nalgebra::Vector3::new(
+            self.imu_mount_roll,
+            self.imu_mount_pitch,
+            self.imu_mount_yaw,
+        );
+        (m != nalgebra::Vector3::zeros())
+            .then(|| crate::attitude::dcm(&crate::attitude::quat_from_euler(&m)))
+    }
+
     /// Sea-current correlation time τ = d / max(|v|, floor) \[s\] for the speed `v` [m/s].
     pub fn current_tau(&self, v: f64) -> f64 {
         self.current_correlation_distance / v.abs().max(self.current_min_speed)
@@ -334,6 +353,37 @@ mod tests {
                 p.name
             );
         }
+    }
+
+    #[test]
+    fn the_mounting_rotates_case_axes_into_body_axes_as_documented() {
+        use crate::units::DEG;
+        use nalgebra::Vector3;
+        assert!(Config::default().imu_mounting().is_none());
+        let c_cb = |roll: f64, pitch: f64, yaw: f64| {
+            let mut c = Config::default();
+            (c.imu_mount_roll, c.imu_mount_pitch, c.imu_mount_yaw) = (roll, pitch, yaw);
+            c.imu_mounting().unwrap()
+        };
+        let (x, y, z) = (Vector3::x(), Vector3::y(), Vector3::z());
+        // The rows of docs/sensors.md: where the case's x, y, z axes point in body axes.
+        for (angles, axes) in [
+            ((0.0, 0.0, 90.0), [y, -x, z]),
+            ((0.0, 0.0, -90.0), [-y, x, z]),
+            ((180.0, 0.0, 0.0), [x, -y, -z]),
+            ((0.0, 0.0, 180.0), [-x, -y, z]),
+        ] {
+            let c = c_cb(angles.0 * DEG, angles.1 * DEG, angles.2 * DEG);
+            for (k, axis) in axes.iter().enumerate() {
+                assert!((c.column(k) - axis).norm() < 1e-15, "{angles:?} axis {k}");
+            }
+        }
+        // Pitch nose down tilts the case's x axis below the body's x–y plane (towards +z_b);
+        // roll positive takes the case's y axis down.
+        let c = c_cb(1.0 * DEG, -2.0 * DEG, 0.0);
+        assert!((c.column(0)[2] - (2.0 * DEG).sin()).abs() < 1e-15);
+        assert!(c.column(1)[2] > 0.0);
+        assert!((c * c.transpose() - nalgebra::Matrix3::identity()).norm() < 1e-15);
     }
 
     #[test]

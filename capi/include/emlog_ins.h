@@ -325,6 +325,22 @@ typedef struct EmLogInsConfig {
      * it is refused; default the 99.9 % point [1], in [0.1, 1e6].
      */
     double fix_gate;
+    /**
+     * `imu.mount_roll`: IMU mounting, roll: the rotation from the IMU's case axes (those of the
+     * imu.gyro and imu.accel inputs) to the vehicle body axes is yaw, then pitch, then roll,
+     * like the attitude's from NED to body [rad], in [-180 deg, 180 deg].
+     */
+    double imu_mount_roll;
+    /**
+     * `imu.mount_pitch`: IMU mounting, pitch of the case axes relative to the body axes (see
+     * imu.mount_roll) [rad], in [-90 deg, 90 deg].
+     */
+    double imu_mount_pitch;
+    /**
+     * `imu.mount_yaw`: IMU mounting, yaw of the case axes relative to the body axes, positive
+     * from body x towards body y (see imu.mount_roll) [rad], in [-180 deg, 180 deg].
+     */
+    double imu_mount_yaw;
 } EmLogInsConfig;
 
 /**

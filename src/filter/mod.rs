@@ -104,6 +104,10 @@ pub struct Filter<const REFERENCE: bool = false> {
     /// Valid-log time in the current update interval \[s\].
     log_time: f64,
     kf: KfSolution,
+    /// The IMU mounting `C_c^b` ([`Config::imu_mounting`]): the inputs are in the IMU's case
+    /// axes and are rotated into the body axes before anything else; `None` when the case axes
+    /// are the body axes.
+    c_cb: Option<nalgebra::Matrix3<f64>>,
     /// sin/cos memo of the mechanization (a pure cache, not serialised).
     memo: LatitudeMemo,
 }
@@ -194,6 +198,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             log_sum: 0.0,
             log_time: 0.0,
             kf: KfSolution::default(),
+            c_cb: cfg.imu_mounting(),
             memo: LatitudeMemo::default(),
         })
     }

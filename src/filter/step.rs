@@ -203,14 +203,21 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         ) = s;
     }
 
-    /// A sample compensated with the estimated sensor biases: `(ω_ib^b, f^b)`.
+    /// A sample in the IMU's case axes, rotated into the body axes (when the IMU is mounted
+    /// rotated, [`crate::config::Config::imu_mounting`]) and compensated with the estimated
+    /// sensor biases: `(ω_ib^b, f^b)`.
     #[inline(always)]
     fn compensate(&self, gyro: &[f64; 3], accel: &[f64; 3]) -> (Vector3<f64>, Vector3<f64>) {
         let ba = &self.est.accel_bias;
-        (
-            Vector3::from_row_slice(gyro) - self.est.gyro_bias,
-            Vector3::from_row_slice(accel) - Vector3::new(ba[0], ba[1], 0.0),
-        )
+        let (w, f) = (
+            Vector3::from_row_slice(gyro),
+            Vector3::from_row_slice(accel),
+        );
+        let (w, f) = match &self.c_cb {
+            None => (w, f),
+            Some(c_cb) => (c_cb * w, c_cb * f),
+        };
+        (w - self.est.gyro_bias, f - Vector3::new(ba[0], ba[1], 0.0))
     }
 
     /// Adds a sub-step of `h` \[s\] to the interval's sums (time, ∫f dt, ∫ω dt, log).

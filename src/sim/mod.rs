@@ -24,7 +24,7 @@ use crate::aiding::PositionFix;
 use crate::attitude::{dcm, quat_from_euler, Quat};
 use crate::config::Config;
 use crate::earth;
-use nalgebra::{Vector2, Vector3};
+use nalgebra::{Matrix3, Vector2, Vector3};
 use rng::Rng;
 
 /// A turn: from `start` \[s\] for `duration` \[s\] at `rate` [rad/s] (positive: to starboard).
@@ -429,6 +429,21 @@ pub struct Sample {
     pub log_speed: f64,
     /// Whether the log reading is valid.
     pub log_valid: bool,
+}
+
+impl Sample {
+    /// The same sample as an IMU mounted rotated reports it: ω_ib and f in the IMU's case
+    /// axes, `C_b^c = (C_c^b)ᵀ` times the body-axes ones, for the mounting `c_cb` = `C_c^b`
+    /// ([`Config::imu_mounting`]); the log reading unchanged. The sensor errors go with the
+    /// sample (they are in the body axes before, in the case axes after).
+    pub fn in_case_axes(&self, c_cb: &Matrix3<f64>) -> Sample {
+        let c_bc = c_cb.transpose();
+        Sample {
+            gyro: (c_bc * Vector3::from(self.gyro)).into(),
+            accel: (c_bc * Vector3::from(self.accel)).into(),
+            ..*self
+        }
+    }
 }
 
 /// Generates IMU and log samples from a truth and sensor errors.
