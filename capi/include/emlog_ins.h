@@ -100,7 +100,8 @@ typedef enum EmLogInsStatus {
      */
     EMLOG_INS_ERROR_NULL_POINTER = 1,
     /**
-     * The configuration is invalid: a parameter is not finite or outside its range.
+     * The configuration is invalid: a parameter is not finite or outside its range
+     * (`emlog_ins_config_validate()` writes a message naming the field).
      */
     EMLOG_INS_ERROR_INVALID_CONFIG = 2,
     /**

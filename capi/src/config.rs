@@ -90,6 +90,34 @@ fn known(name: &str) -> Result<&'static ParamSpec, ConfigError> {
     find_parameter(name).ok_or_else(|| ConfigError::UnknownParameter(name.to_owned()))
 }
 
+/// The text of a configuration error for a C user: the bad field in its C spelling
+/// (`EmLogInsConfig.init_latitude`), its value, valid range and unit, and the parameter it is
+/// (dotted name and description), all from the core's parameter table.
+pub(crate) fn c_message(e: &ConfigError) -> String {
+    let name = match e {
+        ConfigError::NotFinite { name } | ConfigError::OutOfRange { name, .. } => *name,
+        ConfigError::UnknownParameter(name) => {
+            return format!("no parameter is named {name:?} (dotted or C field name)");
+        }
+    };
+    let field = format!("EmLogInsConfig.{}", name.replace('.', "_"));
+    let Some(p) = find_parameter(name) else {
+        return format!("{field}: {e}");
+    };
+    let unit = match p.unit() {
+        "1" | "" => String::new(),
+        u => format!(" {u}"),
+    };
+    let range = format!("[{}, {}]{unit}", p.min, p.max);
+    let about = format!("(the parameter {name}: {})", p.description);
+    match e {
+        ConfigError::OutOfRange { value, .. } => {
+            format!("{field} = {value}{unit} is outside {range} {about}")
+        }
+        _ => format!("{field} is not finite, valid: {range} {about}"),
+    }
+}
+
 /// Validates a C config (the core's range checks) and returns its core configuration.
 pub fn validate(c: &EmLogInsConfig) -> Result<Config, ConfigError> {
     let core = c.to_core();

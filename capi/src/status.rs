@@ -15,7 +15,8 @@ pub enum EmLogInsStatus {
     EMLOG_INS_OK = 0,
     /// A required pointer argument is NULL.
     EMLOG_INS_ERROR_NULL_POINTER = 1,
-    /// The configuration is invalid: a parameter is not finite or outside its range.
+    /// The configuration is invalid: a parameter is not finite or outside its range
+    /// (`emlog_ins_config_validate()` writes a message naming the field).
     EMLOG_INS_ERROR_INVALID_CONFIG = 2,
     /// No parameter has the given name.
     EMLOG_INS_ERROR_UNKNOWN_PARAMETER = 3,
@@ -76,7 +77,7 @@ impl EmLogInsStatus {
             EMLOG_INS_OK => c"success",
             EMLOG_INS_ERROR_NULL_POINTER => c"a required pointer argument is NULL",
             EMLOG_INS_ERROR_INVALID_CONFIG => {
-                c"invalid configuration: a parameter is not finite or outside its range"
+                c"invalid configuration: a parameter is not finite or outside its range (emlog_ins_config_validate() names it)"
             }
             EMLOG_INS_ERROR_UNKNOWN_PARAMETER => c"no parameter has this name",
             EMLOG_INS_ERROR_NOT_FINITE => {
@@ -142,7 +143,7 @@ impl From<ConfigError> for Failure {
                 EMLOG_INS_ERROR_INVALID_CONFIG
             }
         };
-        Failure::new(status, e.to_string())
+        Failure::new(status, crate::config::c_message(&e))
     }
 }
 

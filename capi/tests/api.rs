@@ -285,7 +285,11 @@ fn bad_configs_are_refused_with_a_message_naming_the_parameter() {
                 EMLOG_INS_ERROR_INVALID_CONFIG
             );
             let m = text(msg.as_ptr());
-            assert!(m.contains(p.name), "{m}");
+            // The field in its C spelling, the parameter's dotted name, and its valid range.
+            let field = format!("EmLogInsConfig.{} ", p.name.replace('.', "_"));
+            assert!(m.starts_with(&field), "{m}");
+            assert!(m.contains(&format!("(the parameter {}: ", p.name)), "{m}");
+            assert!(m.contains(&format!("[{}, {}]", p.min, p.max)), "{m}");
             // A short buffer gets a truncated, NUL-terminated message.
             let mut short = [1 as c_char; 8];
             assert_eq!(
@@ -295,6 +299,27 @@ fn bad_configs_are_refused_with_a_message_naming_the_parameter() {
             assert_eq!(text(short.as_ptr()), m[..7]);
         }
     }
+    // The status's own message points to the function that names the field.
+    assert!(text(emlog_ins_status_message(
+        EMLOG_INS_ERROR_INVALID_CONFIG as i32
+    ))
+    .contains("emlog_ins_config_validate()"));
+    let mut c = emlog_ins_config_default();
+    c.init_latitude = 2.0;
+    let mut msg = [0 as c_char; 256];
+    assert_eq!(
+        unsafe { emlog_ins_config_validate(&c, msg.as_mut_ptr(), msg.len()) },
+        EMLOG_INS_ERROR_INVALID_CONFIG
+    );
+    assert_eq!(
+        text(msg.as_ptr()),
+        format!(
+            "EmLogInsConfig.init_latitude = 2 rad is outside [{min}, {max}] rad \
+             (the parameter init.latitude: initial geodetic latitude)",
+            min = -85f64.to_radians(),
+            max = 85f64.to_radians()
+        )
+    );
     let c = emlog_ins_config_default();
     let mut msg = [1 as c_char; 16];
     assert_eq!(

@@ -562,3 +562,38 @@ fn c_layout_is_the_rust_layout() {
         .collect();
     assert_eq!(c, rust);
 }
+
+/// The README's status table has one row per status, in code order, with its value
+/// (`| \`EMLOG_INS_...\` | N | ... |`), and says the one-hour limit of a step.
+#[test]
+fn readme_status_table_lists_every_status_and_the_step_limit() {
+    use emlog_ins::status::ALL_STATUSES;
+    let readme = read(&crate_dir().join("README.md"));
+    let rows: Vec<(String, i32)> = readme
+        .lines()
+        .filter_map(|l| {
+            let cells: Vec<&str> = l.split('|').map(str::trim).collect();
+            let name = cells
+                .get(1)?
+                .strip_prefix("`EMLOG_INS_")?
+                .strip_suffix('`')?;
+            if name.starts_with("KF_") {
+                return None;
+            }
+            Some((format!("EMLOG_INS_{name}"), cells.get(2)?.parse().ok()?))
+        })
+        .collect();
+    let statuses: Vec<(String, i32)> = ALL_STATUSES
+        .iter()
+        .map(|s| (format!("{s:?}"), *s as i32))
+        .collect();
+    assert_eq!(rows, statuses, "capi/README.md's status table");
+    let bad_step = readme
+        .lines()
+        .find(|l| l.starts_with("| `EMLOG_INS_ERROR_BAD_STEP` |"))
+        .expect("a BAD_STEP row");
+    assert!(
+        bad_step.contains("3600") && bad_step.contains("one-hour"),
+        "{bad_step}"
+    );
+}
