@@ -32,7 +32,8 @@ FMI_ERROR = 3
 TARGET = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
 FMU = TARGET / "fmu" / "EmLogIns.fmu"
 FMU3 = TARGET / "fmu" / "fmi3" / "EmLogIns.fmu"
-SO = TARGET / "release" / "libemlog_ins_fmu.so"
+#: The FMU's binary as shipped (tools/build-dist, called by tools/build-fmu).
+SO = TARGET / "x86_64-unknown-linux-gnu" / "dist" / "libemlog_ins_fmu.so"
 TOOLS = TARGET / "release" / "emlog-ins-tools"
 
 #: The paper's scenario: seed and duration of tools/run-paper.
