@@ -4,11 +4,13 @@
 //! in-process over the same CSV rows. Also runs the C example under valgrind (memcheck).
 //!
 //! The libraries are the ones `cargo test` builds for this crate (`libemlog_ins.a` and
-//! `libemlog_ins.so` in the `deps/` directory of the test executable).
+//! `libemlog_ins.so` in the `deps/` directory of the test executable). The shared library's
+//! SONAME is `libemlog_ins.so.N` (N the C API version), so the shared build links and runs
+//! through a scratch directory holding that name, as an installed prefix does.
 
 mod common;
 
-use emlog_ins::EmLogInsSolution;
+use emlog_ins::{EmLogInsSolution, EMLOG_INS_API_VERSION};
 use emlog_ins_core::config::{Config, PARAMETERS};
 use emlog_ins_core::solution::QUANTITIES;
 use emlog_ins_core::Filter;
@@ -144,7 +146,7 @@ fn compiler(var: &str, default: &str) -> String {
 enum Build {
     /// paper.c, linked with libemlog_ins.a.
     CStatic,
-    /// paper.c, linked with libemlog_ins.so (rpath to it).
+    /// paper.c, linked with libemlog_ins.so (through its SONAME, rpath to it).
     CShared,
     /// paper.cpp, linked with libemlog_ins.a.
     CppStatic,
@@ -177,10 +179,20 @@ fn build(dir: &Scratch, kind: Build, extra: &[&str]) -> PathBuf {
                 .args(["-lpthread", "-ldl", "-lm"]);
         }
         Build::CShared => {
+            // The library's SONAME: what the program records and its loader looks for.
+            let links = dir.path("lib");
+            std::fs::create_dir_all(&links).expect("scratch lib directory");
+            let soname = format!("libemlog_ins.so.{EMLOG_INS_API_VERSION}");
+            for name in [soname.as_str(), "libemlog_ins.so"] {
+                let link = links.join(name);
+                let _ = std::fs::remove_file(&link);
+                std::os::unix::fs::symlink(lib.join("libemlog_ins.so"), &link)
+                    .expect("link to the shared library");
+            }
             cmd.arg("-L")
-                .arg(&lib)
+                .arg(&links)
                 .arg("-lemlog_ins")
-                .arg(format!("-Wl,-rpath,{}", lib.display()))
+                .arg(format!("-Wl,-rpath,{}", links.display()))
                 .arg("-lm");
         }
     }
