@@ -24,10 +24,10 @@
 //! Carlo with a 0.03 m/s log shows rms(error/σ) of the scale factor ≈ 2.8 at 1500 s with the
 //! predicted speed, 1.0 with a constant one: `docs/results.md`).
 
-use crate::attitude::{dcm, dcm_times_vector_jacobian, Quat};
+use crate::attitude::{dcm, dcm_partials, dcm_times_vector_jacobian, Quat};
 use crate::earth;
-use crate::state::{CN, LB, M, N, PE, PN, Q0, SF, VN};
-use nalgebra::{SMatrix, Vector2, Vector3};
+use crate::state::{BGX, CN, LB, M, N, PE, PN, Q0, SF, VN};
+use nalgebra::{Matrix3, SMatrix, Vector2, Vector3};
 
 /// A 2×15 measurement matrix.
 pub type MatH = SMatrix<f64, M, N>;
@@ -94,6 +94,117 @@ pub fn log_measurement(
         h,
         r: 0.5 * (r + r.transpose()),
     }
+}
+
+/// Where the log's sensor sits and how the body turns: what the lever-arm term of
+/// [`installed_log_measurement`] needs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LeverArm {
+    /// Position of the log's sensor relative to the IMU, body axes `r^b` \[m\].
+    pub r_b: Vector3<f64>,
+    /// Compensated body rate `ω̂_ib^b` [rad/s] (gyro minus its estimated bias).
+    pub omega_ib_b: Vector3<f64>,
+    /// Earth rate `ω_ie^n` [rad/s] at the INS latitude.
+    pub omega_ie_n: Vector3<f64>,
+}
+
+/// The lateral (athwartships) reading of a dual-axis log.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LateralReading {
+    /// Lateral speed through the water at the log's position, body y (starboard) [m/s].
+    pub speed: f64,
+    /// Its white noise, 1σ per update [m/s].
+    pub sigma: f64,
+}
+
+/// The log measurement of an installed log: [`log_measurement`] with the lever arm `lever`
+/// (the log measures the water velocity at its own position `r`) and, for a dual-axis log,
+/// the lateral reading `lateral` in place of the zero-lateral-speed constraint.
+///
+/// # Model
+///
+/// The point `P` of the log's sensor is at `R + C_b^e r`; its velocity over ground is
+/// `V + C_b^n (ω_eb^b × r)` with `ω_eb^b = ω_ib^b − C_n^b ω_ie^n`, the body's rate relative
+/// to the Earth (the transport rate does not enter: `V` and the current are velocities
+/// relative to the Earth, not to the navigation frame). The water moves with the current `c`,
+/// so the log, along body x (and y), measures `w_P = C_n^b (V − c) + ω_eb^b × r`.
+///
+/// The filter predicts the body-axes water velocity at the IMU
+/// `w = [u_c, v_y, 0]ᵀ − M (ω̂_eb^b × r)`, with `u_c` the corrected forward reading,
+/// `v_y` the lateral reading (0 without one: the paper's constraint, which holds at the IMU,
+/// the vehicle's reference point) and `M = diag(1, m_y, 0)` the axes the log measures
+/// (`m_y = 1` with a lateral reading, else 0), and measures
+/// `z = V_INS^{N,E} − (C_b^n w)^{N,E} − ĉ`.
+///
+/// # Jacobian
+///
+/// With `d = w − [u_c, 0, 0]ᵀ` the part this function adds to [`log_measurement`]'s `z`, and
+/// the error states of [`crate::state`] (`δq` computed − true, the gyro residual
+/// `B_g = b_g − b̂_g`, so `ω̂_ib^b = ω_ib^b + B_g`):
+///
+/// - gyro bias: `∂z/∂B_g = −C M [r×]` (from `∂(ω × r)/∂ω = −[r×]`);
+/// - attitude: `∂z/∂δq_i = −(∂C/∂q_i) d − C M (((∂C/∂q_i)ᵀ ω_ie^n) × r)`, the rotation of `d`
+///   and the attitude dependence of the Earth-rate part of `ω_eb^b`;
+/// - the other columns are [`log_measurement`]'s (the lateral reading has no scale-factor or
+///   bias state: it is taken as calibrated).
+///
+/// Neglected: the gyro noise in `ω̂` (1σ ≈ 1e-5 rad/s per 50 Hz sample at the default noise,
+/// 3e-5 m/s at 3 m), and the latitude dependence of `ω_ie^n` (≈ 1e-11 m/s per metre of
+/// position error). With the lateral reading, `R`'s body-y variance is `σ_y²` instead of
+/// `σ_log²`. With `r = 0` and no lateral reading the result is [`log_measurement`]'s, bit for
+/// bit.
+#[allow(clippy::too_many_arguments)]
+pub fn installed_log_measurement(
+    v_n: &Vector3<f64>,
+    q_bn: &Quat,
+    log_speed: f64,
+    u_h: f64,
+    est: &LogEstimates,
+    sigma_log: f64,
+    lever: &LeverArm,
+    lateral: Option<&LateralReading>,
+) -> Measurement {
+    let mut m = log_measurement(v_n, q_bn, log_speed, u_h, est, sigma_log);
+    let has_lever = lever.r_b != Vector3::zeros();
+    if !has_lever && lateral.is_none() {
+        return m;
+    }
+    let c = dcm(q_bn);
+    let r = &lever.r_b;
+    let m_y = if lateral.is_some() { 1.0 } else { 0.0 };
+    let mask = Vector3::new(1.0, m_y, 0.0);
+    let omega_eb_b = lever.omega_ib_b - c.transpose() * lever.omega_ie_n;
+    let d = Vector3::new(0.0, lateral.map_or(0.0, |l| l.speed), 0.0)
+        - mask.component_mul(&omega_eb_b.cross(r));
+    let cd = c * d;
+    m.z[0] -= cd[0];
+    m.z[1] -= cd[1];
+    // Attitude: −(∂C/∂q_i) d − C M (((∂C/∂q_i)ᵀ ω_ie) × r).
+    let partials = dcm_partials(q_bn);
+    for (k, dc) in partials.iter().enumerate() {
+        let dw = mask.component_mul(&(dc.transpose() * lever.omega_ie_n).cross(r));
+        let col = dc * d + c * dw;
+        m.h[(0, Q0 + k)] -= col[0];
+        m.h[(1, Q0 + k)] -= col[1];
+    }
+    if has_lever {
+        // Gyro bias: −C M [r×].
+        let r_cross = r.cross_matrix();
+        let g = c * Matrix3::from_diagonal(&mask) * r_cross;
+        for i in 0..2 {
+            for k in 0..3 {
+                m.h[(i, BGX + k)] = -g[(i, k)];
+            }
+        }
+    }
+    if let Some(l) = lateral {
+        let one_s = 1.0 + est.scale_factor;
+        let c2 = c.fixed_view::<2, 2>(0, 0);
+        let dm = SMatrix::<f64, 2, 2>::new((sigma_log / one_s).powi(2), 0.0, 0.0, l.sigma.powi(2));
+        let rr = c2 * dm * c2.transpose();
+        m.r = 0.5 * (rr + rr.transpose());
+    }
+    m
 }
 
 /// A position fix (surface GNSS, USBL): geodetic latitude and longitude \[rad\] with a 1σ

@@ -9,7 +9,8 @@ use crate::earth::wrap_pi;
 use crate::filter::Filter;
 use crate::sim::rng::Rng;
 use crate::sim::{
-    draw_fixes, FixSchedule, SensorErrors, SensorSim, TrajectorySpec, Truth, TruthState,
+    draw_fixes, FixSchedule, LogInstallation, SensorErrors, SensorSim, TrajectorySpec, Truth,
+    TruthState, Turn,
 };
 use crate::solution::{
     quantities_of, Group, NavSolution, QuantitySpec, SigmaSolution, Solution, QUANTITIES,
@@ -221,6 +222,8 @@ pub struct McScenario {
     pub noise_seed: u64,
     /// The position fixes the filter is given: (time \[s\], fix), sorted by time.
     pub fixes: Vec<(f64, PositionFix)>,
+    /// How the simulated log is installed.
+    pub log_install: LogInstallation,
 }
 
 /// What a Monte Carlo scenario contains beyond the drawn sensor errors.
@@ -231,6 +234,12 @@ pub struct ScenarioOptions {
     pub sideslip_sigma: f64,
     /// Position-fix schedules (none: log only).
     pub fixes: Vec<FixSchedule>,
+    /// The trajectory's turns instead of the paper's two (none: the paper's).
+    pub turns: Option<Vec<Turn>>,
+    /// Lever arm of the simulated log: its sensor's position relative to the IMU, body axes
+    /// \[m\] (the filter's own `log.lever_arm_*` are in its configuration: set them to the
+    /// same values for a filter that knows the installation).
+    pub log_lever_arm: Vector3<f64>,
 }
 
 /// Seeds the fixes' noise stream from the sensor-noise seed (a stream of their own, so the
@@ -252,7 +261,11 @@ pub fn draw_scenario_with(
     options: &ScenarioOptions,
 ) -> McScenario {
     let mut rng = Rng::new(seed);
-    let spec = TrajectorySpec::paper(cfg, duration).with_disturbances(
+    let mut paper = TrajectorySpec::paper(cfg, duration);
+    if let Some(turns) = &options.turns {
+        paper.turns = turns.clone();
+    }
+    let spec = paper.with_disturbances(
         &mut rng,
         cfg.sigma0_current,
         cfg.current_correlation_distance,
@@ -286,6 +299,10 @@ pub fn draw_scenario_with(
         filter_cfg,
         noise_seed,
         fixes,
+        log_install: LogInstallation {
+            lever_arm_b: options.log_lever_arm,
+            lateral_noise: None,
+        },
     }
 }
 
@@ -300,7 +317,8 @@ pub fn run_scenario(
     let rate = 1.0 / cfg.imu_max_step;
     let every = (record_every * rate).round().max(1.0) as u64;
     let total = (duration * rate).round() as u64;
-    let sim = SensorSim::new(&sc.truth, sc.errors, rate, sc.noise_seed);
+    let sim = SensorSim::new(&sc.truth, sc.errors, rate, sc.noise_seed)
+        .with_log_installation(sc.log_install);
     let mut out = Vec::with_capacity((total / every) as usize + 1);
     out.push(mc_record(&filter, sc, 0.0));
     let mut fixes = sc.fixes.iter().peekable();

@@ -152,6 +152,9 @@ macro_rules! parameter_table {
             (imu_mount_roll, "imu.mount_roll", Angle, -::core::f64::consts::PI, ::core::f64::consts::PI, 0.0, "IMU mounting, roll: the rotation from the IMU's case axes (those of the imu.gyro and imu.accel inputs) to the vehicle body axes is yaw, then pitch, then roll, like the attitude's from NED to body"),
             (imu_mount_pitch, "imu.mount_pitch", Angle, -::core::f64::consts::FRAC_PI_2, ::core::f64::consts::FRAC_PI_2, 0.0, "IMU mounting, pitch of the case axes relative to the body axes (see imu.mount_roll)"),
             (imu_mount_yaw, "imu.mount_yaw", Angle, -::core::f64::consts::PI, ::core::f64::consts::PI, 0.0, "IMU mounting, yaw of the case axes relative to the body axes, positive from body x towards body y (see imu.mount_roll)"),
+            (log_lever_arm_x, "log.lever_arm_x", Length, -100.0, 100.0, 0.0, "position of the log's sensor relative to the IMU, body x (forward); the log measures the water velocity at its own position, omega_eb^b x r included"),
+            (log_lever_arm_y, "log.lever_arm_y", Length, -100.0, 100.0, 0.0, "position of the log's sensor relative to the IMU, body y (starboard)"),
+            (log_lever_arm_z, "log.lever_arm_z", Length, -100.0, 100.0, 0.0, "position of the log's sensor relative to the IMU, body z (down)"),
         }
     };
 }

@@ -212,7 +212,7 @@ fn jacobian_h_matches_finite_differences_of_the_log_measurement() {
                         &format!("{name} H[{i},{}]", STATES[j].name),
                         m.h[(i, j)],
                         fd[i],
-                        10.0,
+                        1e-15 * 10.0 / 1e-6,
                     );
                 }
             }
@@ -271,4 +271,160 @@ fn jacobian_h_of_a_position_fix_matches_finite_differences() {
         }
         assert_eq!(m.r, nalgebra::Matrix2::identity() * 25.0);
     }
+}
+
+/// The installed log (lever arm `r`, optionally a lateral reading of noise `lateral`) as a
+/// function of the error state, about a truth written here independently of the filter: the
+/// log's sensor at `r` moves through the water with `[u, sideslip, 0] + ω_eb^b × r` (body
+/// axes, `ω_eb^b = ω_ib^b − C_n^b ω_ie^n`), the forward reading is `(1+s)` times its x
+/// component plus `b`, the lateral reading its y component; the compensated gyro is the true
+/// rate plus the residual `B_g`.
+#[allow(clippy::too_many_arguments)]
+fn installed_measurement(
+    nom: &Nominal,
+    s: f64,
+    b: f64,
+    c: Vector2<f64>,
+    sideslip: f64,
+    r: &Vector3<f64>,
+    lateral: Option<f64>,
+    x: &X,
+) -> emlog_ins_core::aiding::Measurement {
+    use emlog_ins_core::aiding::{installed_log_measurement, LateralReading, LeverArm};
+    let u = 4.572;
+    let c_true = dcm(&nom.q_bn);
+    let omega_ie_n = emlog_ins_core::earth::omega_ie_n(nom.lat);
+    let omega_eb_b = nom.omega_ib_b - c_true.transpose() * omega_ie_n;
+    let w_p = Vector3::new(u, sideslip, 0.0) + omega_eb_b.cross(r);
+    let v_true = c_true * Vector3::new(u, sideslip, 0.0) + Vector3::new(c[0], c[1], 0.0);
+    let v_ins = v_true + Vector3::new(x[VN], x[VE], 0.0);
+    let q_ins = nom.q_bn + Quat::new(x[Q0], x[Q0 + 1], x[Q0 + 2], x[Q0 + 3]);
+    let est = LogEstimates {
+        scale_factor: s - x[SF],
+        bias: b - x[LB],
+        current: c - Vector2::new(x[CN], x[CE]),
+    };
+    let lever = LeverArm {
+        r_b: *r,
+        omega_ib_b: nom.omega_ib_b + Vector3::new(x[BGX], x[BGY], x[BGZ]),
+        omega_ie_n,
+    };
+    let reading = lateral.map(|sigma| LateralReading {
+        speed: w_p[1],
+        sigma,
+    });
+    let log = (1.0 + s) * w_p[0] + b;
+    installed_log_measurement(
+        &v_ins,
+        &q_ins,
+        log,
+        w_p[0],
+        &est,
+        0.3,
+        &lever,
+        reading.as_ref(),
+    )
+}
+
+#[test]
+fn jacobian_h_of_the_installed_log_matches_finite_differences() {
+    let mut points = nominal_points();
+    // A fast manoeuvre, where ω × r is large.
+    let mut fast = points[5].1;
+    fast.omega_ib_b = Vector3::new(0.03, -0.02, 0.05);
+    points.push(("fast".into(), fast));
+    let r = Vector3::new(-3.0, 1.5, 1.0);
+    let mut checked = 0;
+    for (name, nom) in points {
+        for (s, b, c, sideslip) in [
+            (0.0, 0.0, Vector2::zeros(), 0.0),
+            (0.04, -0.2, Vector2::new(0.3, -0.5), 0.25),
+        ] {
+            for lateral in [None, Some(0.1)] {
+                let z_of = |x: &X| installed_measurement(&nom, s, b, c, sideslip, &r, lateral, x);
+                let x0 = X::zeros();
+                let m = z_of(&x0);
+                // The filter's prediction is the truth: z = 0 at zero error (with a sideslip
+                // only when the log measures it).
+                if lateral.is_some() || sideslip == 0.0 {
+                    assert!(m.z.norm() < 1e-12, "{name}: z = {} at the truth", m.z);
+                }
+                for j in 0..N {
+                    let h = 1e-6;
+                    let mut xp = X::zeros();
+                    let mut xm = X::zeros();
+                    xp[j] = h;
+                    xm[j] = -h;
+                    let fd = (z_of(&xp).z - z_of(&xm).z) / (2.0 * h);
+                    for i in 0..2 {
+                        check_close(
+                            &format!("{name} lateral {lateral:?} H[{i},{}]", STATES[j].name),
+                            m.h[(i, j)],
+                            fd[i],
+                            1e-15 * 10.0 / h,
+                        );
+                        if m.h[(i, j)] != 0.0 {
+                            checked += 1;
+                        }
+                    }
+                }
+                // The gyro-bias columns are the lever arm's: non-zero.
+                assert!(m.h.fixed_view::<2, 3>(0, BGX).norm() > 1.0, "{name}");
+            }
+        }
+    }
+    assert!(checked > 100, "{checked}");
+}
+
+#[test]
+fn the_installed_log_without_lever_arm_or_lateral_reading_is_the_paper_measurement() {
+    use emlog_ins_core::aiding::{installed_log_measurement, LeverArm};
+    for (name, nom) in nominal_points() {
+        let est = LogEstimates {
+            scale_factor: 0.03,
+            bias: 0.1,
+            current: Vector2::new(0.2, -0.1),
+        };
+        let lever = LeverArm {
+            r_b: Vector3::zeros(),
+            omega_ib_b: nom.omega_ib_b,
+            omega_ie_n: emlog_ins_core::earth::omega_ie_n(nom.lat),
+        };
+        let a = log_measurement(&nom.v_n, &nom.q_bn, 4.6, 4.5, &est, 0.3);
+        let b = installed_log_measurement(&nom.v_n, &nom.q_bn, 4.6, 4.5, &est, 0.3, &lever, None);
+        assert_eq!(a, b, "{name}");
+    }
+}
+
+#[test]
+fn the_lateral_reading_has_its_own_noise_in_r() {
+    use emlog_ins_core::aiding::{installed_log_measurement, LateralReading, LeverArm};
+    let (_, nom) = nominal_points().remove(2);
+    let est = LogEstimates {
+        scale_factor: 0.0,
+        bias: 0.0,
+        current: Vector2::zeros(),
+    };
+    let lever = LeverArm {
+        r_b: Vector3::zeros(),
+        omega_ib_b: nom.omega_ib_b,
+        omega_ie_n: emlog_ins_core::earth::omega_ie_n(nom.lat),
+    };
+    let lat = LateralReading {
+        speed: 0.0,
+        sigma: 0.05,
+    };
+    let m = installed_log_measurement(
+        &nom.v_n,
+        &nom.q_bn,
+        4.572,
+        4.572,
+        &est,
+        0.3,
+        &lever,
+        Some(&lat),
+    );
+    let c = dcm(&nom.q_bn).fixed_view::<2, 2>(0, 0).into_owned();
+    let want = c * nalgebra::Matrix2::new(0.09, 0.0, 0.0, 0.0025) * c.transpose();
+    assert!((m.r - want).norm() < 1e-15, "{} vs {want}", m.r);
 }

@@ -48,8 +48,10 @@
  * incompatible change; compare it with `emlog_ins_api_version()` at run time, or use
  * `EMLOG_INS_CHECK_ABI()`. Version 2: the position states (sigmas and fix counters in the
  * solution, `sigma0_position` and `fix_gate` in the configuration) and `emlog_ins_fix`.
+ * Version 3: the IMU's mounting (`imu_mount_roll`, `_pitch`, `_yaw`) and the log's lever arm
+ * (`log_lever_arm_x`, `_y`, `_z`) appended to the configuration.
  */
-#define EMLOG_INS_API_VERSION 2
+#define EMLOG_INS_API_VERSION 3
 
 /**
  * `kf.status`: normal operation, the last scheduled update was applied.
@@ -342,6 +344,22 @@ typedef struct EmLogInsConfig {
      * from body x towards body y (see imu.mount_roll) [rad], in [-180 deg, 180 deg].
      */
     double imu_mount_yaw;
+    /**
+     * `log.lever_arm_x`: position of the log's sensor relative to the IMU, body x (forward); the
+     * log measures the water velocity at its own position, omega_eb^b x r included [m], in
+     * [-100, 100].
+     */
+    double log_lever_arm_x;
+    /**
+     * `log.lever_arm_y`: position of the log's sensor relative to the IMU, body y (starboard)
+     * [m], in [-100, 100].
+     */
+    double log_lever_arm_y;
+    /**
+     * `log.lever_arm_z`: position of the log's sensor relative to the IMU, body z (down) [m], in
+     * [-100, 100].
+     */
+    double log_lever_arm_z;
 } EmLogInsConfig;
 
 /**

@@ -43,7 +43,9 @@ use EmLogInsStatus::*;
 /// incompatible change; compare it with `emlog_ins_api_version()` at run time, or use
 /// `EMLOG_INS_CHECK_ABI()`. Version 2: the position states (sigmas and fix counters in the
 /// solution, `sigma0_position` and `fix_gate` in the configuration) and `emlog_ins_fix`.
-pub const EMLOG_INS_API_VERSION: u32 = 2;
+/// Version 3: the IMU's mounting (`imu_mount_roll`, `_pitch`, `_yaw`) and the log's lever arm
+/// (`log_lever_arm_x`, `_y`, `_z`) appended to the configuration.
+pub const EMLOG_INS_API_VERSION: u32 = 3;
 
 /// `kf.status`: normal operation, the last scheduled update was applied.
 pub const EMLOG_INS_KF_STATUS_NORMAL: i32 = 0;

@@ -11,8 +11,10 @@ use std::fmt;
 // State serialisation.
 
 const MAGIC: &[u8; 4] = b"EMLI";
-/// The format version: 2 since the position states and fixes (version 1 had 15 states).
-pub const FORMAT_VERSION: u32 = 2;
+/// The format version: 2 since the position states and fixes (version 1 had 15 states); 3
+/// since the IMU's mounting and the log's lever arm (`imu.mount_*`, `log.lever_arm_*`, six
+/// more configuration words).
+pub const FORMAT_VERSION: u32 = 3;
 
 /// A byte string that is not a filter state.
 #[derive(Clone, Debug, PartialEq, Eq)]

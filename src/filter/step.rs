@@ -290,7 +290,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             self.accumulate(h, &w, &f, log_speed, log_valid);
             remaining -= h;
             if reach {
-                self.grid_point(log_speed, log_valid);
+                self.grid_point(log_speed, log_valid, &w);
             }
         }
     }
@@ -331,8 +331,9 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
     }
 
     /// Covariance propagation over the grid interval just completed, then the log update if
-    /// one is due.
-    fn grid_point(&mut self, log_speed: f64, log_valid: bool) {
+    /// one is due (`omega_ib_b`: the compensated body rate of the sub-step that reached the
+    /// grid point, for the log's lever arm).
+    fn grid_point(&mut self, log_speed: f64, log_valid: bool, omega_ib_b: &Vector3<f64>) {
         self.propagate_covariance();
         self.grid_index += 1;
         self.acc_dt = 0.0;
@@ -348,7 +349,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         if update_due {
             let repaired = self.kf.status == KF_STATUS_REPAIRED;
             let status = if log_valid {
-                self.log_update(log_speed)
+                self.log_update(log_speed, omega_ib_b)
             } else {
                 KF_STATUS_COASTING
             };

@@ -5,7 +5,8 @@ use super::health::project_norm_direction;
 use super::inputs::{nav_in_domain, InputError, MAX_LATITUDE};
 use super::Filter;
 use crate::aiding::{
-    log_measurement, position_fix_measurement, LogEstimates, Measurement, PositionFix,
+    installed_log_measurement, position_fix_measurement, LeverArm, LogEstimates, Measurement,
+    PositionFix,
 };
 use crate::earth;
 use crate::kalman::{self, Gain, VecN};
@@ -67,21 +68,39 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         (raw - self.est.log_bias) / (1.0 + self.est.log_scale_factor)
     }
 
-    /// The gated log update; returns the `KF_STATUS_*` outcome.
-    pub(super) fn log_update(&mut self, log_speed: f64) -> i32 {
+    /// The log's lever arm `r^b` \[m\] (`log.lever_arm_x`, `_y`, `_z`).
+    pub fn lever_arm(&self) -> Vector3<f64> {
+        Vector3::new(
+            self.cfg.log_lever_arm_x,
+            self.cfg.log_lever_arm_y,
+            self.cfg.log_lever_arm_z,
+        )
+    }
+
+    /// The gated log update with the compensated body rate `omega_ib_b` [rad/s] of the
+    /// sub-step that reached the update (for the lever arm, [`installed_log_measurement`]);
+    /// returns the `KF_STATUS_*` outcome.
+    pub(super) fn log_update(&mut self, log_speed: f64, omega_ib_b: &Vector3<f64>) -> i32 {
         let est = LogEstimates {
             scale_factor: self.est.log_scale_factor,
             bias: self.est.log_bias,
             current: self.est.current,
         };
         let u_h = self.speed_through_water();
-        let m = log_measurement(
+        let lever = LeverArm {
+            r_b: self.lever_arm(),
+            omega_ib_b: *omega_ib_b,
+            omega_ie_n: earth::omega_ie_n(self.nav.lat),
+        };
+        let m = installed_log_measurement(
             &self.nav.v_n,
             &self.nav.q_bn,
             log_speed,
             u_h,
             &est,
             self.cfg.noise_log,
+            &lever,
+            None,
         );
         // The gain first: the posterior covariance is formed only for an accepted innovation.
         let Some(mut u) = kalman::gain(&self.p, &m.z, &m.h, &m.r) else {

@@ -172,6 +172,35 @@ impl TrajectorySpec {
     }
 }
 
+impl TrajectorySpec {
+    /// Adds the sideslip of a turn about a pivot point `pivot_x` \[m\] ahead of the IMU
+    /// (body x): in a turn at rate ψ̇ the lateral speed through the water at the IMU is
+    /// `−pivot_x·ψ̇` (the stern slides out of the turn). Sampled with the existing sideslip on
+    /// knots 1 s apart (the turn rate changes at whole seconds), so it builds up over the
+    /// second before a turn and decays over the second before its end.
+    pub fn with_turn_sideslip(mut self, pivot_x: f64) -> Self {
+        if pivot_x == 0.0 {
+            return self;
+        }
+        let probe = Truth::new(TrajectorySpec {
+            duration: 0.0,
+            ..self.clone()
+        });
+        let n = self.duration.ceil() as usize + 2;
+        let values = (0..n)
+            .map(|k| {
+                let t = k as f64;
+                self.sideslip.value(t) - pivot_x * probe.heading_and_rate(t).1
+            })
+            .collect();
+        self.sideslip = KnotSeries {
+            spacing: 1.0,
+            values,
+        };
+        self
+    }
+}
+
 /// The true state at one time.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TruthState {
@@ -332,6 +361,27 @@ impl Truth {
         }
     }
 
+    /// The body's true rate relative to the Earth ω_eb^b [rad/s] at `t`: the turn rate
+    /// plus the transport rate (the truth is level, so `ω_nb^b = [0, 0, ψ̇]`).
+    pub fn omega_eb_b(&self, t: f64) -> Vector3<f64> {
+        let (lat, _) = self.position(t);
+        let (v, _) = self.velocity_and_accel(t);
+        let (psi, rate) = self.heading_and_rate(t);
+        let c_nb = dcm(&quat_from_euler(&Vector3::new(0.0, 0.0, psi))).transpose();
+        c_nb * earth::omega_en_n(lat, self.spec.h, &v) + Vector3::new(0.0, 0.0, rate)
+    }
+
+    /// The true velocity through the water, body axes [m/s], at `t` of the body point
+    /// `r_b` \[m\] (relative to the IMU): `[u, v_s(t), 0]ᵀ + ω_eb^b × r_b`.
+    pub fn water_velocity_b(&self, t: f64, r_b: &Vector3<f64>) -> Vector3<f64> {
+        let w = Vector3::new(self.spec.speed, self.spec.sideslip.value(t), 0.0);
+        if *r_b == Vector3::zeros() {
+            w
+        } else {
+            w + self.omega_eb_b(t).cross(r_b)
+        }
+    }
+
     /// True body rate ω_ib^b [rad/s] and specific force f^b [m/s²] at `t`.
     pub fn imu(&self, t: f64) -> (Vector3<f64>, Vector3<f64>) {
         let (lat, _) = self.position(t);
@@ -414,6 +464,18 @@ impl SensorErrors {
     }
 }
 
+/// How the simulated log is installed: where its sensor is, and whether it also measures
+/// the lateral speed (a dual-axis log).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct LogInstallation {
+    /// Position of the log's sensor relative to the IMU, body axes \[m\]: the log reads the
+    /// water velocity at that point ([`Truth::water_velocity_b`]).
+    pub lever_arm_b: Vector3<f64>,
+    /// A dual-axis log: the 1σ white noise of its lateral reading per sample [m/s] (no
+    /// scale factor or bias on the lateral axis); `None`: a single-axis log.
+    pub lateral_noise: Option<f64>,
+}
+
 /// One simulated input sample, held over `[t, t + dt]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sample {
@@ -429,6 +491,10 @@ pub struct Sample {
     pub log_speed: f64,
     /// Whether the log reading is valid.
     pub log_valid: bool,
+    /// Lateral (athwartships, body y) log reading [m/s]; 0 for a single-axis log.
+    pub log_speed_lateral: f64,
+    /// Whether the lateral reading is valid (a dual-axis log).
+    pub log_lateral_valid: bool,
 }
 
 impl Sample {
@@ -454,10 +520,12 @@ pub struct SensorSim<'a> {
     rng: Rng,
     dt: f64,
     k: u64,
+    install: LogInstallation,
 }
 
 impl<'a> SensorSim<'a> {
-    /// A simulator sampling at `rate` \[Hz\] with noise seeded by `seed`.
+    /// A simulator sampling at `rate` \[Hz\] with noise seeded by `seed`, its log a
+    /// single-axis log at the IMU.
     pub fn new(truth: &'a Truth, errors: SensorErrors, rate: f64, seed: u64) -> Self {
         SensorSim {
             truth,
@@ -465,7 +533,15 @@ impl<'a> SensorSim<'a> {
             rng: Rng::new(seed),
             dt: 1.0 / rate,
             k: 0,
+            install: LogInstallation::default(),
         }
+    }
+
+    /// The same simulator with its log installed as `install` (at the default, a
+    /// single-axis log at the IMU, the samples are [`SensorSim::new`]'s, bit for bit).
+    pub fn with_log_installation(mut self, install: LogInstallation) -> Self {
+        self.install = install;
+        self
     }
 }
 
@@ -497,13 +573,27 @@ impl Iterator for SensorSim<'_> {
                     0.0
                 };
         }
-        let u = self.truth.spec().speed;
+        // The water velocity at the log's sensor, mid-sample (a sample never straddles a
+        // change of the turn rate: those are at whole seconds).
+        let ins = self.install;
+        let w_log = if ins.lever_arm_b == Vector3::zeros() && ins.lateral_noise.is_none() {
+            Vector3::new(self.truth.spec().speed, 0.0, 0.0)
+        } else {
+            self.truth
+                .water_velocity_b(0.5 * (t0 + t1), &ins.lever_arm_b)
+        };
+        let u = w_log[0];
         let noise = if e.log_noise > 0.0 {
             e.log_noise * self.rng.normal()
         } else {
             0.0
         };
         let log_speed = (1.0 + e.log_scale_factor) * u + e.log_bias + noise;
+        let (log_speed_lateral, log_lateral_valid) = match ins.lateral_noise {
+            Some(sigma) if sigma > 0.0 => (w_log[1] + sigma * self.rng.normal(), true),
+            Some(_) => (w_log[1], true),
+            None => (0.0, false),
+        };
         Some(Sample {
             t: t0,
             dt: t1 - t0,
@@ -511,6 +601,8 @@ impl Iterator for SensorSim<'_> {
             accel,
             log_speed,
             log_valid: true,
+            log_speed_lateral,
+            log_lateral_valid,
         })
     }
 }

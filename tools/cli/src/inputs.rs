@@ -167,6 +167,8 @@ pub fn read(path: &Path) -> Result<Vec<Row>, InputsError> {
             accel: [v[5], v[6], v[7]],
             log_speed: v[8],
             log_valid: v[9] != 0.0,
+            log_speed_lateral: 0.0,
+            log_lateral_valid: false,
         };
         let (fix, fix_valid) = if with_fix {
             let fix = PositionFix {
@@ -222,6 +224,8 @@ mod tests {
             accel: [0.01, -0.02, -9.80665],
             log_speed: 4.572,
             log_valid: true,
+            log_speed_lateral: 0.0,
+            log_lateral_valid: false,
         };
         let path = file("round_trip.csv", "");
         let mut out = CsvOut::create(&path, columns()).unwrap();
@@ -306,6 +310,8 @@ mod tests {
             accel: [0.0, 0.0, -9.80665],
             log_speed: 4.5,
             log_valid: true,
+            log_speed_lateral: 0.0,
+            log_lateral_valid: false,
         };
         let fix = PositionFix {
             latitude: 0.6457718232379019,

@@ -47,6 +47,7 @@ pub fn run(args: &MontecarloArgs) -> Result<()> {
         options: ScenarioOptions {
             sideslip_sigma: args.sideslip,
             fixes: args.fixes.schedules()?,
+            ..ScenarioOptions::default()
         },
     };
     ensure!(settings.runs >= 2, "--runs must be at least 2");
