@@ -40,6 +40,30 @@ pub enum Quantity {
     Ratio,
     /// Time \[s\].
     Time,
+    /// A count or a code (an Integer parameter or output), dimensionless.
+    Count,
+}
+
+/// The value type of a parameter: what [`Config`] stores, what the FMU declares
+/// (`Real`/`Float64` or `Integer`/`Int32`) and what the C config holds (`double` or `int32_t`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ParamType {
+    /// A real number (`f64`).
+    Real,
+    /// An integer (`i32`); its accessors carry it as an exactly representable `f64`.
+    Integer,
+}
+
+/// When a parameter may change.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ParamVariability {
+    /// Fixed once the filter is built.
+    Fixed,
+    /// May change between steps of a running filter ([`crate::Filter::set_tunable`]; the
+    /// FMU's `variability="tunable"`): the new value is used from the next time the filter
+    /// reads it (the next covariance propagation for the noise densities, the next update for
+    /// the log noise and the gate).
+    Tunable,
 }
 
 /// One parameter: name, unit, description, range and accessors into [`Config`].
@@ -47,17 +71,22 @@ pub enum Quantity {
 pub struct ParamSpec {
     /// Dotted name (`init.latitude`), shared by the CLI, the FMU and (with `_`) the C ABI.
     pub name: &'static str,
+    /// Value type.
+    pub ty: ParamType,
     /// Physical quantity (SI unit).
     pub quantity: Quantity,
+    /// Fixed or tunable.
+    pub variability: ParamVariability,
     /// One-line description.
     pub description: &'static str,
     /// Smallest valid value (inclusive).
     pub min: f64,
     /// Largest valid value (inclusive).
     pub max: f64,
-    /// Reads the field.
+    /// Reads the field (an Integer exactly, as `f64`).
     pub get: fn(&Config) -> f64,
-    /// Writes the field.
+    /// Writes the field, unchecked (an Integer parameter takes `value as i32`, saturating;
+    /// [`ParamSpec::assign`] refuses a value that is not an integer).
     pub set: fn(&mut Config, f64),
 }
 
@@ -78,6 +107,28 @@ impl ParamSpec {
     pub fn default_value(&self) -> f64 {
         (self.get)(&Config::default())
     }
+
+    /// Whether the parameter may change between steps of a running filter.
+    pub fn is_tunable(&self) -> bool {
+        self.variability == ParamVariability::Tunable
+    }
+
+    /// Writes the field, refusing for an Integer parameter a value that is not an integer
+    /// representable as `i32` (no range check: [`Config::validate`] does that).
+    pub fn assign(&self, c: &mut Config, value: f64) -> Result<(), ConfigError> {
+        if self.ty == ParamType::Integer
+            && !(value.fract() == 0.0
+                && value >= f64::from(i32::MIN)
+                && value <= f64::from(i32::MAX))
+        {
+            return Err(ConfigError::NotInteger {
+                name: self.name,
+                value,
+            });
+        }
+        (self.set)(c, value);
+        Ok(())
+    }
 }
 
 impl Quantity {
@@ -93,6 +144,7 @@ impl Quantity {
             Quantity::RateDensity => "rad/s/sqrt(Hz)",
             Quantity::Ratio => "1",
             Quantity::Time => "s",
+            Quantity::Count => "1",
         }
     }
 }
@@ -107,68 +159,121 @@ pub const CHI2_2DOF_999: f64 = 13.815_510_557_964_274;
 /// [`PARAMETERS`] and the C library's `EmLogInsConfig` are written: calls the macro
 /// `$callback` with one row per parameter, in the fixed order of [`PARAMETERS`],
 ///
-/// `(field, "dotted.name", Quantity, min, max, default, "description"),`
+/// `(field, "dotted.name", Type, Quantity, variability, min, max, default, "description"),`
 ///
-/// where `field` is the dotted name with `_` for `.`, `Quantity` a variant of [`Quantity`],
-/// and `min`, `max` and `default` SI values (expressions of this crate).
+/// where `field` is the dotted name with `_` for `.`, `Type` a variant of [`ParamType`]
+/// (`Real`: the field is an `f64`; `Integer`: an `i32`), `Quantity` a variant of
+/// [`Quantity`], `variability` `fixed` or `tunable` ([`ParamVariability`]), and `min`, `max`
+/// and `default` SI values of the type (expressions of this crate). The helper macros
+/// [`param_type!`](crate::param_type) (the Rust type of a `Type`) and
+/// [`param_to_f64!`](crate::param_to_f64) (a value as `f64`) let the table's users
+/// write their fields.
 #[macro_export]
 #[rustfmt::skip]
 macro_rules! parameter_table {
     ($callback:ident) => {
         $callback! {
-            (init_latitude, "init.latitude", Angle, -85.0 * $crate::units::DEG, 85.0 * $crate::units::DEG, 37.0 * $crate::units::DEG, "initial geodetic latitude"),
-            (init_longitude, "init.longitude", Angle, -::core::f64::consts::PI, ::core::f64::consts::PI, 127.0 * $crate::units::DEG, "initial longitude"),
-            (init_height, "init.height", Length, -12_000.0, 10_000.0, 0.0, "initial (and held) height above the WGS-84 ellipsoid, negative below the surface"),
-            (init_v_north, "init.v_north", Velocity, -100.0, 100.0, 15.0 * $crate::units::FOOT, "initial north velocity of the INS"),
-            (init_v_east, "init.v_east", Velocity, -100.0, 100.0, 0.0, "initial east velocity of the INS"),
-            (init_roll, "init.roll", Angle, -::core::f64::consts::PI, ::core::f64::consts::PI, 0.0, "initial roll of the INS solution (includes the misalignment to be removed)"),
-            (init_pitch, "init.pitch", Angle, -85.0 * $crate::units::DEG, 85.0 * $crate::units::DEG, 0.0, "initial pitch of the INS solution (includes the misalignment to be removed)"),
-            (init_heading, "init.heading", Angle, -::core::f64::consts::PI, ::core::f64::consts::PI, 0.0, "initial heading of the INS solution, from north, positive east (includes the misalignment to be removed)"),
-            (sigma0_velocity, "sigma0.velocity", Velocity, 0.0, 100.0, 0.0, "initial 1-sigma of the north and east velocity errors"),
-            (sigma0_roll, "sigma0.roll", Angle, 0.0, 30.0 * $crate::units::DEG, 1.0 * $crate::units::DEG, "initial 1-sigma of the roll error"),
-            (sigma0_pitch, "sigma0.pitch", Angle, 0.0, 30.0 * $crate::units::DEG, 1.0 * $crate::units::DEG, "initial 1-sigma of the pitch error"),
-            (sigma0_heading, "sigma0.heading", Angle, 0.0, ::core::f64::consts::PI, 5.0 * $crate::units::DEG, "initial 1-sigma of the heading error"),
-            (sigma0_accel_bias, "sigma0.accel_bias", Acceleration, 0.0, 10.0, 6e-4 * $crate::units::G0, "initial 1-sigma of the accelerometer bias, body x and y"),
-            (sigma0_gyro_bias, "sigma0.gyro_bias", AngularRate, 0.0, 0.1, 4.0 * $crate::units::DEG_PER_HOUR, "initial 1-sigma of the gyro bias, body x, y and z"),
-            (sigma0_log_scale_factor, "sigma0.log_scale_factor", Ratio, 0.0, 0.5, 0.05, "initial 1-sigma of the log scale-factor error"),
-            (sigma0_log_bias, "sigma0.log_bias", Velocity, 0.0, 10.0, 1.0 * $crate::units::FOOT, "initial 1-sigma of the log bias"),
-            (sigma0_current, "sigma0.current", Velocity, 0.0, 10.0, 2.0 * $crate::units::FOOT, "initial and stationary 1-sigma of the sea current, north and east"),
-            (noise_accel, "noise.accel", AccelDensity, 0.0, 1.0, 3e-5 * $crate::units::G0, "accelerometer white-noise density, each body axis"),
-            (noise_gyro, "noise.gyro", RateDensity, 0.0, 0.01, 0.3 * $crate::units::DEG_PER_HOUR, "gyro white-noise density, each body axis"),
-            (noise_log, "noise.log", Velocity, 1e-4, 10.0, 1.0 * $crate::units::FOOT, "log white noise, 1-sigma per update per body axis (forward and lateral)"),
-            (current_correlation_distance, "current.correlation_distance", Length, 1.0, 1e8, 20_000.0, "correlation distance d of the sea current, tau = d/v"),
-            (current_min_speed, "current.min_speed", Velocity, 1e-3, 100.0, 0.5, "speed floor in tau = d/max(v, floor) as the log speed goes to zero"),
-            (kf_period, "kf.period", Time, 0.01, 3600.0, 3.0, "Kalman update period (log measurement)"),
-            (kf_gate, "kf.gate", Ratio, 0.1, 1e6, $crate::config::CHI2_2DOF_999, "innovation gate on the NIS (chi-square, 2 dof): an update whose NIS exceeds it is rejected; default the 99.9 % point"),
-            (kf_recovery_gate, "kf.recovery_gate", Ratio, 0.1, 1e6, $crate::config::CHI2_2DOF_95, "NIS below which an update ends a run of rejections (hysteresis); default the 95 % point"),
-            (kf_max_rejections, "kf.max_rejections", Ratio, 1.0, 1e6, 20.0, "consecutive rejections after which the log-bias and current variances are re-inflated to their initial values and the update retried"),
-            (log_smoothing_time, "log.smoothing_time", Time, 0.01, 1e5, 30.0, "time constant of the low-pass filter on the log reading that linearises H and sets tau"),
-            (imu_max_step, "imu.max_step", Time, 1e-4, 1.0, 0.02, "largest mechanization sub-step"),
-            (imu_max_gyro, "imu.max_gyro", AngularRate, 1e-3, 1e3, 10.0, "largest plausible gyro sample per axis; larger samples are rejected"),
-            (imu_max_accel, "imu.max_accel", Acceleration, 1.0, 1e4, 160.0, "largest plausible accelerometer sample per axis; larger samples are rejected"),
-            (log_max_speed, "log.max_speed", Velocity, 0.1, 1e3, 50.0, "largest plausible log reading in magnitude; larger readings are rejected"),
-            (sigma0_position, "sigma0.position", Length, 0.0, 1e5, 0.0, "initial 1-sigma of the north and east position errors"),
-            (fix_gate, "fix.gate", Ratio, 0.1, 1e6, $crate::config::CHI2_2DOF_999, "gate on the NIS of a position fix (chi-square, 2 dof): a fix whose NIS exceeds it is refused; default the 99.9 % point"),
-            (imu_mount_roll, "imu.mount_roll", Angle, -::core::f64::consts::PI, ::core::f64::consts::PI, 0.0, "IMU mounting, roll: the rotation from the IMU's case axes (those of the imu.gyro and imu.accel inputs) to the vehicle body axes is yaw, then pitch, then roll, like the attitude's from NED to body"),
-            (imu_mount_pitch, "imu.mount_pitch", Angle, -::core::f64::consts::FRAC_PI_2, ::core::f64::consts::FRAC_PI_2, 0.0, "IMU mounting, pitch of the case axes relative to the body axes (see imu.mount_roll)"),
-            (imu_mount_yaw, "imu.mount_yaw", Angle, -::core::f64::consts::PI, ::core::f64::consts::PI, 0.0, "IMU mounting, yaw of the case axes relative to the body axes, positive from body x towards body y (see imu.mount_roll)"),
-            (log_lever_arm_x, "log.lever_arm_x", Length, -100.0, 100.0, 0.0, "position of the log's sensor relative to the IMU, body x (forward); the log measures the water velocity at its own position, omega_eb^b x r included"),
-            (log_lever_arm_y, "log.lever_arm_y", Length, -100.0, 100.0, 0.0, "position of the log's sensor relative to the IMU, body y (starboard)"),
-            (log_lever_arm_z, "log.lever_arm_z", Length, -100.0, 100.0, 0.0, "position of the log's sensor relative to the IMU, body z (down)"),
+            (init_latitude, "init.latitude", Real, Angle, fixed, -85.0 * $crate::units::DEG, 85.0 * $crate::units::DEG, 37.0 * $crate::units::DEG, "initial geodetic latitude"),
+            (init_longitude, "init.longitude", Real, Angle, fixed, -::core::f64::consts::PI, ::core::f64::consts::PI, 127.0 * $crate::units::DEG, "initial longitude"),
+            (init_height, "init.height", Real, Length, fixed, -12_000.0, 10_000.0, 0.0, "initial (and held) height above the WGS-84 ellipsoid, negative below the surface"),
+            (init_v_north, "init.v_north", Real, Velocity, fixed, -100.0, 100.0, 15.0 * $crate::units::FOOT, "initial north velocity of the INS"),
+            (init_v_east, "init.v_east", Real, Velocity, fixed, -100.0, 100.0, 0.0, "initial east velocity of the INS"),
+            (init_roll, "init.roll", Real, Angle, fixed, -::core::f64::consts::PI, ::core::f64::consts::PI, 0.0, "initial roll of the INS solution (includes the misalignment to be removed)"),
+            (init_pitch, "init.pitch", Real, Angle, fixed, -85.0 * $crate::units::DEG, 85.0 * $crate::units::DEG, 0.0, "initial pitch of the INS solution (includes the misalignment to be removed)"),
+            (init_heading, "init.heading", Real, Angle, fixed, -::core::f64::consts::PI, ::core::f64::consts::PI, 0.0, "initial heading of the INS solution, from north, positive east (includes the misalignment to be removed)"),
+            (sigma0_velocity, "sigma0.velocity", Real, Velocity, fixed, 0.0, 100.0, 0.0, "initial 1-sigma of the north and east velocity errors"),
+            (sigma0_roll, "sigma0.roll", Real, Angle, fixed, 0.0, 30.0 * $crate::units::DEG, 1.0 * $crate::units::DEG, "initial 1-sigma of the roll error"),
+            (sigma0_pitch, "sigma0.pitch", Real, Angle, fixed, 0.0, 30.0 * $crate::units::DEG, 1.0 * $crate::units::DEG, "initial 1-sigma of the pitch error"),
+            (sigma0_heading, "sigma0.heading", Real, Angle, fixed, 0.0, ::core::f64::consts::PI, 5.0 * $crate::units::DEG, "initial 1-sigma of the heading error"),
+            (sigma0_accel_bias, "sigma0.accel_bias", Real, Acceleration, fixed, 0.0, 10.0, 6e-4 * $crate::units::G0, "initial 1-sigma of the accelerometer bias, body x and y"),
+            (sigma0_gyro_bias, "sigma0.gyro_bias", Real, AngularRate, fixed, 0.0, 0.1, 4.0 * $crate::units::DEG_PER_HOUR, "initial 1-sigma of the gyro bias, body x, y and z"),
+            (sigma0_log_scale_factor, "sigma0.log_scale_factor", Real, Ratio, fixed, 0.0, 0.5, 0.05, "initial 1-sigma of the log scale-factor error"),
+            (sigma0_log_bias, "sigma0.log_bias", Real, Velocity, fixed, 0.0, 10.0, 1.0 * $crate::units::FOOT, "initial 1-sigma of the log bias"),
+            (sigma0_current, "sigma0.current", Real, Velocity, fixed, 0.0, 10.0, 2.0 * $crate::units::FOOT, "initial and stationary 1-sigma of the sea current, north and east"),
+            (noise_accel, "noise.accel", Real, AccelDensity, tunable, 0.0, 1.0, 3e-5 * $crate::units::G0, "accelerometer white-noise density, each body axis"),
+            (noise_gyro, "noise.gyro", Real, RateDensity, tunable, 0.0, 0.01, 0.3 * $crate::units::DEG_PER_HOUR, "gyro white-noise density, each body axis"),
+            (noise_log, "noise.log", Real, Velocity, tunable, 1e-4, 10.0, 1.0 * $crate::units::FOOT, "log white noise, 1-sigma per update per body axis (forward and lateral)"),
+            (current_correlation_distance, "current.correlation_distance", Real, Length, fixed, 1.0, 1e8, 20_000.0, "correlation distance d of the sea current, tau = d/v"),
+            (current_min_speed, "current.min_speed", Real, Velocity, fixed, 1e-3, 100.0, 0.5, "speed floor in tau = d/max(v, floor) as the log speed goes to zero"),
+            (kf_period, "kf.period", Real, Time, fixed, 0.01, 3600.0, 3.0, "Kalman update period (log measurement)"),
+            (kf_gate, "kf.gate", Real, Ratio, tunable, 0.1, 1e6, $crate::config::CHI2_2DOF_999, "innovation gate on the NIS (chi-square, 2 dof): an update whose NIS exceeds it is rejected; default the 99.9 % point"),
+            (kf_recovery_gate, "kf.recovery_gate", Real, Ratio, fixed, 0.1, 1e6, $crate::config::CHI2_2DOF_95, "NIS below which an update ends a run of rejections (hysteresis); default the 95 % point"),
+            (kf_max_rejections, "kf.max_rejections", Integer, Count, fixed, 1, 1_000_000, 20, "consecutive rejections after which the log-bias and current variances are re-inflated to their initial values and the update retried"),
+            (log_smoothing_time, "log.smoothing_time", Real, Time, fixed, 0.01, 1e5, 30.0, "time constant of the low-pass filter on the log reading that linearises H and sets tau"),
+            (imu_max_step, "imu.max_step", Real, Time, fixed, 1e-4, 1.0, 0.02, "largest mechanization sub-step"),
+            (imu_max_gyro, "imu.max_gyro", Real, AngularRate, fixed, 1e-3, 1e3, 10.0, "largest plausible gyro sample per axis; larger samples are rejected"),
+            (imu_max_accel, "imu.max_accel", Real, Acceleration, fixed, 1.0, 1e4, 160.0, "largest plausible accelerometer sample per axis; larger samples are rejected"),
+            (log_max_speed, "log.max_speed", Real, Velocity, fixed, 0.1, 1e3, 50.0, "largest plausible log reading in magnitude; larger readings are rejected"),
+            (sigma0_position, "sigma0.position", Real, Length, fixed, 0.0, 1e5, 0.0, "initial 1-sigma of the north and east position errors"),
+            (fix_gate, "fix.gate", Real, Ratio, fixed, 0.1, 1e6, $crate::config::CHI2_2DOF_999, "gate on the NIS of a position fix (chi-square, 2 dof): a fix whose NIS exceeds it is refused; default the 99.9 % point"),
+            (imu_mount_roll, "imu.mount_roll", Real, Angle, fixed, -::core::f64::consts::PI, ::core::f64::consts::PI, 0.0, "IMU mounting, roll: the rotation from the IMU's case axes (those of the imu.gyro and imu.accel inputs) to the vehicle body axes is yaw, then pitch, then roll, like the attitude's from NED to body"),
+            (imu_mount_pitch, "imu.mount_pitch", Real, Angle, fixed, -::core::f64::consts::FRAC_PI_2, ::core::f64::consts::FRAC_PI_2, 0.0, "IMU mounting, pitch of the case axes relative to the body axes (see imu.mount_roll)"),
+            (imu_mount_yaw, "imu.mount_yaw", Real, Angle, fixed, -::core::f64::consts::PI, ::core::f64::consts::PI, 0.0, "IMU mounting, yaw of the case axes relative to the body axes, positive from body x towards body y (see imu.mount_roll)"),
+            (log_lever_arm_x, "log.lever_arm_x", Real, Length, fixed, -100.0, 100.0, 0.0, "position of the log's sensor relative to the IMU, body x (forward); the log measures the water velocity at its own position, omega_eb^b x r included"),
+            (log_lever_arm_y, "log.lever_arm_y", Real, Length, fixed, -100.0, 100.0, 0.0, "position of the log's sensor relative to the IMU, body y (starboard)"),
+            (log_lever_arm_z, "log.lever_arm_z", Real, Length, fixed, -100.0, 100.0, 0.0, "position of the log's sensor relative to the IMU, body z (down)"),
         }
+    };
+}
+
+/// The Rust type of a parameter type of [`parameter_table!`]: `Real` is `f64`, `Integer` `i32`.
+#[macro_export]
+#[doc(hidden)]
+macro_rules! param_type {
+    (Real) => {
+        f64
+    };
+    (Integer) => {
+        i32
+    };
+}
+
+/// A value of a parameter type of [`parameter_table!`] as `f64` (exact for `Integer`).
+#[macro_export]
+#[doc(hidden)]
+macro_rules! param_to_f64 {
+    (Real, $e:expr) => {
+        $e
+    };
+    (Integer, $e:expr) => {{
+        let x: i32 = $e;
+        x as f64
+    }};
+}
+
+/// An `f64` as a value of a parameter type of [`parameter_table!`] (`Integer`: `as i32`,
+/// saturating; [`ParamSpec::assign`] checks first).
+#[macro_export]
+#[doc(hidden)]
+macro_rules! param_from_f64 {
+    (Real, $e:expr) => {
+        $e
+    };
+    (Integer, $e:expr) => {
+        ($e) as i32
+    };
+}
+
+/// The [`ParamVariability`] of a table row's `fixed` / `tunable`.
+macro_rules! param_variability {
+    (fixed) => {
+        ParamVariability::Fixed
+    };
+    (tunable) => {
+        ParamVariability::Tunable
     };
 }
 
 /// Writes [`Config`], its [`Default`] and [`PARAMETERS`] from the rows of [`parameter_table!`].
 macro_rules! define_parameters {
-    ($(($field:ident, $name:literal, $q:ident, $min:expr, $max:expr, $default:expr, $desc:literal)),+ $(,)?) => {
+    ($(($field:ident, $name:literal, $ty:ident, $q:ident, $var:ident, $min:expr, $max:expr, $default:expr, $desc:literal)),+ $(,)?) => {
         /// All filter parameters, SI units: one field per row of [`PARAMETERS`], named like
         /// the parameter with `_` for `.`, plus the analysis-only `quaternion_block`.
         #[derive(Clone, Copy, Debug, PartialEq)]
         pub struct Config {
             $(
-                #[doc = concat!("`", $name, "` (", stringify!($q), "): ", $desc, ".")]
-                pub $field: f64,
+                #[doc = concat!("`", $name, "` (", stringify!($ty), ", ", stringify!($q), ", ", stringify!($var), "): ", $desc, ".")]
+                pub $field: $crate::param_type!($ty),
             )+
             /// Which eq. (12) quaternion block to use (analysis option; not an FMU parameter).
             pub quaternion_block: QuaternionBlock,
@@ -187,12 +292,14 @@ macro_rules! define_parameters {
         pub const PARAMETERS: &[ParamSpec] = &[$(
             ParamSpec {
                 name: $name,
+                ty: ParamType::$ty,
                 quantity: Quantity::$q,
+                variability: param_variability!($var),
                 description: $desc,
-                min: $min,
-                max: $max,
-                get: |c| c.$field,
-                set: |c, v| c.$field = v,
+                min: $crate::param_to_f64!($ty, $min),
+                max: $crate::param_to_f64!($ty, $max),
+                get: |c| $crate::param_to_f64!($ty, c.$field),
+                set: |c, v| c.$field = $crate::param_from_f64!($ty, v),
             },
         )+];
     };
@@ -219,6 +326,18 @@ pub enum ConfigError {
         /// Largest valid value.
         max: f64,
     },
+    /// An Integer parameter was given a value that is not an integer (or beyond `i32`).
+    NotInteger {
+        /// Parameter name.
+        name: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// A parameter that is not tunable was to be changed in a running filter.
+    NotTunable {
+        /// Parameter name.
+        name: &'static str,
+    },
     /// `--set` or a setter named no parameter.
     UnknownParameter(String),
 }
@@ -235,6 +354,13 @@ impl fmt::Display for ConfigError {
             } => {
                 write!(f, "parameter {name} = {value} is outside [{min}, {max}]")
             }
+            ConfigError::NotInteger { name, value } => {
+                write!(f, "parameter {name} = {value} is not an integer")
+            }
+            ConfigError::NotTunable { name } => write!(
+                f,
+                "parameter {name} is fixed: it cannot change once the filter is built"
+            ),
             ConfigError::UnknownParameter(n) => write!(f, "unknown parameter {n:?}"),
         }
     }
@@ -267,12 +393,12 @@ impl Config {
         Ok(())
     }
 
-    /// Sets a parameter by name (no range check: [`Config::validate`] does that).
+    /// Sets a parameter by name (no range check: [`Config::validate`] does that; an Integer
+    /// parameter refuses a value that is not an integer, [`ParamSpec::assign`]).
     pub fn set(&mut self, name: &str, value: f64) -> Result<(), ConfigError> {
         let p =
             find_parameter(name).ok_or_else(|| ConfigError::UnknownParameter(name.to_owned()))?;
-        (p.set)(self, value);
-        Ok(())
+        p.assign(self, value)
     }
 
     /// Reads a parameter by name.
@@ -345,6 +471,39 @@ mod tests {
     }
 
     #[test]
+    fn integer_parameters_take_integers_only() {
+        let p = find_parameter("kf.max_rejections").unwrap();
+        assert_eq!(p.ty, ParamType::Integer);
+        assert_eq!(p.quantity, Quantity::Count);
+        assert_eq!(p.default_value(), 20.0);
+        let mut c = Config::default();
+        c.set("kf.max_rejections", 7.0).unwrap();
+        assert_eq!(c.kf_max_rejections, 7);
+        for bad in [2.5, f64::NAN, f64::INFINITY, 3e9, -3e9] {
+            let mut d = Config::default();
+            let e = d.set("kf.max_rejections", bad).unwrap_err();
+            assert!(matches!(e, ConfigError::NotInteger { .. }), "{bad}: {e}");
+            assert_eq!(d, Config::default(), "{bad} changed the config");
+        }
+        // Real parameters take any value (the range is checked by validate).
+        c.set("kf.gate", 2.5).unwrap();
+        assert_eq!(c.kf_gate, 2.5);
+    }
+
+    #[test]
+    fn the_noise_densities_and_the_gate_are_tunable_and_nothing_else() {
+        let tunable: Vec<&str> = PARAMETERS
+            .iter()
+            .filter(|p| p.is_tunable())
+            .map(|p| p.name)
+            .collect();
+        assert_eq!(
+            tunable,
+            ["noise.accel", "noise.gyro", "noise.log", "kf.gate"]
+        );
+    }
+
+    #[test]
     fn every_config_field_is_in_the_table() {
         let debug = format!("{:?}", Config::default());
         // All fields but the analysis-only `quaternion_block` are parameters.
@@ -393,7 +552,10 @@ mod tests {
     fn setters_and_getters_address_the_same_field() {
         for (i, p) in PARAMETERS.iter().enumerate() {
             let mut c = Config::default();
-            let v = 0.5 * (p.min + p.max) + 1e-3 * i as f64;
+            let mut v = 0.5 * (p.min + p.max) + 1e-3 * i as f64;
+            if p.ty == ParamType::Integer {
+                v = v.round();
+            }
             (p.set)(&mut c, v);
             assert_eq!((p.get)(&c), v, "{}", p.name);
             for q in PARAMETERS.iter().filter(|q| q.name != p.name) {

@@ -16,3 +16,6 @@ pub const ARCSEC: f64 = DEG / 3600.0;
 pub const HOUR: f64 = 3600.0;
 /// One degree per hour [rad/s].
 pub const DEG_PER_HOUR: f64 = DEG / HOUR;
+/// One micro-g [m/s²] (10⁻⁶ of the standard gravity [`G0`]), the unit of accelerometer biases
+/// and noise densities in data sheets.
+pub const MICRO_G: f64 = 1e-6 * G0;

@@ -191,7 +191,7 @@ fn a_log_that_fails_by_2_m_s_is_caught_by_the_gate() {
         s.log_speed += 2.0;
     }
     let cfg = Config {
-        kf_max_rejections: 45.0,
+        kf_max_rejections: 45,
         ..sc.filter_cfg
     };
     let mut reference = Filter::new(&cfg).unwrap();

@@ -290,7 +290,7 @@ typedef struct EmLogInsConfig {
      * `kf.max_rejections`: consecutive rejections after which the log-bias and current variances
      * are re-inflated to their initial values and the update retried [1], in [1, 1e6].
      */
-    double kf_max_rejections;
+    int32_t kf_max_rejections;
     /**
      * `log.smoothing_time`: time constant of the low-pass filter on the log reading that
      * linearises H and sets tau [s], in [0.01, 1e5].

@@ -1,4 +1,5 @@
-//! `EmLogInsConfig`: the core [`Config`] for C, one `double` per parameter. The struct and its
+//! `EmLogInsConfig`: the core [`Config`] for C, one `double` per Real parameter and one
+//! `int32_t` per Integer parameter. The struct and its
 //! conversions are written from the core's list of parameters
 //! ([`emlog_ins_core::parameter_table!`], the list behind [`PARAMETERS`]), so that its fields
 //! are the core's parameters in their order; the C header's declaration is written from
@@ -9,7 +10,7 @@ use std::mem::size_of;
 
 /// Writes [`EmLogInsConfig`] and its conversions from the rows of the core's parameter list.
 macro_rules! c_config {
-    ($(($field:ident, $name:literal, $($row:tt)*)),+ $(,)?) => {
+    ($(($field:ident, $name:literal, $ty:ident, $($row:tt)*)),+ $(,)?) => {
         /// The filter parameters for C, SI units: `struct_size`, then one field per parameter
         /// of the core's [`PARAMETERS`] (the FMU's parameters), in their order, named like the
         /// parameter with `_` for `.` (`init.latitude` is `init_latitude`). The C header
@@ -23,7 +24,7 @@ macro_rules! c_config {
             pub struct_size: u32,
             $(
                 #[doc = concat!("The parameter `", $name, "`.")]
-                pub $field: f64,
+                pub $field: emlog_ins_core::param_type!($ty),
             )+
         }
 
@@ -73,10 +74,11 @@ impl EmLogInsConfig {
     }
 
     /// Sets the parameter `name` (as for [`find_parameter`]; no range check: [`validate`]
-    /// does that); an unknown name leaves `self` unchanged.
+    /// does that; an Integer parameter refuses a value that is not an integer); an unknown
+    /// name or a refused value leaves `self` unchanged.
     pub fn set(&mut self, name: &str, value: f64) -> Result<(), ConfigError> {
         let mut core = self.to_core();
-        (known(name)?.set)(&mut core, value);
+        known(name)?.assign(&mut core, value)?;
         *self = EmLogInsConfig {
             struct_size: self.struct_size,
             ..EmLogInsConfig::from_core(&core)
@@ -128,6 +130,7 @@ pub fn validate(c: &EmLogInsConfig) -> Result<Config, ConfigError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use emlog_ins_core::config::ParamType;
 
     #[test]
     fn parameters_are_found_by_dotted_and_by_field_name() {
@@ -180,8 +183,17 @@ mod tests {
     fn defaults_are_the_core_defaults() {
         let d = EmLogInsConfig::from_core(&Config::default());
         assert_eq!(d.struct_size as usize, size_of::<EmLogInsConfig>());
-        // struct_size, padding to the alignment of a double, then one double per parameter.
-        assert_eq!(size_of::<EmLogInsConfig>(), 8 * (1 + PARAMETERS.len()));
+        // struct_size, then one double per Real parameter and one int32_t per Integer
+        // parameter, each at its natural alignment, the whole padded to a double's.
+        let mut end = size_of::<u32>();
+        for p in PARAMETERS {
+            let size = match p.ty {
+                ParamType::Real => size_of::<f64>(),
+                ParamType::Integer => size_of::<i32>(),
+            };
+            end = end.next_multiple_of(size) + size;
+        }
+        assert_eq!(size_of::<EmLogInsConfig>(), end.next_multiple_of(8));
         for p in PARAMETERS {
             assert_eq!(d.get(p.name), Ok(p.default_value()), "{}", p.name);
         }

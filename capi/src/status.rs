@@ -139,9 +139,10 @@ impl From<ConfigError> for Failure {
     fn from(e: ConfigError) -> Self {
         let status = match e {
             ConfigError::UnknownParameter(_) => EMLOG_INS_ERROR_UNKNOWN_PARAMETER,
-            ConfigError::NotFinite { .. } | ConfigError::OutOfRange { .. } => {
-                EMLOG_INS_ERROR_INVALID_CONFIG
-            }
+            ConfigError::NotFinite { .. }
+            | ConfigError::OutOfRange { .. }
+            | ConfigError::NotInteger { .. }
+            | ConfigError::NotTunable { .. } => EMLOG_INS_ERROR_INVALID_CONFIG,
         };
         Failure::new(status, crate::config::c_message(&e))
     }

@@ -8,7 +8,7 @@ use common::*;
 use emlog_ins::status::ALL_STATUSES;
 use emlog_ins::EmLogInsStatus::*;
 use emlog_ins::*;
-use emlog_ins_core::config::{Config, PARAMETERS};
+use emlog_ins_core::config::{Config, ParamType, PARAMETERS};
 use emlog_ins_core::sim::Sample;
 use emlog_ins_core::solution::QUANTITIES;
 use emlog_ins_core::Filter;
@@ -205,7 +205,17 @@ fn default_config_is_the_core_default_and_parameters_are_set_by_name() {
             EMLOG_INS_OK
         );
         assert_eq!(v, p.default_value(), "{}", p.name);
-        let x = p.min + (p.max - p.min) * (i as f64 + 1.0) / 64.0;
+        let mut x = p.min + (p.max - p.min) * (i as f64 + 1.0) / 64.0;
+        if p.ty == ParamType::Integer {
+            // An Integer parameter refuses a fraction, naming itself.
+            assert_eq!(
+                unsafe { emlog_ins_config_set(&mut c, dotted.as_ptr(), x.round() + 0.5) },
+                EMLOG_INS_ERROR_INVALID_CONFIG,
+                "{}",
+                p.name
+            );
+            x = x.round();
+        }
         assert_eq!(
             unsafe { emlog_ins_config_set(&mut c, dotted.as_ptr(), x) },
             EMLOG_INS_OK
@@ -267,6 +277,15 @@ fn bad_configs_are_refused_with_a_message_naming_the_parameter() {
         ] {
             let mut c = emlog_ins_config_default();
             let name = std::ffi::CString::new(p.name).unwrap();
+            if p.ty == ParamType::Integer && !bad.is_finite() {
+                // An Integer field cannot hold it: refused by the setter, nothing changed.
+                assert_eq!(
+                    unsafe { emlog_ins_config_set(&mut c, name.as_ptr(), bad) },
+                    EMLOG_INS_ERROR_INVALID_CONFIG
+                );
+                assert_eq!(c, emlog_ins_config_default());
+                continue;
+            }
             assert_eq!(
                 unsafe { emlog_ins_config_set(&mut c, name.as_ptr(), bad) },
                 EMLOG_INS_OK

@@ -62,7 +62,7 @@ fn without_log_the_filter_coasts() {
 #[test]
 fn the_recovery_rule_is_reported() {
     let (mut cfg, mut samples) = scenario(33, 120.0);
-    cfg.kf_max_rejections = 5.0;
+    cfg.kf_max_rejections = 5;
     for s in samples.iter_mut().filter(|s| s.t >= 30.0) {
         s.log_speed += 3.0;
     }

@@ -10,7 +10,7 @@
 //! and size of every field, and compares them with the Rust structs.
 
 use emlog_ins::{EmLogInsConfig, EmLogInsSolution};
-use emlog_ins_core::config::{ParamSpec, Quantity, PARAMETERS};
+use emlog_ins_core::config::{ParamSpec, ParamType, Quantity, PARAMETERS};
 use emlog_ins_core::solution::{find_quantity, QuantityKind, QuantitySpec, GROUPS, QUANTITIES};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -175,6 +175,14 @@ fn quantity_doc(q: &QuantitySpec, element: bool) -> String {
     text
 }
 
+/// The Rust type of a parameter's field (`f64` for Real, `i32` for Integer).
+fn rust_type(p: &ParamSpec) -> &'static str {
+    match p.ty {
+        ParamType::Real => "f64",
+        ParamType::Integer => "i32",
+    }
+}
+
 /// Rust declarations of `EmLogInsConfig` and of the solution groups, for cbindgen.
 fn table_declarations() -> String {
     let mut out = String::from("// Written by capi/tests/header.rs from the core's tables.\n\n");
@@ -184,7 +192,13 @@ fn table_declarations() -> String {
     out.push_str("    pub struct_size: u32,\n");
     for p in PARAMETERS {
         doc(&mut out, "    ", &parameter_doc(p));
-        writeln!(out, "    pub {}: f64,", p.name.replace('.', "_")).unwrap();
+        writeln!(
+            out,
+            "    pub {}: {},",
+            p.name.replace('.', "_"),
+            rust_type(p)
+        )
+        .unwrap();
     }
     out.push_str("}\n");
     for g in GROUPS {
@@ -316,7 +330,7 @@ fn header_config_has_one_field_per_parameter_in_order() {
     table.extend(
         PARAMETERS
             .iter()
-            .map(|p| c_field("f64", &p.name.replace('.', "_"))),
+            .map(|p| c_field(rust_type(p), &p.name.replace('.', "_"))),
     );
     assert_eq!(fields, table);
 }

@@ -311,8 +311,13 @@ impl Machine<'_> {
                     )
                 });
                 if s == OK {
+                    // The Integer outputs are counters and codes (the Integer parameters
+                    // hold what was set).
+                    let outputs = emlog_ins_fmi_host::integer_outputs();
                     assert!(
-                        values.iter().all(|&v| v >= 0),
+                        vrs.iter()
+                            .zip(&values)
+                            .all(|(r, &v)| v >= 0 || !outputs.contains(r)),
                         "negative counter {values:?}"
                     );
                 }

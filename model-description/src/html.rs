@@ -72,16 +72,21 @@ error covariance on its grid and runs the Kalman update with the log at every sc
 grid, so h = 0.02 s and h = 0.1 s with the same held inputs are the same filter fed a coarser
 input sampling, not a different filter. Outputs change only in <code>fmi2DoStep</code> (no
 direct feedthrough).</li>
-<li><b>Parameters</b> are fixed: they may be set after <code>fmi2Instantiate</code> and in
+<li><b>Parameters</b> may be set after <code>fmi2Instantiate</code> and in
 Initialization Mode; <code>fmi2ExitInitializationMode</code> checks every parameter against
 its range (the error names the parameter; the FMU stays in Initialization Mode so that the
-value can be corrected) and builds the filter. Outputs read in Initialization Mode are the
+value can be corrected) and builds the filter. The <b>tunable</b> parameters (the noise
+densities <code>noise.*</code> and the gate <code>kf.gate</code>, which a sea state changes)
+may also be set between steps: the value is checked at once (a refused value changes
+nothing) and used from the next covariance propagation (process noise) or the next update
+(log noise, gate). The other parameters are fixed. <code>kf.max_rejections</code> is an
+Integer parameter. Outputs read in Initialization Mode are the
 solution of the filter built from the current parameters. <code>init.*</code> is the INS's
 initial solution, including the misalignment the filter is to remove.</li>
 <li><b>Bad input is refused and changes nothing</b>: a non-finite input, a gyro or accelerometer
 sample beyond the plausible range (<code>imu.max_gyro</code>, <code>imu.max_accel</code>), a
 position fix value outside its range, a non-finite parameter value, h &le; 0, a <code>currentCommunicationPoint</code> other than the
-FMU's time, a step past a defined stop time, an unknown value reference or a parameter set
+FMU's time, a step past a defined stop time, an unknown value reference or a fixed parameter set
 after initialization each return <code>fmi2Error</code> with a message (category
 <code>logStatusError</code>) naming the function and the variable; the instance is left
 exactly as before the call and may be used on.</li>
@@ -254,8 +259,11 @@ fn documentation_html_2() -> String {
     h.push_str(
         "<h2>Units</h2>\n<p>Display value = factor &times; value. The noise densities \
          (m/s&sup2;/&radic;Hz = m&middot;s<sup>-1.5</sup>, rad/s/&radic;Hz = \
-         rad&middot;s<sup>-0.5</sup>) have no integer-exponent base unit and are declared \
-         without one.</p>\n<table>\n<tr><th>unit</th><th>base unit</th><th>display units</th></tr>\n",
+         rad&middot;s<sup>-0.5</sup>) have no base unit: FMI's base-unit exponents are \
+         integers. They have the display units of data sheets: &micro;g/&radic;Hz \
+         (<code>ug/sqrt(Hz)</code>, g = 9.80665 m/s&sup2;) for the accelerometer, angle \
+         random walk in &deg;/&radic;h (<code>deg/sqrt(h)</code>) and &deg;/h/&radic;Hz for the \
+         gyro.</p>\n<table>\n<tr><th>unit</th><th>base unit</th><th>display units</th></tr>\n",
     );
     for u in unit_definitions(vars) {
         let base = match u.base {

@@ -1,12 +1,12 @@
 //! The variable table and the unit definitions.
 
-use emlog_ins_core::config::{Quantity, PARAMETERS};
+use emlog_ins_core::config::{ParamType, Quantity, PARAMETERS};
 use emlog_ins_core::filter::{
     FIX_INPUT_NAMES, FIX_VALID_NAME, INPUT_NAMES, MAX_FIX_SIGMA, MAX_LATITUDE,
 };
 use emlog_ins_core::fix_input::FIX_START;
 use emlog_ins_core::solution::{QuantityKind, OUTPUTS};
-use emlog_ins_core::units::{DEG, DEG_PER_HOUR, G0};
+use emlog_ins_core::units::{DEG, DEG_PER_HOUR, G0, MICRO_G};
 use std::fmt;
 use std::sync::OnceLock;
 
@@ -83,6 +83,8 @@ impl Causality {
 pub enum Variability {
     /// Fixed after initialization.
     Fixed,
+    /// A parameter that may also be set between steps (the noise densities and the gate).
+    Tunable,
     /// Changes only at communication points (Integer and Boolean variables).
     Discrete,
     /// A Real that may change at any time.
@@ -94,6 +96,7 @@ impl Variability {
     pub fn xml_name(self) -> &'static str {
         match self {
             Variability::Fixed => "fixed",
+            Variability::Tunable => "tunable",
             Variability::Discrete => "discrete",
             Variability::Continuous => "continuous",
         }
@@ -183,13 +186,13 @@ pub struct Variable {
     pub initial: Option<Initial>,
     /// Start value, or `None` (calculated outputs).
     pub start: Option<Start>,
-    /// SI unit (Real only), defined in `<UnitDefinitions>`.
+    /// SI unit (Real only: FMI's Integer has none), defined in `<UnitDefinitions>`.
     pub unit: Option<&'static str>,
     /// Display unit (Real only), a `<DisplayUnit>` of `unit`.
     pub display_unit: Option<&'static str>,
-    /// Smallest valid value (Real only) (SI).
+    /// Smallest valid value (SI; an integer for an Integer variable).
     pub min: Option<f64>,
-    /// Largest valid value (Real only) (SI).
+    /// Largest valid value (SI; an integer for an Integer variable).
     pub max: Option<f64>,
     /// One-line description.
     pub description: &'static str,
@@ -212,8 +215,9 @@ pub struct UnitDefinition {
     /// Unit name as used in the `unit` attribute.
     pub name: &'static str,
     /// Integer exponents of (m, s, rad) in the `<BaseUnit>`, or `None` where the unit has no
-    /// integer-exponent representation (the noise densities, m·s^-1.5 and rad·s^-0.5) and is
-    /// declared without a `<BaseUnit>` (the standard makes it optional).
+    /// integer-exponent representation (the noise densities, m·s^-1.5 and rad·s^-0.5: FMI's
+    /// exponents are integers) and is declared without a `<BaseUnit>` (the standard makes it
+    /// optional); such a unit still has its display units.
     pub base: Option<BaseExponents>,
     /// Display units.
     pub display_units: &'static [DisplayUnit],
@@ -241,6 +245,22 @@ const DEG_PER_HOUR_DISPLAY: DisplayUnit = DisplayUnit {
 const DEG_PER_SECOND_DISPLAY: DisplayUnit = DisplayUnit {
     name: "deg/s",
     factor: 1.0 / DEG,
+};
+
+/// Angle random walk: 1 rad/s/√Hz = 1 rad/√s = 60·(180/π) deg/√h.
+const DEG_PER_SQRT_HOUR_DISPLAY: DisplayUnit = DisplayUnit {
+    name: "deg/sqrt(h)",
+    factor: 60.0 / DEG,
+};
+/// The rate density as the paper gives it: 1 rad/s/√Hz in deg/h/√Hz.
+const DEG_PER_HOUR_SQRT_HZ_DISPLAY: DisplayUnit = DisplayUnit {
+    name: "deg/h/sqrt(Hz)",
+    factor: 1.0 / DEG_PER_HOUR,
+};
+/// 1 m/s²/√Hz in µg/√Hz (g = the standard gravity 9.80665 m/s²).
+const MICRO_G_SQRT_HZ_DISPLAY: DisplayUnit = DisplayUnit {
+    name: "ug/sqrt(Hz)",
+    factor: 1.0 / MICRO_G,
 };
 
 const UNIT_TABLE: &[UnitDefinition] = &[
@@ -284,12 +304,12 @@ const UNIT_TABLE: &[UnitDefinition] = &[
     UnitDefinition {
         name: "m/s2/sqrt(Hz)",
         base: None,
-        display_units: &[],
+        display_units: &[MICRO_G_SQRT_HZ_DISPLAY],
     },
     UnitDefinition {
         name: "rad/s/sqrt(Hz)",
         base: None,
-        display_units: &[],
+        display_units: &[DEG_PER_SQRT_HOUR_DISPLAY, DEG_PER_HOUR_SQRT_HZ_DISPLAY],
     },
     UnitDefinition {
         name: "s",
@@ -326,12 +346,15 @@ pub fn display_unit_factor(unit: &str, display: &str) -> Option<f64> {
 
 /// The display unit of a variable: deg for angles; for angular rates deg/h for the gyro
 /// biases and their sigmas (the paper's unit) and deg/s for the rates themselves (the gyro
-/// inputs and the `imu.max_gyro` limit).
+/// inputs and the `imu.max_gyro` limit); the noise densities as data sheets give them, the
+/// gyro's as angle random walk in deg/√h, the accelerometer's in µg/√Hz.
 fn display_unit_of(name: &str, q: Quantity) -> Option<&'static str> {
     match q {
         Quantity::Angle => Some("deg"),
         Quantity::AngularRate if name.contains("bias") => Some("deg/h"),
         Quantity::AngularRate => Some("deg/s"),
+        Quantity::RateDensity => Some(DEG_PER_SQRT_HOUR_DISPLAY.name),
+        Quantity::AccelDensity => Some(MICRO_G_SQRT_HZ_DISPLAY.name),
         _ => None,
     }
 }
@@ -447,16 +470,35 @@ fn build() -> Vec<Variable> {
         role: Role::FixValid,
     });
     for (i, p) in PARAMETERS.iter().enumerate() {
+        let (var_type, start, unit, display_unit) = match p.ty {
+            ParamType::Real => (
+                VarType::Real,
+                Start::Real(p.default_value()),
+                Some(p.unit()),
+                display_unit_of(p.name, p.quantity),
+            ),
+            // Exact: an Integer parameter's accessor carries an i32 as f64.
+            ParamType::Integer => (
+                VarType::Integer,
+                Start::Integer(p.default_value() as i32),
+                None,
+                None,
+            ),
+        };
         vars.push(Variable {
             name: p.name,
             value_reference: PARAMETER_VR_BASE + i as u32,
-            var_type: VarType::Real,
+            var_type,
             causality: Causality::Parameter,
-            variability: Variability::Fixed,
+            variability: if p.is_tunable() {
+                Variability::Tunable
+            } else {
+                Variability::Fixed
+            },
             initial: Some(Initial::Exact),
-            start: Some(Start::Real(p.default_value())),
-            unit: Some(p.unit()),
-            display_unit: display_unit_of(p.name, p.quantity),
+            start: Some(start),
+            unit,
+            display_unit,
             min: Some(p.min),
             max: Some(p.max),
             description: p.description,

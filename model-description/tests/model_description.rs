@@ -1,7 +1,7 @@
 //! The model description read back with quick-xml and checked against the table, the core's
 //! tables and the FMI rules; the GUID's stability and sensitivity.
 
-use emlog_ins_core::config::PARAMETERS;
+use emlog_ins_core::config::{ParamType, PARAMETERS};
 use emlog_ins_core::filter::INPUT_NAMES;
 use emlog_ins_core::solution::{QuantityKind, OUTPUTS};
 use emlog_ins_model_description::*;
@@ -234,6 +234,7 @@ fn the_interface_is_the_issues_and_derived_from_the_core_tables() {
         let expected = match v.role {
             Role::LogValid | Role::FixValid => VarType::Boolean,
             Role::Output(i) if OUTPUTS[i].kind == QuantityKind::Integer => VarType::Integer,
+            Role::Parameter(i) if PARAMETERS[i].ty == ParamType::Integer => VarType::Integer,
             _ => VarType::Real,
         };
         assert_eq!(v.var_type, expected, "{}", v.name);
@@ -246,6 +247,7 @@ fn the_interface_is_the_issues_and_derived_from_the_core_tables() {
     assert_eq!(
         integers,
         [
+            "kf.max_rejections",
             "kf.updates",
             "kf.rejected",
             "kf.status",
@@ -273,9 +275,27 @@ fn causality_variability_initial_and_start_follow_the_fmi_rules() {
             }
             Causality::Parameter => {
                 assert_eq!(v.initial, Some(Initial::Exact));
-                assert_eq!(v.variability, Variability::Fixed);
                 let Role::Parameter(i) = v.role else { panic!() };
-                assert_eq!(v.start, Some(Start::Real(PARAMETERS[i].default_value())));
+                // The noise densities and the gate are tunable (sea state changes).
+                let tunable = v.name.starts_with("noise.") || v.name == "kf.gate";
+                assert_eq!(
+                    v.variability,
+                    if tunable {
+                        Variability::Tunable
+                    } else {
+                        Variability::Fixed
+                    },
+                    "{}",
+                    v.name
+                );
+                let x = PARAMETERS[i].default_value();
+                match v.var_type {
+                    VarType::Integer => {
+                        assert_eq!(v.start, Some(Start::Integer(x as i32)));
+                        assert!(v.unit.is_none(), "{}", v.name);
+                    }
+                    _ => assert_eq!(v.start, Some(Start::Real(x))),
+                }
                 let (min, max, x) = (
                     v.min.unwrap(),
                     v.max.unwrap(),
@@ -668,4 +688,59 @@ fn documentation_lists_every_variable_with_units() {
         let end = rest.find(';').expect("entity");
         assert!(end < 10, "raw & at {i}");
     }
+}
+
+#[test]
+fn integer_and_tunable_parameters_and_the_noise_display_units_reach_both_descriptions() {
+    for xml in [model_description_xml(), model_description_xml3()] {
+        let v2 = xml.contains("fmiVersion=\"2.0\"");
+        // kf.max_rejections is an Integer (Int32) with an integer start and range, no unit.
+        let line = xml
+            .lines()
+            .skip_while(|l| !l.contains("name=\"kf.max_rejections\""))
+            .take(if v2 { 2 } else { 1 })
+            .collect::<String>();
+        let ty = if v2 { "<Integer " } else { "<Int32 " };
+        assert!(line.contains(ty), "{line}");
+        for attr in ["start=\"20\"", "min=\"1\"", "max=\"1000000\""] {
+            assert!(line.contains(attr), "{attr}: {line}");
+        }
+        assert!(!line.contains("unit="), "{line}");
+        for name in ["noise.accel", "noise.gyro", "noise.log", "kf.gate"] {
+            let tag = xml
+                .lines()
+                .find(|l| l.contains(&format!("name=\"{name}\"")))
+                .unwrap();
+            assert!(tag.contains("variability=\"tunable\""), "{tag}");
+        }
+        let tag = xml
+            .lines()
+            .find(|l| l.contains("name=\"kf.period\""))
+            .unwrap();
+        assert!(tag.contains("variability=\"fixed\""), "{tag}");
+        assert!(xml.contains("<DisplayUnit name=\"deg/sqrt(h)\""), "{xml}");
+        assert!(xml.contains("<DisplayUnit name=\"ug/sqrt(Hz)\""), "{xml}");
+    }
+    // The data-sheet values of the paper's noise densities: 0.3 deg/h/√Hz is 0.005 deg/√h,
+    // 3e-5 g/√Hz is 30 µg/√Hz.
+    let shown = |name: &str| {
+        let v = variables().iter().find(|v| v.name == name).unwrap();
+        let Some(Start::Real(x)) = v.start else {
+            panic!()
+        };
+        x * display_unit_factor(v.unit.unwrap(), v.display_unit.unwrap()).unwrap()
+    };
+    assert!((shown("noise.gyro") - 0.005).abs() < 1e-15);
+    assert!((shown("noise.accel") - 30.0).abs() < 1e-12);
+    assert!(
+        (display_unit_factor("rad/s/sqrt(Hz)", "deg/h/sqrt(Hz)").unwrap()
+            * PARAMETERS
+                .iter()
+                .find(|p| p.name == "noise.gyro")
+                .unwrap()
+                .default_value()
+            - 0.3)
+            .abs()
+            < 1e-12
+    );
 }

@@ -173,7 +173,8 @@ impl Filter {
             ..Config::default()
         };
         for p in PARAMETERS {
-            (p.set)(&mut cfg, r.f());
+            p.assign(&mut cfg, r.f())
+                .map_err(|_| DecodeError::Invalid("configuration"))?;
         }
         let mut filter = Filter::new(&cfg).map_err(|_| DecodeError::Invalid("configuration"))?;
         filter.nav.lat = r.f();

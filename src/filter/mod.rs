@@ -203,9 +203,34 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         })
     }
 
-    /// The configuration the filter was built with.
+    /// The configuration in use: the one the filter was built with, with the tunable
+    /// parameters as last changed by [`Filter::retune`].
     pub fn config(&self) -> &Config {
         &self.cfg
+    }
+
+    /// Changes the tunable parameters ([`crate::config::ParamVariability::Tunable`]: the
+    /// noise densities `noise.*` and the gate `kf.gate`) of the running filter to those of
+    /// `cfg`: all of it or, when refused, none of it. `cfg` must be valid and agree with the
+    /// configuration in use on every other parameter (bit for bit, and on the analysis-only
+    /// `quaternion_block`); otherwise the error names the first parameter at fault. The new
+    /// values are used from the next time the filter reads them: the process noise from the
+    /// next covariance propagation (grid point), the log noise and the gate from the next log
+    /// update. Nothing else changes (the state, the covariance, the schedule).
+    pub fn retune(&mut self, cfg: &Config) -> Result<(), ConfigError> {
+        cfg.validate()?;
+        for p in crate::config::PARAMETERS {
+            if !p.is_tunable() && (p.get)(cfg).to_bits() != (p.get)(&self.cfg).to_bits() {
+                return Err(ConfigError::NotTunable { name: p.name });
+            }
+        }
+        if cfg.quaternion_block != self.cfg.quaternion_block {
+            return Err(ConfigError::NotTunable {
+                name: "quaternion_block",
+            });
+        }
+        self.cfg = *cfg;
+        Ok(())
     }
 
     /// Time since start \[s\].

@@ -119,7 +119,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             self.cfg.kf_gate
         };
         if u.nis > gate {
-            if (self.kf.consecutive_rejections as f64) < self.cfg.kf_max_rejections {
+            if (self.kf.consecutive_rejections as f64) < f64::from(self.cfg.kf_max_rejections) {
                 self.kf.rejected += 1;
                 self.kf.consecutive_rejections += 1;
                 return KF_STATUS_REJECTED;

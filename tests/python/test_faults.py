@@ -62,7 +62,7 @@ def test_the_recovery_rule_reports_its_status(package, short_scenario):
     the recovery rule (status 3), then normal updates."""
     inputs = short_scenario.inputs.copy()
     inputs[inputs[:, 0] >= 30.0, 8] += 3.0
-    params = dict(short_scenario.params, **{"kf.max_rejections": 5.0})
+    params = dict(short_scenario.params, **{"kf.max_rejections": 5})
     seen = []
     with Instance(package, instance_name="recovery") as inst:
         inst.initialize(params, start=0.0, stop=short_scenario.stop)

@@ -47,6 +47,8 @@ INPUTS = {
 #: Integer outputs that must be there (counters and the status; others may be added: every
 #: Integer output is a unitless kf.* quantity, every other output a Real with a unit).
 INTEGER_OUTPUTS = {"kf.updates", "kf.rejected", "kf.status"}
+#: The Integer parameters.
+INTEGER_PARAMETERS = {"kf.max_rejections"}
 
 
 def test_archive_follows_the_fmi_distribution_rules(fmu_path):
@@ -179,12 +181,18 @@ def test_model_description_contract(package, short_scenario):
             got = v.start in ("true", "1", True) if typ == "Boolean" else float(v.start)
             assert got == start, f"{name} start {v.start!r}"
 
-    # Parameters: exactly the core's, fixed, initial exact, with a start value and a unit.
+    # Parameters: exactly the core's, initial exact, with a start value; fixed except the
+    # tunable noise densities and gate; Real with a unit, or Integer (no unit in FMI).
     assert set(package.parameters) == set(short_scenario.params)
     for name in package.parameters:
         v = package.var(name)
-        assert (v.type, v.variability, v.initial) == ("Real", "fixed", "exact"), name
-        assert v.start is not None and v.unit is not None, name
+        tunable = name.startswith("noise.") or name == "kf.gate"
+        assert v.variability == ("tunable" if tunable else "fixed"), name
+        assert v.initial == "exact" and v.start is not None, name
+        if name in INTEGER_PARAMETERS:
+            assert v.type == "Integer" and v.unit is None, name
+        else:
+            assert v.type == "Real" and v.unit is not None, name
 
     # Outputs: exactly the core's OUTPUTS, in its order; Integer for the counters and status
     # (kf.*, no unit), Real with a unit for everything else.

@@ -38,7 +38,7 @@ pub fn real_outputs() -> Vec<Vr> {
 pub fn integer_outputs() -> Vec<Vr> {
     md::variables()
         .iter()
-        .filter(|v| v.var_type == VarType::Integer)
+        .filter(|v| v.causality == md::Causality::Output && v.var_type == VarType::Integer)
         .map(|v| v.value_reference)
         .collect()
 }
@@ -190,7 +190,7 @@ impl Fmu {
         assert_eq!(self.setup(0.0, stop), fmi2Status::fmi2OK);
         assert_eq!(self.enter(), fmi2Status::fmi2OK);
         for (n, v) in params {
-            assert_eq!(self.set_real(&[vr(n)], &[*v]), fmi2Status::fmi2OK, "{n}");
+            assert_eq!(self.set_parameter(n, *v), fmi2Status::fmi2OK, "{n}");
         }
         assert_eq!(self.exit(), fmi2Status::fmi2OK, "{:?}", self.log.all());
     }
@@ -202,6 +202,29 @@ impl Fmu {
         typed("fmi2SetReal", unsafe {
             c::fmi2SetReal(self.c, vrs.as_ptr(), vrs.len(), v.as_ptr())
         })
+    }
+    /// `fmi2SetInteger`.
+    pub fn set_integer(&self, vrs: &[Vr], v: &[i32]) -> fmi2Status {
+        assert_eq!(vrs.len(), v.len());
+        // SAFETY: a live instance; arrays of `vrs.len()` elements.
+        typed("fmi2SetInteger", unsafe {
+            c::fmi2SetInteger(self.c, vrs.as_ptr(), vrs.len(), v.as_ptr())
+        })
+    }
+    /// Sets the parameter `name` to `value` with the setter of its type (`fmi2SetInteger`
+    /// for an Integer parameter, the value taken as an integer; `fmi2SetReal` otherwise).
+    pub fn set_parameter(&self, name: &str, value: f64) -> fmi2Status {
+        let v = md::variables()
+            .iter()
+            .find(|v| v.name == name)
+            .unwrap_or_else(|| panic!("no variable {name}"));
+        match v.var_type {
+            VarType::Integer => {
+                assert_eq!(value.fract(), 0.0, "{name} = {value} is not an integer");
+                self.set_integer(&[v.value_reference], &[value as i32])
+            }
+            _ => self.set_real(&[v.value_reference], &[value]),
+        }
     }
     /// `fmi2SetBoolean`.
     pub fn set_bool(&self, vrs: &[Vr], v: &[bool]) -> fmi2Status {

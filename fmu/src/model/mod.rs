@@ -116,8 +116,8 @@ impl Model for EmLogIns {
         self.set_reals(at, vrs, values)
     }
 
-    fn set_integer(&mut self, at: Phase, vrs: &[ValueReference], _: &[i32]) -> Outcome {
-        self.set_integers(at, vrs)
+    fn set_integer(&mut self, at: Phase, vrs: &[ValueReference], values: &[i32]) -> Outcome {
+        self.set_integers(at, vrs, values)
     }
 
     fn set_boolean<B: FmiBool>(
@@ -246,7 +246,8 @@ impl Model for EmLogIns {
         }
         let mut config = Config::default();
         for p in PARAMETERS {
-            (p.set)(&mut config, r.f64(&format!("parameter {}", p.name))?);
+            p.assign(&mut config, r.f64(&format!("parameter {}", p.name))?)
+                .map_err(|e| e.to_string())?;
         }
         let filter = if r.flag("filter present")? {
             let len = r.u64("filter length")?;

@@ -49,7 +49,8 @@ impl EmLogIns {
         Ok(())
     }
 
-    /// Reads Integer variables (the integer outputs; exact in the f64 accessor) into `out`.
+    /// Reads Integer variables (the Integer parameters and outputs; exact in their f64
+    /// accessors) into `out`.
     pub(super) fn get_integer_into(
         &mut self,
         at: Phase,
@@ -61,19 +62,21 @@ impl EmLogIns {
         for &vr in vrs {
             match role_in(roles, vr) {
                 Some(Role::Output(i)) => wanted.add(i),
-                // Not reached: the only Integer variables are outputs.
                 Some(_) => {}
                 None => return Err(why_not(VarType::Integer, vr, at.version)),
             }
         }
-        if vrs.is_empty() {
-            return Ok(());
-        }
-        let values = self.filter.values(&self.config, at, wanted)?;
+        let values = if wanted.any() {
+            Some(self.filter.values(&self.config, at, wanted)?)
+        } else {
+            None
+        };
         for (o, &vr) in out.iter_mut().zip(vrs) {
-            *o = match role_in(roles, vr) {
+            *o = match (role_in(roles, vr), &values) {
+                // Exact: an Integer parameter's accessor carries an i32.
+                (Some(Role::Parameter(i)), _) => (PARAMETERS[i].get)(&self.config) as i32,
                 // Saturating conversion (a counter past 2^31 would need 200 years of updates).
-                Some(Role::Output(i)) => output(&values, i) as i32,
+                (Some(Role::Output(i)), Some(values)) => output(values, i) as i32,
                 _ => 0,
             };
         }
@@ -106,8 +109,9 @@ impl EmLogIns {
     /// Writes Real variables. Inputs must be finite and (gyro, accelerometer) within
     /// `imu.max_gyro`/`imu.max_accel` of the parameters as they will be, a position fix's
     /// values within the ranges of the core's `check_fix`; parameters must be
-    /// finite and may be set only before `fmi2ExitInitializationMode` (their ranges are
-    /// checked there); outputs cannot be set.
+    /// finite and may be set before `fmi2ExitInitializationMode` (their ranges are
+    /// checked there), the tunable ones also between steps (checked at once, and given to the
+    /// running filter, [`emlog_ins_core::Filter::retune`]); outputs cannot be set.
     pub(super) fn set_reals(
         &mut self,
         at: Phase,
@@ -138,7 +142,7 @@ impl EmLogIns {
                 }
                 Some(Role::Parameter(i)) => {
                     let p = var(VarType::Real, vr, v)?;
-                    check_parameter_settable(at, p)?;
+                    check_parameter_settable(at, p, i)?;
                     if !x.is_finite() {
                         return Err(Refusal::error(format!(
                             "parameter {} = {x} is not finite",
@@ -160,19 +164,54 @@ impl EmLogIns {
         if set_fix {
             check_set_fix(&fix)?;
         }
+        self.retune(at, &config)?;
         self.config = config;
         self.inputs = inputs;
         self.fix = fix;
         Ok(())
     }
 
-    /// Writes Integer variables (there are none that can be set).
-    pub(super) fn set_integers(&mut self, at: Phase, vrs: &[ValueReference]) -> Outcome {
-        let vars = resolve(VarType::Integer, vrs, at.version)?;
-        match vars.first() {
-            Some(v) => Err(not_settable(v)),
-            None => Ok(()),
+    /// Writes Integer variables: the Integer parameters (as the Real ones: before
+    /// `fmi2ExitInitializationMode`, their ranges checked there; the tunable ones also
+    /// between steps); outputs cannot be set.
+    pub(super) fn set_integers(
+        &mut self,
+        at: Phase,
+        vrs: &[ValueReference],
+        values: &[i32],
+    ) -> Outcome {
+        let roles = md::roles(VarType::Integer);
+        let v = at.version;
+        for &vr in vrs {
+            if role_in(roles, vr).is_none() {
+                return Err(why_not(VarType::Integer, vr, v));
+            }
         }
+        let mut config = self.config;
+        for (&vr, &x) in vrs.iter().zip(values) {
+            match role_in(roles, vr) {
+                Some(Role::Parameter(i)) => {
+                    check_parameter_settable(at, var(VarType::Integer, vr, v)?, i)?;
+                    (PARAMETERS[i].set)(&mut config, f64::from(x));
+                }
+                _ => return Err(not_settable(var(VarType::Integer, vr, v)?)),
+            }
+        }
+        self.retune(at, &config)?;
+        self.config = config;
+        Ok(())
+    }
+
+    /// Between steps, gives the (tunable) parameters of `config` to the running filter (all
+    /// or nothing: a refused value changes nothing); before the filter exists, nothing to do.
+    fn retune(&mut self, at: Phase, config: &Config) -> Outcome {
+        if at.state != FmiState::StepComplete || *config == self.config {
+            return Ok(());
+        }
+        self.filter
+            .modify(|f| f.retune(config))
+            .ok_or_else(|| Refusal::error("no filter (internal error)"))?
+            .map_err(|e| Refusal::error(format!("{e}; the value is unchanged")))
     }
 
     /// Writes Boolean variables (`log.valid`, `fix.valid`).
@@ -234,9 +273,16 @@ fn check_set_fix(fix: &[f64; N_FIX]) -> Outcome {
         .map_err(|e| Refusal::error(format!("{e}; the held value is unchanged")))
 }
 
-fn check_parameter_settable(at: Phase, v: &Variable) -> Outcome {
+/// Whether parameter `i` (the variable `v`) may be set in the state of `at`: any parameter
+/// before the end of initialization, a tunable one also between steps.
+fn check_parameter_settable(at: Phase, v: &Variable, i: usize) -> Outcome {
     match at.state {
         FmiState::Instantiated | FmiState::InitializationMode => Ok(()),
+        FmiState::StepComplete if PARAMETERS[i].is_tunable() => Ok(()),
+        _ if PARAMETERS[i].is_tunable() => Err(Refusal::error(format!(
+            "parameter {} is tunable between steps only: it cannot be set in state {at}; the value is unchanged",
+            v.name
+        ))),
         _ => Err(Refusal::error(format!(
             "parameter {} is fixed: it cannot be set after initialization (state {at}); the value is unchanged",
             v.name
@@ -276,14 +322,4 @@ fn why_not(t: VarType, vr: ValueReference, version: FmiVersion) -> Refusal {
         Err(r) => r,
         Ok(v) => Refusal::error(format!("{} has no role (internal error)", v.name)),
     }
-}
-
-/// The variables of `vrs`, all of type `t`; the first unknown or mistyped reference refuses
-/// the whole call.
-fn resolve(
-    t: VarType,
-    vrs: &[ValueReference],
-    version: FmiVersion,
-) -> Outcome<Vec<&'static Variable>> {
-    vrs.iter().map(|&vr| var(t, vr, version)).collect()
 }

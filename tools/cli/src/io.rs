@@ -5,7 +5,7 @@
 //! the same number) and [`sci`] (`{:e}`).
 
 use anyhow::{bail, Context, Result};
-use emlog_ins_core::config::{Config, PARAMETERS};
+use emlog_ins_core::config::{Config, ParamType, PARAMETERS};
 use serde_json::{json, Map, Value};
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -82,7 +82,13 @@ impl CsvOut {
 pub fn params_json(cfg: &Config) -> Value {
     let mut m = Map::new();
     for p in PARAMETERS {
-        m.insert(p.name.to_owned(), json!((p.get)(cfg)));
+        let v = (p.get)(cfg);
+        // An Integer parameter as a JSON integer (exact: it holds an i32).
+        let v = match p.ty {
+            ParamType::Integer => json!(v as i64),
+            ParamType::Real => json!(v),
+        };
+        m.insert(p.name.to_owned(), v);
     }
     Value::Object(m)
 }
