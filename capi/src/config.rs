@@ -97,7 +97,10 @@ fn known(name: &str) -> Result<&'static ParamSpec, ConfigError> {
 /// (dotted name and description), all from the core's parameter table.
 pub(crate) fn c_message(e: &ConfigError) -> String {
     let name = match e {
-        ConfigError::NotFinite { name } | ConfigError::OutOfRange { name, .. } => *name,
+        ConfigError::NotFinite { name }
+        | ConfigError::OutOfRange { name, .. }
+        | ConfigError::NotInteger { name, .. }
+        | ConfigError::NotTunable { name } => *name,
         ConfigError::UnknownParameter(name) => {
             return format!("no parameter is named {name:?} (dotted or C field name)");
         }
@@ -116,6 +119,10 @@ pub(crate) fn c_message(e: &ConfigError) -> String {
         ConfigError::OutOfRange { value, .. } => {
             format!("{field} = {value}{unit} is outside {range} {about}")
         }
+        ConfigError::NotInteger { value, .. } => {
+            format!("{field} = {value} is not an integer, valid: integers in {range} {about}")
+        }
+        ConfigError::NotTunable { .. } => format!("{field}: {e} {about}"),
         _ => format!("{field} is not finite, valid: {range} {about}"),
     }
 }
