@@ -67,11 +67,23 @@ values are checked when set (finite, |latitude| &le; 89.5&deg;, |longitude| &le;
 <li><b><code>fmi2DoStep(t<sub>c</sub>, h)</code></b> integrates the strapdown mechanization from
 t<sub>c</sub> to t<sub>c</sub>+h in sub-steps of at most <code>imu.max_step</code>, propagates the
 error covariance on its grid and runs the Kalman update with the log at every scheduled time
-(every <code>kf.period</code> from the start) that falls in the step. Any step size works
+(every <code>kf.period</code> from the start) that falls in the step. Any step size
+0 &lt; h &le; 3600 s (one hour; a longer step is refused as a likely unit error) works
 (<code>canHandleVariableCommunicationStepSize</code>): the sub-steps always end on the filter's
 grid, so h = 0.02 s and h = 0.1 s with the same held inputs are the same filter fed a coarser
-input sampling, not a different filter. Outputs change only in <code>fmi2DoStep</code> (no
-direct feedthrough).</li>
+input sampling, not a different filter. The inputs are held over the whole step, so the step
+should be the IMU's sample period: a step longer than 0.1 s while the IMU inputs change gives
+<code>fmi2Warning</code> with a logged message (once per instance). Outputs change only in
+<code>fmi2DoStep</code> (no direct feedthrough).</li>
+<li><b>With fmpy</b>: <code>simulate_fmu(path, start_time=0, stop_time=T,
+output_interval=dt, start_values={...}, input=table, output=[...])</code> with
+<code>dt</code> the IMU period. For Co-Simulation fmpy ignores <code>step_size</code>: its
+communication step is <code>output_interval</code>, by default the DefaultExperiment's step
+doubled until the run has at most 1000 steps (1.28 s for a 1200 s run). Build the input table
+with an aligned dtype, <code>np.dtype([("time", np.float64), ("imu.gyro_x", np.float64), ...,
+("log.valid", np.bool_)], align=True)</code>: a Boolean field in a packed dtype leaves the
+later fields unaligned, which makes fmpy's input lookup much slower. An unconnected log is no
+log: <code>log.valid</code> starts false.</li>
 <li><b>Parameters</b> may be set after <code>fmi2Instantiate</code> and in
 Initialization Mode; <code>fmi2ExitInitializationMode</code> checks every parameter against
 its range (the error names the parameter; the FMU stays in Initialization Mode so that the

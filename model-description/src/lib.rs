@@ -123,7 +123,7 @@ pub const LOG_CATEGORIES: &[LogCategory] = &[
     },
     LogCategory {
         name: "logStatusWarning",
-        description: "calls that return fmi2Warning",
+        description: "calls that return fmi2Warning: the call was done, with a remark (always logged)",
     },
     LogCategory {
         name: "logStatusDiscard",

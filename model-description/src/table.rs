@@ -414,13 +414,14 @@ fn build() -> Vec<Variable> {
         causality: Causality::Input,
         variability: Variability::Discrete,
         initial: None,
-        start: Some(Start::Boolean(true)),
+        // False: an unconnected log means no log (not a reading of 0 m/s).
+        start: Some(Start::Boolean(false)),
         unit: None,
         display_unit: None,
         min: None,
         max: None,
         description:
-            "true while log.speed is a valid reading; a Kalman update due while it is false is skipped (coasting)",
+            "true while log.speed is a valid reading (start false: a host that connects no log runs the INS without log updates); a Kalman update due while it is false is skipped (coasting)",
         role: Role::LogValid,
     });
     let fix_start = [FIX_START.latitude, FIX_START.longitude, FIX_START.sigma];

@@ -321,7 +321,8 @@ fn causality_variability_initial_and_start_follow_the_fmi_rules() {
     assert_eq!(start("imu.accel_x"), Some(Start::Real(0.0)));
     assert_eq!(start("imu.accel_z"), Some(Start::Real(-9.80665)));
     assert_eq!(start("log.speed"), Some(Start::Real(0.0)));
-    assert_eq!(start("log.valid"), Some(Start::Boolean(true)));
+    // An unconnected log is no log.
+    assert_eq!(start("log.valid"), Some(Start::Boolean(false)));
     assert_eq!(start("fix.latitude"), Some(Start::Real(0.0)));
     assert_eq!(start("fix.longitude"), Some(Start::Real(0.0)));
     assert_eq!(start("fix.sigma"), Some(Start::Real(5.0)));

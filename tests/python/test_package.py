@@ -38,7 +38,7 @@ INPUTS = {
     "imu.accel_y": ("Real", "m/s2", 0.0),
     "imu.accel_z": ("Real", "m/s2", -9.80665),
     "log.speed": ("Real", "m/s", None),
-    "log.valid": ("Boolean", None, True),
+    "log.valid": ("Boolean", None, False),
     "fix.latitude": ("Real", "rad", 0.0),
     "fix.longitude": ("Real", "rad", 0.0),
     "fix.sigma": ("Real", "m", 5.0),

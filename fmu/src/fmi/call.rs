@@ -6,18 +6,20 @@
 use super::instance::Instance;
 use super::machine::FmiState;
 use super::refusal::{Outcome, Refusal, Status};
-use super::Api;
+use super::{Api, Model};
 use std::ffi::{c_char, c_void, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 /// Runs `body` on the instance `c` if `c` is a living instance of version `A` whose state is
-/// in `allowed`; logs a refusal (prefixed with the function's name) and returns its status.
+/// in `allowed`; logs a refusal (prefixed with the function's name) and returns its status,
+/// or, when the call succeeded with a warning of the model ([`Model::take_warning`]), logs
+/// that and returns `Warning`.
 /// A panic puts the instance into the Error state and returns an error.
 ///
 /// # Safety
 /// `c` must be NULL or a pointer returned by an instantiation function and not yet freed,
 /// used by one thread at a time.
-pub(crate) unsafe fn call<M, A: Api>(
+pub(crate) unsafe fn call<M: Model, A: Api>(
     c: *mut c_void,
     function: &'static str,
     allowed: u32,
@@ -43,8 +45,16 @@ pub(crate) unsafe fn call<M, A: Api>(
         // SAFETY: as above; the body's borrow has ended.
         let instance = &mut *inst;
         match result {
-            Ok(Ok(())) => Status::Ok,
+            Ok(Ok(())) => match instance.sim.model.take_warning() {
+                None => Status::Ok,
+                Some(w) => {
+                    instance.log(Status::Warning, &format!("{function}: {w}"));
+                    Status::Warning
+                }
+            },
             Ok(Err(refusal)) => {
+                // A refused call leaves no warning behind.
+                let _ = instance.sim.model.take_warning();
                 instance.log(refusal.status, &format!("{function}: {}", refusal.message));
                 refusal.status
             }

@@ -199,7 +199,9 @@ impl<M, A: Api> Instance<M, A> {
             Status::Discard => LOG_STATUS_DISCARD,
             Status::Error | Status::Fatal => LOG_STATUS_ERROR,
         };
-        let always = status >= Status::Error;
+        // Warnings and errors always (a host that did not enable logging still hears why a
+        // call did not quite do what it asked); life-cycle events and discards when enabled.
+        let always = matches!(status, Status::Warning | Status::Error | Status::Fatal);
         if always || self.log_enabled[category] {
             log_to::<A>(&self.callbacks, &self.name, status, category, message);
         }

@@ -151,6 +151,13 @@ pub trait Model: Clone + Sized {
     /// A step: advances by `h` > 0 s (the generic layer has checked the time).
     fn do_step(&mut self, h: f64) -> Outcome;
 
+    /// The warning the last successful call left, if any, taken (cleared): the generic layer
+    /// logs it (category `logStatusWarning`) and returns `fmi2Warning`/`fmi3Warning` for the
+    /// call. By default there are none.
+    fn take_warning(&mut self) -> Option<String> {
+        None
+    }
+
     /// Appends the model's part of a serialized state.
     fn write_state(&self, w: &mut Writer);
 

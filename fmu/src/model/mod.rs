@@ -72,12 +72,59 @@ pub(crate) struct EmLogIns {
     held_fix: HeldFix,
     /// The filter, built at `fmi2ExitInitializationMode`, with its outputs cached.
     filter: FilterSlot,
+    /// Whether an IMU input was set to another value since the last step (transient: not in
+    /// saved states).
+    imu_changed: bool,
+    /// Whether the long-step warning was given (once per instance; transient).
+    long_step_warned: bool,
+    /// The warning of the last call, for the generic layer ([`Model::take_warning`]).
+    warning: Option<String>,
 }
+
+/// The longest communication step (s) over which changing IMU inputs are held without a
+/// warning: the FMU holds each sample over the whole step (zero-order hold), so a longer
+/// step samples the IMU coarsely (fmpy's default `output_interval` for a 1200 s run is
+/// 1.28 s).
+pub(crate) const LONG_STEP: f64 = 0.1;
 
 /// Checks held inputs against `config` (at a nominal step of 1 s, which is always valid).
 fn check_held(i: &[f64; N_INPUTS], config: &Config) -> Result<(), String> {
     check_inputs(1.0, &[i[0], i[1], i[2]], &[i[3], i[4], i[5]], i[6], config)
         .map_err(|e| e.to_string())
+}
+
+impl EmLogIns {
+    /// The step of [`Model::do_step`] with the held inputs and the held fix when it is due.
+    fn step_with_fix(&mut self, h: f64) -> Outcome {
+        let (i, log_valid) = (self.inputs, self.log_valid);
+        let step = |f: &mut Filter| {
+            f.step(h, &[i[0], i[1], i[2]], &[i[3], i[4], i[5]], i[6], log_valid)
+                .map_err(|e| Refusal::error(format!("{e}; the step was not done")))
+        };
+        let fix = fix_from_values(self.fix);
+        if !self.held_fix.due(self.fix_valid, &fix) {
+            return self
+                .filter
+                .step(step)
+                .ok_or_else(|| Refusal::error("no filter (internal error)"))?;
+        }
+        let mut held = self.held_fix;
+        self.filter
+            .modify(|f| {
+                let mut next = f.clone();
+                step(&mut next)?;
+                held.apply(&mut next, true, &fix).map_err(|e| {
+                    Refusal::error(format!(
+                        "the position fix at the end of the step: {e}; the step was not done"
+                    ))
+                })?;
+                *f = next;
+                Ok(())
+            })
+            .ok_or_else(|| Refusal::error("no filter (internal error)"))??;
+        self.held_fix = held;
+        Ok(())
+    }
 }
 
 impl Model for EmLogIns {
@@ -92,7 +139,14 @@ impl Model for EmLogIns {
             fix_valid: boolean_start(Role::FixValid),
             held_fix: HeldFix::new(),
             filter: FilterSlot::default(),
+            imu_changed: false,
+            long_step_warned: false,
+            warning: None,
         }
+    }
+
+    fn take_warning(&mut self) -> Option<String> {
+        self.warning.take()
     }
 
     fn get_real(&mut self, at: Phase, vrs: &[ValueReference], out: &mut [f64]) -> Outcome {
@@ -144,35 +198,18 @@ impl Model for EmLogIns {
     /// (the apply-once rule of [`HeldFix`]), gives it to the filter at the step's end. The
     /// step and its fix are one transaction: a fix the filter refuses as input (a correction
     /// that would leave the valid domain) refuses the step. A fix refused by the gate is not
-    /// an error (it is counted in `kf.fix_rejected`).
+    /// an error (it is counted in `kf.fix_rejected`). A step longer than [`LONG_STEP`] while
+    /// the IMU inputs change gives a warning, once per instance.
     fn do_step(&mut self, h: f64) -> Outcome {
-        let (i, log_valid) = (self.inputs, self.log_valid);
-        let step = |f: &mut Filter| {
-            f.step(h, &[i[0], i[1], i[2]], &[i[3], i[4], i[5]], i[6], log_valid)
-                .map_err(|e| Refusal::error(format!("{e}; the step was not done")))
-        };
-        let fix = fix_from_values(self.fix);
-        if !self.held_fix.due(self.fix_valid, &fix) {
-            return self
-                .filter
-                .step(step)
-                .ok_or_else(|| Refusal::error("no filter (internal error)"))?;
+        self.step_with_fix(h)?;
+        // (A step of 0.1 s plus rounding, a 10 Hz IMU's, is not long.)
+        if h > LONG_STEP * (1.0 + 1e-9) && self.imu_changed && !self.long_step_warned {
+            self.long_step_warned = true;
+            self.warning = Some(format!(
+                "communication step h = {h} s is longer than {LONG_STEP} s while the IMU inputs change: each sample is held over the whole step, so the IMU is sampled every {h} s, not at its own rate; step with the IMU's period (fmpy: output_interval = the IMU period). Given once per instance"
+            ));
         }
-        let mut held = self.held_fix;
-        self.filter
-            .modify(|f| {
-                let mut next = f.clone();
-                step(&mut next)?;
-                held.apply(&mut next, true, &fix).map_err(|e| {
-                    Refusal::error(format!(
-                        "the position fix at the end of the step: {e}; the step was not done"
-                    ))
-                })?;
-                *f = next;
-                Ok(())
-            })
-            .ok_or_else(|| Refusal::error("no filter (internal error)"))??;
-        self.held_fix = held;
+        self.imu_changed = false;
         Ok(())
     }
 
@@ -266,6 +303,9 @@ impl Model for EmLogIns {
             fix_valid,
             held_fix: HeldFix::with_last(last),
             filter: FilterSlot::new(filter),
+            imu_changed: false,
+            long_step_warned: false,
+            warning: None,
         })
     }
 

@@ -130,9 +130,11 @@ impl EmLogIns {
         let mut set_inputs = [false; N_INPUTS];
         let mut fix = self.fix;
         let mut set_fix = false;
+        let mut imu_changed = false;
         for (&vr, &x) in vrs.iter().zip(values) {
             match role_in(roles, vr) {
                 Some(Role::Input(k)) => {
+                    imu_changed |= k < 6 && x.to_bits() != inputs[k].to_bits();
                     inputs[k] = x;
                     set_inputs[k] = true;
                 }
@@ -166,6 +168,7 @@ impl EmLogIns {
         }
         self.retune(at, &config)?;
         self.config = config;
+        self.imu_changed |= imu_changed;
         self.inputs = inputs;
         self.fix = fix;
         Ok(())

@@ -7,6 +7,8 @@ Modules, each runnable as ``python -m emlog_ins_tools.<module>`` where it has a 
   Python side uses;
 * :mod:`.fmu` — drives ``EmLogIns.fmu`` through fmpy (:class:`~.fmu.Package`,
   :class:`~.fmu.Instance`) and reads the files ``emlog-ins-tools simulate`` writes;
+* :mod:`.fmpy_input` — the input table of ``fmpy.simulate_fmu`` built the right way (aligned
+  dtype, Boolean inputs) and the ``output_interval`` to use (the IMU period);
 * :mod:`.paper_run` — the Python half of ``tools/run-paper``: the paper's scenario through the
   FMU, ``timeseries.csv``, ``summary.json`` and the figures of :mod:`.plots`;
 * :mod:`.fmu_package` — zips a staged FMU reproducibly (``tools/build-fmu``; standard library
