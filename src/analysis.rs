@@ -7,6 +7,7 @@ use crate::config::{Config, ConfigError};
 use crate::earth;
 use crate::earth::wrap_pi;
 use crate::filter::Filter;
+use crate::sim::manoeuvre::Manoeuvre;
 use crate::sim::rng::Rng;
 use crate::sim::{
     draw_fixes, FixSchedule, LogInstallation, SensorErrors, SensorSim, TrajectorySpec, Truth,
@@ -82,7 +83,13 @@ pub struct SigmaRecord {
 /// The paper's scenario for a configuration: its truth and the filter configuration whose
 /// initial velocity is the truth's (speed 4.572 m/s along `init.heading`).
 pub fn paper_truth(cfg: &Config, duration: f64) -> (Truth, Config) {
-    let spec = TrajectorySpec::paper(cfg, duration);
+    scenario_truth(cfg, &Manoeuvre::default(), duration)
+}
+
+/// The exact truth of a manoeuvre ([`Manoeuvre`]) and the filter configuration whose initial
+/// velocity is the truth's (the manoeuvre's speed along `init.heading`).
+pub fn scenario_truth(cfg: &Config, manoeuvre: &Manoeuvre, duration: f64) -> (Truth, Config) {
+    let spec = TrajectorySpec::with_manoeuvre(cfg, manoeuvre, duration);
     let mut filter_cfg = *cfg;
     filter_cfg.init_v_north = spec.speed * spec.heading0.cos();
     filter_cfg.init_v_east = spec.speed * spec.heading0.sin();
@@ -96,7 +103,19 @@ pub fn covariance_analysis(
     duration: f64,
     record_every: f64,
 ) -> Result<Vec<SigmaRecord>, ConfigError> {
-    let (truth, filter_cfg) = paper_truth(cfg, duration);
+    covariance_analysis_with(cfg, &Manoeuvre::default(), duration, record_every)
+}
+
+/// [`covariance_analysis`] along the trajectory of a manoeuvre (the paper's at
+/// [`Manoeuvre::default`]).
+pub fn covariance_analysis_with(
+    cfg: &Config,
+    manoeuvre: &Manoeuvre,
+    duration: f64,
+    record_every: f64,
+) -> Result<Vec<SigmaRecord>, ConfigError> {
+    manoeuvre.validate()?;
+    let (truth, filter_cfg) = scenario_truth(cfg, manoeuvre, duration);
     let mut filter = Filter::new(&filter_cfg)?;
     let rate = 1.0 / cfg.imu_max_step;
     let samples = SensorSim::new(&truth, SensorErrors::default(), rate, 0);
@@ -234,12 +253,14 @@ pub struct ScenarioOptions {
     pub sideslip_sigma: f64,
     /// Position-fix schedules (none: log only).
     pub fixes: Vec<FixSchedule>,
-    /// The trajectory's turns instead of the paper's two (none: the paper's).
+    /// The trajectory's turns instead of those of `manoeuvre` (none: the manoeuvre's).
     pub turns: Option<Vec<Turn>>,
     /// Lever arm of the simulated log: its sensor's position relative to the IMU, body axes
     /// \[m\] (the filter's own `log.lever_arm_*` are in its configuration: set them to the
     /// same values for a filter that knows the installation).
     pub log_lever_arm: Vector3<f64>,
+    /// The trajectory's manoeuvre (default: the paper's).
+    pub manoeuvre: Manoeuvre,
 }
 
 /// Seeds the fixes' noise stream from the sensor-noise seed (a stream of their own, so the
@@ -261,11 +282,11 @@ pub fn draw_scenario_with(
     options: &ScenarioOptions,
 ) -> McScenario {
     let mut rng = Rng::new(seed);
-    let mut paper = TrajectorySpec::paper(cfg, duration);
+    let mut trajectory = TrajectorySpec::with_manoeuvre(cfg, &options.manoeuvre, duration);
     if let Some(turns) = &options.turns {
-        paper.turns = turns.clone();
+        trajectory.turns = turns.clone();
     }
-    let spec = paper.with_disturbances(
+    let spec = trajectory.with_disturbances(
         &mut rng,
         cfg.sigma0_current,
         cfg.current_correlation_distance,
@@ -441,6 +462,7 @@ pub fn monte_carlo_run(
     i: usize,
 ) -> Result<Vec<McRecord>, ConfigError> {
     cfg.validate()?;
+    settings.options.manoeuvre.validate()?;
     let sc = draw_scenario_with(
         cfg,
         run_seed(settings.seed, i),
@@ -521,68 +543,112 @@ pub fn chi2_quantile(k: f64, z: f64) -> f64 {
 /// Consistency statistics of a campaign from `t_from` \[s\] on; the NEES is checked at
 /// `nees_times`.
 pub fn consistency(runs: &[Vec<McRecord>], t_from: f64, nees_times: &[f64]) -> Consistency {
-    let mut comp = vec![(0.0, 0usize); MC_N];
+    let mut acc = ConsistencyAccumulator::new(t_from, nees_times);
     for run in runs {
-        for r in run.iter().filter(|r| r.t >= t_from - 1e-9) {
-            for (k, c) in comp.iter_mut().enumerate() {
+        acc.add_run(run);
+    }
+    acc.finish()
+}
+
+/// The sums behind [`consistency`], accumulated run by run in campaign order, so that a
+/// campaign too large to hold in memory (its runs read from files one after the other) gets
+/// the same statistics, bit for bit, as [`consistency`] of all its runs.
+#[derive(Clone, Debug)]
+pub struct ConsistencyAccumulator {
+    t_from: f64,
+    nees_times: Vec<f64>,
+    /// Per component: Σ (error/σ)² and the count.
+    comp: Vec<(f64, usize)>,
+    /// Per group and checked time: Σ NEES over the runs.
+    nees_sum: Vec<Vec<f64>>,
+    runs: usize,
+}
+
+impl ConsistencyAccumulator {
+    /// No run yet; statistics from `t_from` \[s\] on, the NEES checked at `nees_times`.
+    pub fn new(t_from: f64, nees_times: &[f64]) -> Self {
+        ConsistencyAccumulator {
+            t_from,
+            nees_times: nees_times.to_vec(),
+            comp: vec![(0.0, 0); MC_N],
+            nees_sum: vec![vec![0.0; nees_times.len()]; MC_GROUPS_N],
+            runs: 0,
+        }
+    }
+
+    /// Adds the records of the next run (in campaign order; at least one record).
+    pub fn add_run(&mut self, run: &[McRecord]) {
+        for r in run.iter().filter(|r| r.t >= self.t_from - 1e-9) {
+            for (k, c) in self.comp.iter_mut().enumerate() {
                 if r.sigma[k] > 0.0 {
                     c.0 += (r.error[k] / r.sigma[k]).powi(2);
                     c.1 += 1;
                 }
             }
         }
-    }
-    let rms = |idx: &[usize]| {
-        let (s, n) = idx.iter().fold((0.0, 0usize), |acc, &k| {
-            (acc.0 + comp[k].0, acc.1 + comp[k].1)
-        });
-        (s / n.max(1) as f64).sqrt()
-    };
-    let n = runs.len();
-    let groups = mc_groups();
-    let nees = groups
-        .iter()
-        .enumerate()
-        .map(|(g, (group, idx))| {
-            let mean = nees_times
-                .iter()
-                .map(|&t| {
-                    let sum: f64 = runs
-                        .iter()
-                        .map(|run| {
-                            run.iter()
-                                .min_by(|x, y| (x.t - t).abs().total_cmp(&(y.t - t).abs()))
-                                .expect("records")
-                                .nees[g]
-                        })
-                        .sum();
-                    (t, sum / n as f64)
-                })
-                .collect();
-            let k = (idx.len() * n) as f64;
-            GroupNees {
-                group: group.name().to_string(),
-                dof: idx.len(),
-                band: (
-                    chi2_quantile(k, -1.959_964) / n as f64,
-                    chi2_quantile(k, 1.959_964) / n as f64,
-                ),
-                mean,
+        for (g, sums) in self.nees_sum.iter_mut().enumerate() {
+            for (sum, &t) in sums.iter_mut().zip(&self.nees_times) {
+                *sum += run
+                    .iter()
+                    .min_by(|x, y| (x.t - t).abs().total_cmp(&(y.t - t).abs()))
+                    .expect("records")
+                    .nees[g];
             }
-        })
-        .collect();
-    Consistency {
-        runs: n,
-        t_from,
-        rms_normalized: groups
-            .iter()
-            .map(|(g, idx)| (g.name().to_string(), rms(idx)))
-            .collect(),
-        rms_normalized_component: mc_components()
+        }
+        self.runs += 1;
+    }
+
+    /// The number of runs added.
+    pub fn runs(&self) -> usize {
+        self.runs
+    }
+
+    /// The statistics of the runs added.
+    pub fn finish(&self) -> Consistency {
+        let comp = &self.comp;
+        let rms = |idx: &[usize]| {
+            let (s, n) = idx.iter().fold((0.0, 0usize), |acc, &k| {
+                (acc.0 + comp[k].0, acc.1 + comp[k].1)
+            });
+            (s / n.max(1) as f64).sqrt()
+        };
+        let n = self.runs;
+        let groups = mc_groups();
+        let nees = groups
             .iter()
             .enumerate()
-            .map(|(k, c)| (c.to_string(), rms(&[k])))
-            .collect(),
-        nees,
+            .map(|(g, (group, idx))| {
+                let mean = self
+                    .nees_times
+                    .iter()
+                    .zip(&self.nees_sum[g])
+                    .map(|(&t, &sum)| (t, sum / n as f64))
+                    .collect();
+                let k = (idx.len() * n) as f64;
+                GroupNees {
+                    group: group.name().to_string(),
+                    dof: idx.len(),
+                    band: (
+                        chi2_quantile(k, -1.959_964) / n as f64,
+                        chi2_quantile(k, 1.959_964) / n as f64,
+                    ),
+                    mean,
+                }
+            })
+            .collect();
+        Consistency {
+            runs: n,
+            t_from: self.t_from,
+            rms_normalized: groups
+                .iter()
+                .map(|(g, idx)| (g.name().to_string(), rms(idx)))
+                .collect(),
+            rms_normalized_component: mc_components()
+                .iter()
+                .enumerate()
+                .map(|(k, c)| (c.to_string(), rms(&[k])))
+                .collect(),
+            nees,
+        }
     }
 }

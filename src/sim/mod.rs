@@ -18,12 +18,14 @@
 //! of a stated σ per horizontal axis, from a random stream of their own (the IMU and log
 //! samples are the same with and without fixes).
 
+pub mod manoeuvre;
 pub mod rng;
 
 use crate::aiding::PositionFix;
 use crate::attitude::{dcm, quat_from_euler, Quat};
 use crate::config::Config;
 use crate::earth;
+use manoeuvre::Manoeuvre;
 use nalgebra::{Matrix3, Vector2, Vector3};
 use rng::Rng;
 
@@ -110,27 +112,21 @@ pub struct TrajectorySpec {
 impl TrajectorySpec {
     /// The paper's trajectory (section 5): 4.572 m/s; straight 180 s; +1 °/s for 80 s; straight
     /// 120 s; −1 °/s for 80 s; straight on — starting at the configuration's position and
-    /// velocity direction, without current or sideslip.
+    /// velocity direction, without current or sideslip ([`Manoeuvre::default`]).
     pub fn paper(cfg: &Config, duration: f64) -> Self {
-        let deg = crate::units::DEG;
+        Self::with_manoeuvre(cfg, &Manoeuvre::default(), duration)
+    }
+
+    /// The trajectory of a manoeuvre ([`Manoeuvre`]: speed and turn pattern), starting at the
+    /// configuration's position and velocity direction, without current or sideslip.
+    pub fn with_manoeuvre(cfg: &Config, manoeuvre: &Manoeuvre, duration: f64) -> Self {
         TrajectorySpec {
             lat0: cfg.init_latitude,
             lon0: cfg.init_longitude,
             h: cfg.init_height,
             heading0: cfg.init_heading,
-            speed: 15.0 * crate::units::FOOT,
-            turns: vec![
-                Turn {
-                    start: 180.0,
-                    duration: 80.0,
-                    rate: deg,
-                },
-                Turn {
-                    start: 380.0,
-                    duration: 80.0,
-                    rate: -deg,
-                },
-            ],
+            speed: manoeuvre.speed,
+            turns: manoeuvre.turns(),
             current_north: KnotSeries::zero(),
             current_east: KnotSeries::zero(),
             sideslip: KnotSeries::zero(),
@@ -230,6 +226,8 @@ pub struct Truth {
     breaks: Vec<(f64, f64, f64)>,
     /// (lat, lon) at whole seconds.
     knots: Vec<(f64, f64)>,
+    /// Their time derivatives (`position_rate` at each knot), for the Hermite interpolation.
+    knot_rates: Vec<(f64, f64)>,
 }
 
 impl Truth {
@@ -251,6 +249,7 @@ impl Truth {
             spec,
             breaks,
             knots: vec![],
+            knot_rates: vec![],
         };
         let n = truth.spec.duration.ceil() as usize + 2;
         let mut pos = (truth.spec.lat0, truth.spec.lon0);
@@ -261,6 +260,10 @@ impl Truth {
             for s in 0..sub {
                 let t = k as f64 + s as f64 * h;
                 let d1 = truth.position_rate(t, pos);
+                if s == 0 {
+                    // The rate at knot k (t = k, pos = knots[k]).
+                    truth.knot_rates.push(d1);
+                }
                 let d2 = truth.position_rate(
                     t + 0.5 * h,
                     (pos.0 + 0.5 * h * d1.0, pos.1 + 0.5 * h * d1.1),
@@ -275,6 +278,9 @@ impl Truth {
             }
             truth.knots.push(pos);
         }
+        let last = truth.knots.len() - 1;
+        let d = truth.position_rate(last as f64, truth.knots[last]);
+        truth.knot_rates.push(d);
         truth
     }
 
@@ -328,8 +334,7 @@ impl Truth {
         let k = (t.max(0.0).floor() as usize).min(self.knots.len() - 2);
         let x = t - k as f64;
         let (p0, p1) = (self.knots[k], self.knots[k + 1]);
-        let d0 = self.position_rate(k as f64, p0);
-        let d1 = self.position_rate(k as f64 + 1.0, p1);
+        let (d0, d1) = (self.knot_rates[k], self.knot_rates[k + 1]);
         let h00 = 2.0 * x.powi(3) - 3.0 * x * x + 1.0;
         let h10 = x.powi(3) - 2.0 * x * x + x;
         let h01 = -2.0 * x.powi(3) + 3.0 * x * x;

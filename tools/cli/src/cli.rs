@@ -5,6 +5,7 @@ use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
 use emlog_ins_core::config::{find_parameter, Config};
 use emlog_ins_core::filter::{FIX_SIGMA_START, MAX_FIX_SIGMA};
+use emlog_ins_core::sim::manoeuvre::{find_trajectory_parameter, Manoeuvre};
 use emlog_ins_core::sim::FixSchedule;
 use std::path::PathBuf;
 
@@ -44,26 +45,52 @@ pub enum Command {
     /// The paper's summary of a run from its time series: summary.json (--out) as `paper`
     /// writes it, from the run's sigma.* columns, and the table on stdout.
     Summarize(SummarizeArgs),
+    /// Runs FIRST..FIRST+COUNT of a Monte Carlo campaign (the runs of `montecarlo` with the
+    /// same seed and options): their records, as a binary stream on stdout (the campaign
+    /// tools' unit of work; format in the command's module documentation).
+    Chunk(ChunkArgs),
+    /// The consistency statistics of `montecarlo` (consistency.json's) of a campaign's
+    /// records, read from stdin as `chunk` writes them: a JSON document on stdout.
+    Consistency(ConsistencyArgs),
+    /// The covariance analysis of `paper` along a trajectory (turn.* parameters): when the
+    /// heading sigma reaches a target, as a JSON document on stdout.
+    Covariance(CovarianceArgs),
 }
 
-/// The configuration options shared by `paper`, `montecarlo` and `simulate`.
+/// The configuration options shared by `paper`, `montecarlo`, `simulate`, `chunk` and
+/// `covariance`.
 #[derive(Debug, Args)]
 pub struct ConfigArgs {
     /// Sets a parameter by its dotted name, in SI units (repeatable; applied in order to the
-    /// defaults).
+    /// defaults): a filter parameter, or a trajectory parameter (`trajectory.speed`, `turn.*`:
+    /// the simulated manoeuvre, default the paper's).
     #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_set)]
     pub set: Vec<(String, f64)>,
 }
 
 impl ConfigArgs {
-    /// The default configuration with every `--set` applied, validated.
+    /// The default configuration with every `--set` of a filter parameter applied, validated.
     pub fn config(&self) -> Result<Config> {
         let mut cfg = Config::default();
-        for (name, value) in &self.set {
+        for (name, value) in self.set.iter().filter(|(n, _)| find_parameter(n).is_some()) {
             cfg.set(name, *value)?;
         }
         cfg.validate()?;
         Ok(cfg)
+    }
+
+    /// The paper's manoeuvre with every `--set` of a trajectory parameter applied, validated.
+    pub fn manoeuvre(&self) -> Result<Manoeuvre> {
+        let mut m = Manoeuvre::default();
+        for (name, value) in self
+            .set
+            .iter()
+            .filter(|(n, _)| find_trajectory_parameter(n).is_some())
+        {
+            m.set(name, *value)?;
+        }
+        m.validate()?;
+        Ok(m)
     }
 }
 
@@ -72,7 +99,7 @@ fn parse_set(s: &str) -> Result<(String, f64), String> {
     let (name, value) = s
         .split_once('=')
         .ok_or_else(|| "expected NAME=VALUE".to_owned())?;
-    if find_parameter(name).is_none() {
+    if find_parameter(name).is_none() && find_trajectory_parameter(name).is_none() {
         return Err(format!("unknown parameter {name:?}"));
     }
     let value = value
@@ -254,4 +281,55 @@ pub struct SummarizeArgs {
     /// Output summary.json.
     #[arg(long, value_name = "FILE")]
     pub out: PathBuf,
+}
+
+/// Options of `chunk`.
+#[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
+pub struct ChunkArgs {
+    /// Seed of the campaign (run i draws from a seed derived from it and i, as `montecarlo`).
+    #[arg(long, value_name = "S")]
+    pub seed: u64,
+    /// Index of the first run.
+    #[arg(long, value_name = "I")]
+    pub first: usize,
+    /// Number of runs, at least 1.
+    #[arg(long, value_name = "N")]
+    pub count: usize,
+    /// Simulated duration of each run [s].
+    #[arg(long, value_name = "S", default_value_t = 1500.0)]
+    pub duration: f64,
+    /// Record interval [s] (`montecarlo` records every 10 s).
+    #[arg(long, value_name = "S", default_value_t = 10.0)]
+    pub record_every: f64,
+    /// 1-sigma of a white sideslip at the update times [m/s]; 0 for none.
+    #[arg(long, value_name = "SIGMA", default_value_t = 0.0)]
+    pub sideslip: f64,
+    #[command(flatten)]
+    pub fixes: FixArgs,
+    #[command(flatten)]
+    pub config: ConfigArgs,
+}
+
+/// Options of `consistency`.
+#[derive(Debug, Args)]
+pub struct ConsistencyArgs {
+    /// Simulated duration of the runs [s] (the NEES is checked at the times of `montecarlo`
+    /// within it).
+    #[arg(long, value_name = "S", default_value_t = 1500.0)]
+    pub duration: f64,
+}
+
+/// Options of `covariance`.
+#[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
+pub struct CovarianceArgs {
+    /// Duration of the analysis [s].
+    #[arg(long, value_name = "S", default_value_t = 1800.0)]
+    pub duration: f64,
+    /// The heading sigma to reach [rad].
+    #[arg(long, value_name = "RAD")]
+    pub target_heading_sigma: f64,
+    #[command(flatten)]
+    pub config: ConfigArgs,
 }

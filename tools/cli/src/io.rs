@@ -6,6 +6,7 @@
 
 use anyhow::{bail, Context, Result};
 use emlog_ins_core::config::{Config, ParamType, PARAMETERS};
+use emlog_ins_core::sim::manoeuvre::{Manoeuvre, TRAJECTORY_PARAMETERS};
 use serde_json::{json, Map, Value};
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -91,6 +92,19 @@ pub fn params_json(cfg: &Config) -> Value {
         m.insert(p.name.to_owned(), v);
     }
     Value::Object(m)
+}
+
+/// The trajectory parameters of a manoeuvre as a JSON object, by name, SI; `None` for the
+/// paper's (so that the files of a default run stay as they were).
+pub fn trajectory_json(m: &Manoeuvre) -> Option<Value> {
+    (*m != Manoeuvre::default()).then(|| {
+        Value::Object(
+            TRAJECTORY_PARAMETERS
+                .iter()
+                .map(|p| (p.name.to_owned(), json!((p.get)(m))))
+                .collect(),
+        )
+    })
 }
 
 /// Reads a configuration from a JSON file: an object of parameters, or a scenario.json with

@@ -6,12 +6,17 @@
 //! emlog-ins-tools simulate --out DIR [--seed S] [--duration S] [--rate HZ] [--ideal] [--fix START:END:PERIOD]... [--fix-sigma S] [--set NAME=VALUE]...
 //! emlog-ins-tools replay --inputs FILE --params FILE --out FILE
 //! emlog-ins-tools summarize --timeseries FILE --sigma0 FILE --out FILE [--assumptions FILE] [--title TEXT]
+//! emlog-ins-tools chunk --seed S --first I --count N [--duration S] [--record-every S] [--sideslip SIGMA] [--fix START:END:PERIOD]... [--fix-sigma S] [--set NAME=VALUE]...
+//! emlog-ins-tools consistency [--duration S] < records
+//! emlog-ins-tools covariance --target-heading-sigma RAD [--duration S] [--set NAME=VALUE]...
 //! ```
 //!
 //! `emlog-ins-tools COMMAND --help` describes each option. A usage error exits with status 2
 //! (clap's), and so does an error while running.
 
+mod chunk;
 mod cli;
+mod covariance;
 mod inputs;
 mod io;
 mod montecarlo;
@@ -32,6 +37,9 @@ fn main() -> ExitCode {
         Command::Simulate(a) => simulate::run(&a),
         Command::Replay(a) => replay::run(&a),
         Command::Summarize(a) => summarize::run(&a),
+        Command::Chunk(a) => chunk::run(&a),
+        Command::Consistency(a) => chunk::consistency_run(&a),
+        Command::Covariance(a) => covariance::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,7 +1,7 @@
 //! `montecarlo`: a Monte Carlo campaign of the running filter on a rayon pool.
 
 use crate::cli::MontecarloArgs;
-use crate::io::{out_dir, params_json, plain, sci, write_json, CsvOut};
+use crate::io::{out_dir, params_json, plain, sci, trajectory_json, write_json, CsvOut};
 use anyhow::{ensure, Context, Result};
 use emlog_ins_core::analysis::{
     consistency, mc_components, mc_groups, monte_carlo_run, Consistency, McRecord, McSettings,
@@ -13,11 +13,16 @@ use serde_json::{json, Map, Value};
 use std::path::Path;
 
 /// Statistics start here \[s\].
-const STATISTICS_FROM: f64 = 600.0;
+pub const STATISTICS_FROM: f64 = 600.0;
 /// The times of the mean NEES \[s\] (those within the duration).
 const NEES_TIMES: [f64; 4] = [600.0, 900.0, 1200.0, 1500.0];
 /// The band of rms(error/sigma) per group.
 const RMS_BAND: std::ops::RangeInclusive<f64> = 0.7..=1.4;
+
+/// The times of the mean NEES within a campaign of runs of `duration` \[s\].
+pub fn nees_times(duration: f64) -> Vec<f64> {
+    NEES_TIMES.into_iter().filter(|t| *t <= duration).collect()
+}
 
 /// Runs the campaign's runs on `threads` workers; the runs in order, bit for bit the same
 /// whatever `threads` (each run depends only on the seed and its index).
@@ -47,6 +52,7 @@ pub fn run(args: &MontecarloArgs) -> Result<()> {
         options: ScenarioOptions {
             sideslip_sigma: args.sideslip,
             fixes: args.fixes.schedules()?,
+            manoeuvre: args.config.manoeuvre()?,
             ..ScenarioOptions::default()
         },
     };
@@ -60,10 +66,7 @@ pub fn run(args: &MontecarloArgs) -> Result<()> {
     let elapsed = start.elapsed().as_secs_f64();
     let runs_csv = dir.join("runs.csv");
     write_runs_csv(&runs_csv, &runs)?;
-    let nees_times: Vec<f64> = NEES_TIMES
-        .into_iter()
-        .filter(|t| *t <= settings.duration)
-        .collect();
+    let nees_times = nees_times(settings.duration);
     let c = consistency(&runs, STATISTICS_FROM, &nees_times);
     let verdict = Verdict::of(&c);
     let consistency_json = dir.join("consistency.json");
@@ -108,7 +111,7 @@ fn write_runs_csv(path: &Path, runs: &[Vec<McRecord>]) -> Result<()> {
 
 /// The campaign's pass/fail criteria.
 #[derive(Clone, Copy)]
-struct Verdict {
+pub struct Verdict {
     /// rms(error/sigma) of every group within [`RMS_BAND`].
     rms_ok: bool,
     /// The mean NEES of the attitude and gyro-bias groups within their 95 % bands (the
@@ -117,7 +120,8 @@ struct Verdict {
 }
 
 impl Verdict {
-    fn of(c: &Consistency) -> Self {
+    /// The verdict on a campaign's statistics.
+    pub fn of(c: &Consistency) -> Self {
         Verdict {
             rms_ok: c.rms_normalized.iter().all(|(_, v)| RMS_BAND.contains(v)),
             nees_ok: c
@@ -129,23 +133,13 @@ impl Verdict {
     }
 }
 
-/// consistency.json.
-fn consistency_doc(
-    cfg: &Config,
-    settings: &McSettings,
-    c: &Consistency,
-    verdict: Verdict,
-    elapsed: f64,
-) -> Value {
+/// The statistics of consistency.json (its keys from `rms_error_over_sigma` to
+/// `attitude_and_gyro_nees_within_band`), shared with the campaign tools' `consistency`.
+pub fn statistics_json(c: &Consistency, verdict: Verdict) -> Map<String, Value> {
     let by_name = |v: &[(String, f64)]| -> Map<String, Value> {
         v.iter().map(|(k, v)| (k.clone(), json!(v))).collect()
     };
-    let mut doc = json!({
-        "runs": settings.runs,
-        "seed": settings.seed,
-        "duration_s": settings.duration,
-        "statistics_from_s": STATISTICS_FROM,
-        "sideslip_sigma_m_s": settings.options.sideslip_sigma,
+    let doc = json!({
         "rms_error_over_sigma": by_name(&c.rms_normalized),
         "rms_error_over_sigma_by_component": by_name(&c.rms_normalized_component),
         "mean_nees": c.nees.iter().map(|g| (g.group.clone(), json!({
@@ -156,9 +150,37 @@ fn consistency_doc(
         }))).collect::<Map<_, _>>(),
         "rms_within_0.7_1.4": verdict.rms_ok,
         "attitude_and_gyro_nees_within_band": verdict.nees_ok,
-        "wall_time_s": elapsed,
-        "parameters": params_json(cfg),
     });
+    match doc {
+        Value::Object(m) => m,
+        _ => unreachable!("an object"),
+    }
+}
+
+/// consistency.json.
+fn consistency_doc(
+    cfg: &Config,
+    settings: &McSettings,
+    c: &Consistency,
+    verdict: Verdict,
+    elapsed: f64,
+) -> Value {
+    let mut doc = Map::new();
+    doc.insert("runs".into(), json!(settings.runs));
+    doc.insert("seed".into(), json!(settings.seed));
+    doc.insert("duration_s".into(), json!(settings.duration));
+    doc.insert("statistics_from_s".into(), json!(STATISTICS_FROM));
+    doc.insert(
+        "sideslip_sigma_m_s".into(),
+        json!(settings.options.sideslip_sigma),
+    );
+    doc.extend(statistics_json(c, verdict));
+    doc.insert("wall_time_s".into(), json!(elapsed));
+    doc.insert("parameters".into(), params_json(cfg));
+    let mut doc = Value::Object(doc);
+    if let Some(trajectory) = trajectory_json(&settings.options.manoeuvre) {
+        doc["trajectory"] = trajectory;
+    }
     // (Only with fixes, so that a log-only campaign's file is unchanged.)
     if !settings.options.fixes.is_empty() {
         doc["fix_schedules"] = settings

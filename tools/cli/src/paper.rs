@@ -1,15 +1,18 @@
 //! `paper`: the paper's covariance analysis.
 
 use crate::cli::PaperArgs;
-use crate::io::{out_dir, params_json, plain, sci, write_json, write_text, CsvOut};
+use crate::io::{
+    out_dir, params_json, plain, sci, trajectory_json, write_json, write_text, CsvOut,
+};
 use crate::summary::{self, AtTimes, Percentages, DEFAULT_TITLE, TABLE_TIMES};
 use anyhow::{ensure, Result};
 use emlog_ins_core::analysis::{
-    covariance_analysis, record_at, sigma_by_key, sigma_quantities, SigmaRecord,
+    covariance_analysis_with, record_at, sigma_by_key, sigma_quantities, SigmaRecord,
 };
 use emlog_ins_core::config::{Config, Quantity, QuaternionBlock};
+use emlog_ins_core::sim::manoeuvre::Manoeuvre;
 use emlog_ins_core::solution::{QuantityKind, QuantitySpec, SigmaSolution};
-use emlog_ins_core::units::{ARCMIN, DEG, DEG_PER_HOUR, FOOT};
+use emlog_ins_core::units::{ARCMIN, DEG, DEG_PER_HOUR};
 use serde_json::{json, Map, Value};
 use std::path::Path;
 
@@ -24,9 +27,10 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         args.duration >= 1200.0,
         "--duration must be at least 1200 s (the paper reports 500 s and 1200 s)"
     );
-    let records = covariance_analysis(&cfg, args.duration, 1.0)?;
+    let manoeuvre = args.config.manoeuvre()?;
+    let records = covariance_analysis_with(&cfg, &manoeuvre, args.duration, 1.0)?;
     let ours = estimation(&records);
-    let summary = summary_json(&cfg, &ours);
+    let summary = summary_json(&cfg, &manoeuvre, &ours);
     let table = summary::table(DEFAULT_TITLE, &ours);
     let paths = ["summary.json", "sigma.csv", "paper_table.txt"].map(|f| dir.join(f));
     write_json(&paths[0], &summary)?;
@@ -72,21 +76,21 @@ fn at_times_json(at: &AtTimes) -> Value {
 }
 
 /// The summary.json document: our estimation percentages, the paper's, the assumptions.
-fn summary_json(cfg: &Config, ours: &AtTimes) -> Value {
+fn summary_json(cfg: &Config, manoeuvre: &Manoeuvre, ours: &AtTimes) -> Value {
     json!({
         "estimation_percent": at_times_json(ours),
         "paper": at_times_json(&summary::paper_figures()),
-        "assumptions": assumptions(cfg),
+        "assumptions": assumptions(cfg, manoeuvre),
     })
 }
 
-fn assumptions(cfg: &Config) -> Value {
-    json!({
+fn assumptions(cfg: &Config, manoeuvre: &Manoeuvre) -> Value {
+    let mut doc = json!({
         "method": "covariance analysis along the exact truth (ideal sensors, filter started on the truth)",
         "latitude_deg": cfg.init_latitude / DEG,
         "longitude_deg": cfg.init_longitude / DEG,
         "initial_heading_deg": cfg.init_heading / DEG,
-        "speed_m_s": 15.0 * FOOT,
+        "speed_m_s": manoeuvre.speed,
         "imu_rate_hz": 1.0 / cfg.imu_max_step,
         "kf_period_s": cfg.kf_period,
         "covariance_grid_s": cfg.kf_period / (cfg.kf_period - 1e-9).ceil().max(1.0),
@@ -100,7 +104,11 @@ fn assumptions(cfg: &Config) -> Value {
             QuaternionBlock::AsPrinted => "eq. (12) block as printed (not a valid linearisation)",
         },
         "parameters": params_json(cfg),
-    })
+    });
+    if let Some(trajectory) = trajectory_json(manoeuvre) {
+        doc["trajectory"] = trajectory;
+    }
+    doc
 }
 
 /// The display units of sigma.csv's extra columns, after the SI ones: every sigma of a

@@ -2,10 +2,10 @@
 
 use crate::cli::SimulateArgs;
 use crate::inputs;
-use crate::io::{out_dir, params_json, plain, write_json, CsvOut};
+use crate::io::{out_dir, params_json, plain, trajectory_json, write_json, CsvOut};
 use anyhow::{ensure, Result};
 use emlog_ins_core::aiding::PositionFix;
-use emlog_ins_core::analysis::{draw_scenario_with, paper_truth, ScenarioOptions};
+use emlog_ins_core::analysis::{draw_scenario_with, scenario_truth, ScenarioOptions};
 use emlog_ins_core::earth::wrap_pi;
 use emlog_ins_core::fix_input::FIX_START;
 use emlog_ins_core::sim::{draw_fixes, SensorErrors, SensorSim, TruthState};
@@ -38,6 +38,7 @@ const FIX_TIME_SLACK: f64 = 1e-9;
 pub fn run(args: &SimulateArgs) -> Result<()> {
     let dir = out_dir(&args.out)?;
     let cfg = args.config.config()?;
+    let manoeuvre = args.config.manoeuvre()?;
     let (seed, duration) = (args.seed, args.duration);
     let rate = args.rate.unwrap_or(1.0 / cfg.imu_max_step);
     ensure!(
@@ -47,12 +48,13 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     let schedules = args.fixes.schedules()?;
     // The fixes are drawn from a stream of their own: the sensor samples do not depend on them.
     let (truth, errors, filter_cfg, noise_seed, fixes) = if args.ideal {
-        let (truth, fc) = paper_truth(&cfg, duration);
+        let (truth, fc) = scenario_truth(&cfg, &manoeuvre, duration);
         let fixes = draw_fixes(&truth, &schedules, IDEAL_FIX_SEED);
         (truth, SensorErrors::default(), fc, 0, fixes)
     } else {
         let options = ScenarioOptions {
             fixes: schedules.clone(),
+            manoeuvre,
             ..ScenarioOptions::default()
         };
         let sc = draw_scenario_with(&cfg, seed, duration, &options);
@@ -118,6 +120,9 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             "heading": wrap_pi(filter_cfg.init_heading - t0.euler[2]),
         },
     });
+    if let Some(trajectory) = trajectory_json(&manoeuvre) {
+        scenario["trajectory"] = trajectory;
+    }
     if with_fix {
         scenario["fixes"] = serde_json::json!({
             "schedules": schedules.iter().map(|f| serde_json::json!({
