@@ -492,3 +492,181 @@ fn fix_options_are_checked_and_montecarlo_takes_them() {
     assert_eq!(json["fix_schedules"][0]["sigma_m"], 3.0);
     assert_eq!(json["fix_schedules"][0]["period_s"], 1.0);
 }
+
+/// The frames of a `chunk` stream: (run, status, payload), after its header.
+fn frames(stream: &[u8]) -> (usize, Vec<(u64, u32, Vec<u8>)>) {
+    assert_eq!(&stream[..8], b"EMLGCHK1");
+    let n = u32::from_le_bytes(stream[8..12].try_into().unwrap()) as usize;
+    let header: serde_json::Value = serde_json::from_slice(&stream[12..12 + n]).unwrap();
+    let ncols = header["columns"].as_array().unwrap().len();
+    let mut pos = 12 + n;
+    let mut out = Vec::new();
+    while pos < stream.len() {
+        let run = u64::from_le_bytes(stream[pos..pos + 8].try_into().unwrap());
+        let status = u32::from_le_bytes(stream[pos + 8..pos + 12].try_into().unwrap());
+        let k = u32::from_le_bytes(stream[pos + 12..pos + 16].try_into().unwrap()) as usize;
+        let len = if status == 0 { k * ncols * 8 } else { k };
+        out.push((run, status, stream[pos + 16..pos + 16 + len].to_vec()));
+        pos += 16 + len;
+    }
+    (12 + n, out)
+}
+
+#[test]
+fn chunks_are_the_montecarlo_runs_bit_for_bit_and_their_consistency_is_montecarlos() {
+    let dir = scratch("chunks");
+    let options = [
+        "--seed",
+        "3",
+        "--duration",
+        "610",
+        "--sideslip",
+        "0.05",
+        "--set",
+        "turn.rate=0.03",
+        "--set",
+        "noise.log=0.2",
+    ];
+    let mc = dir.join("mc");
+    ok(&[
+        &["montecarlo", "--runs", "4", "--out", mc.to_str().unwrap()][..],
+        &options[..],
+    ]
+    .concat());
+    let runs_csv = read(&mc.join("runs.csv"));
+    let chunk = |first: &str, count: &str| {
+        let out = tools(
+            &[
+                &["chunk", "--first", first, "--count", count][..],
+                &options[..],
+            ]
+            .concat(),
+        );
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        out.stdout
+    };
+    let (a, b) = (chunk("0", "3"), chunk("3", "1"));
+    let (header_len, mut all) = frames(&a);
+    all.extend(frames(&b).1);
+    // Every number of runs.csv, `{:e}` of the chunk's f64 (the shortest round trip).
+    let mut rows = Vec::new();
+    for (run, status, payload) in &all {
+        assert_eq!(*status, 0);
+        let values: Vec<f64> = payload
+            .chunks_exact(8)
+            .map(|b| f64::from_le_bytes(b.try_into().unwrap()))
+            .collect();
+        let ncols = values.len() / 62;
+        for rec in values.chunks_exact(ncols) {
+            let fields: Vec<String> = [run.to_string(), format!("{}", rec[0])]
+                .into_iter()
+                .chain(rec[1..].iter().map(|v| format!("{v:e}")))
+                .collect();
+            rows.push(fields.join(","));
+        }
+    }
+    let csv_rows: Vec<&str> = runs_csv.lines().skip(1).collect();
+    assert_eq!(rows.len(), 4 * 62);
+    assert_eq!(rows, csv_rows);
+    // The consistency of the concatenated stream is montecarlo's.
+    let ncols = all[0].2.len() / 8 / 62;
+    let mut stream = a[..header_len].to_vec();
+    for (run, status, payload) in &all {
+        stream.extend(run.to_le_bytes());
+        stream.extend(status.to_le_bytes());
+        stream.extend(((payload.len() / 8 / ncols) as u32).to_le_bytes());
+        stream.extend(payload);
+    }
+    let mut child = Command::new(env!("CARGO_BIN_EXE_emlog-ins-tools"))
+        .args(["consistency", "--duration", "610"])
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::io::Write::write_all(&mut child.stdin.take().unwrap(), &stream).unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success());
+    let got: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let want: serde_json::Value =
+        serde_json::from_str(&read(&mc.join("consistency.json"))).unwrap();
+    for key in [
+        "rms_error_over_sigma",
+        "rms_error_over_sigma_by_component",
+        "mean_nees",
+        "rms_within_0.7_1.4",
+        "attitude_and_gyro_nees_within_band",
+        "statistics_from_s",
+    ] {
+        assert_eq!(got[key], want[key], "{key}");
+    }
+    assert_eq!(got["runs"], 4);
+    assert_eq!(got["failed_runs"], 0);
+    assert!(want["trajectory"]["turn.rate"] == 0.03);
+}
+
+#[test]
+fn a_failing_run_is_a_frame_with_its_error_and_the_chunk_goes_on() {
+    // A gyro limit below the turn's rate: every sample of the turn is refused, the run fails.
+    let out = tools(&[
+        "chunk",
+        "--seed",
+        "1",
+        "--first",
+        "5",
+        "--count",
+        "2",
+        "--duration",
+        "200",
+        "--set",
+        "imu.max_gyro=0.01",
+    ]);
+    assert!(out.status.success());
+    let (_, all) = frames(&out.stdout);
+    assert_eq!(all.len(), 2);
+    for (k, (run, status, payload)) in all.iter().enumerate() {
+        assert_eq!((*run, *status), (5 + k as u64, 1));
+        let text = String::from_utf8(payload.clone()).unwrap();
+        assert!(text.starts_with("panicked: "), "{text}");
+    }
+    // A bad option is the command's error, before any run.
+    let bad = tools(&[
+        "chunk",
+        "--seed",
+        "1",
+        "--first",
+        "0",
+        "--count",
+        "1",
+        "--set",
+        "turn.count=1.5",
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("turn.count"));
+}
+
+#[test]
+fn covariance_reports_when_the_heading_sigma_reaches_a_target() {
+    let text = ok(&[
+        "covariance",
+        "--duration",
+        "600",
+        "--target-heading-sigma",
+        "0.05",
+    ]);
+    let doc: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let t = doc["time_to_target_s"].as_f64().unwrap();
+    assert!(t > 180.0 && t < 600.0, "{t}");
+    assert_eq!(doc["trajectory"]["turn.start"], 180.0);
+    let never = ok(&[
+        "covariance",
+        "--duration",
+        "300",
+        "--target-heading-sigma",
+        "1e-6",
+    ]);
+    assert!(never.contains("\"time_to_target_s\": null"), "{never}");
+}

@@ -51,6 +51,7 @@ def main(argv: list[str] | None = None) -> int:
     _common(mc)
     rp = sub.add_parser("report", help="(re)write report.json, report.md and the figures of a complete campaign")
     rp.add_argument("out", type=Path)
+    rp.add_argument("--partial", action="store_true", help="of the chunks written so far (a campaign still running or interrupted)")
     pl = sub.add_parser("plan", help="the manoeuvre trade study (covariance analysis per cell)")
     pl.add_argument("--target-heading-sigma", type=parse_value, required=True, help="e.g. 20arcmin")
     pl.add_argument("--duration", type=parse_value, default=1800.0, help="duration of the analysis [s] (default 1800)")
@@ -61,7 +62,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "montecarlo":
             return montecarlo(args)
         if args.command == "report":
-            return rebuild_report(args.out)
+            return rebuild_report(args.out, args.partial)
         return run_plan(args)
     except (native.NativeError, ValueError, FileNotFoundError) as e:
         print(f"tools/campaign: {e}", file=sys.stderr)
@@ -120,13 +121,13 @@ def _append_timing(out: Path, timing: dict) -> None:
     path.write_text(json.dumps(starts, indent=2) + "\n")
 
 
-def rebuild_report(out: Path) -> int:
+def rebuild_report(out: Path, partial: bool = False) -> int:
     spec = read_spec(out)
     if spec is None:
         raise FileNotFoundError(f"{out}/campaign.json: not a campaign directory")
     campaign = Campaign.from_json(spec["campaign"])
     timing = json.loads((out / "timing.json").read_text()) if (out / "timing.json").is_file() else []
-    doc = report.build(campaign, out, {"cli_version": spec["cli_version"], "timing": timing})
+    doc = report.build(campaign, out, {"cli_version": spec["cli_version"], "timing": timing}, partial)
     print(f"wrote {out / 'report.md'} and {out / 'report.json'} ({doc['runs_total']} runs, {doc['runs_failed']} failed)")
     return 0
 

@@ -17,6 +17,7 @@ failed runs and their errors in the file's key-value metadata ``emlog_ins.failed
 from __future__ import annotations
 
 import io
+import itertools
 import json
 import os
 import time
@@ -159,7 +160,7 @@ def run_dask(
         futures[f.key] = t
         return f
 
-    ac = as_completed([submit(t) for t, _ in zip(pending, range(window))])
+    ac = as_completed([submit(t) for t in itertools.islice(pending, window)])
     for future in ac:
         t = futures.pop(future.key)
         result = future.result()
@@ -213,7 +214,7 @@ def execute(
             else:
                 n = workers or os.cpu_count() or 1
                 cluster = LocalCluster(
-                    n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=40
+                    n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=40
                 )
                 client = Client(cluster)
                 client.wait_for_workers(n)

@@ -77,7 +77,7 @@ def run(
             client = Client(scheduler)
         else:
             cluster = LocalCluster(
-                n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, dashboard_address=None, silence_logs=40
+                n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, dashboard_address=":0", silence_logs=40
             )
             client = Client(cluster)
         try:
@@ -189,14 +189,15 @@ def markdown(doc: dict) -> str:
     names = [n for n, _ in doc["grid"]]
     times = sorted({t for r in doc["cells"] for t in r["heading_sigma_rad_at"]}, key=float)
     lines += [
-        "| " + " | ".join(names) + " | time to target [s] | " + " | ".join(f"σ heading at {t} s [′]" for t in times) + " |",
-        "|" + "---|" * (len(names) + 1 + len(times)),
+        "| " + " | ".join(names) + " | time to target [s] | " + " | ".join(f"σ heading at {t} s [′]" for t in times) + f" | σ heading at {doc['duration_s']:g} s [′] |",
+        "|" + "---|" * (len(names) + 2 + len(times)),
     ]
     for r in doc["cells"]:
         vals = [_describe({n: r["parameters"][n]}).split(" = ")[1] for n in names]
         tt = "–" if r["time_to_target_s"] is None else f"{r['time_to_target_s']:g}"
         sig = [f"{r['heading_sigma_rad_at'][t] / ARCMIN:.1f}" for t in times]
-        lines.append("| " + " | ".join(vals) + f" | {tt} | " + " | ".join(sig) + " |")
+        final = f"{r['final_heading_sigma_rad'] / ARCMIN:.1f}"
+        lines.append("| " + " | ".join(vals) + f" | {tt} | " + " | ".join(sig) + f" | {final} |")
     lines.append("")
     for f in doc["figures"]:
         lines.append(f"- `{f}`")

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from . import native
-from .engine import read_failed
+from .engine import chunk_complete, read_failed
 from .spec import Campaign, cell_dir, chunk_path
 from .stats import PERCENTILES, percentile
 
@@ -53,9 +53,13 @@ class CellErrors:
     values: dict[str, np.ndarray]
 
 
-def cell_files(campaign: Campaign, out: Path, cell: int) -> list[Path]:
-    """The chunk files of a cell, in run order (all of them: the campaign is complete)."""
+def cell_files(campaign: Campaign, out: Path, cell: int, partial: bool = False) -> list[Path]:
+    """The chunk files of a cell, in run order: all of them, or with ``partial`` those
+    written so far (the runs are independent draws, so any set of whole chunks is a sample of
+    the campaign)."""
     paths = [chunk_path(out, cell, first) for first, _ in campaign.chunks()]
+    if partial:
+        return [p for (first, count), p in zip(campaign.chunks(), paths) if chunk_complete(p, first, count)]
     missing = [p for p in paths if not p.is_file()]
     if missing:
         raise FileNotFoundError(f"{len(missing)} chunk files of cell {cell} are missing (resume the campaign): {missing[0]}")
@@ -127,9 +131,9 @@ def report_times(campaign: Campaign, times: np.ndarray) -> list[float]:
     return [t for t in REPORT_TIMES if t <= campaign.duration + 1e-9 and np.any(np.abs(times - t) < 1e-6)]
 
 
-def cell_report(campaign: Campaign, out: Path, cell: int, parameters: dict[str, float]) -> tuple[dict, CellErrors]:
+def cell_report(campaign: Campaign, out: Path, cell: int, parameters: dict[str, float], partial: bool = False) -> tuple[dict, CellErrors]:
     """The report of one cell, and its errors (for the figures)."""
-    paths = cell_files(campaign, out, cell)
+    paths = cell_files(campaign, out, cell, partial)
     errors = read_errors(paths)
     failed = read_failed(paths)
     doc = {
@@ -170,9 +174,17 @@ def markdown(doc: dict) -> str:
     """report.md."""
     c = doc["campaign"]
     lines = [
-        "# Campaign report",
+        "# Campaign report" + (" (partial)" if doc.get("partial") else ""),
         "",
-        f"{doc['runs_total']} runs ({c['runs']} per cell, {len(doc['cells'])} cell(s)) of {c['duration']:g} s, "
+    ]
+    if doc.get("partial"):
+        lines += [
+            f"**Partial**: the {doc['runs_total']} runs of the chunks written so far, of {doc['runs_planned']} planned "
+            "(the runs are independent draws: any set of whole chunks is a sample of the campaign).",
+            "",
+        ]
+    lines += [
+        f"{doc['runs_total']} runs ({c['runs']} planned per cell, {len(doc['cells'])} cell(s)) of {c['duration']:g} s, "
         f"seed {c['seed']}, records every {c['record_every']:g} s; {doc['runs_failed']} failed. "
         f"Native code: {doc['cli_version']}.",
         "",
@@ -275,15 +287,18 @@ def heat_map(out: Path, grid: np.ndarray, a: tuple[str, list[float]], b: tuple[s
 
     (n1, v1), (n2, v2) = a, b
     fig, ax = plt.subplots(figsize=(1.2 * len(v2) + 3, 0.8 * len(v1) + 2.5))
-    im = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis_r")
+    cmap = matplotlib.colormaps["viridis_r"].copy()
+    cmap.set_bad("lightgrey")
+    im = ax.imshow(np.ma.masked_invalid(grid), origin="lower", aspect="auto", cmap=cmap)
     ax.set_xticks(range(len(v2)), [_tick(n2, x) for x in v2])
     ax.set_yticks(range(len(v1)), [_tick(n1, x) for x in v1])
     ax.set_xlabel(_axis_label(n2))
     ax.set_ylabel(_axis_label(n1))
     for i in range(len(v1)):
         for j in range(len(v2)):
-            txt = "–" if np.isnan(grid[i, j]) else f"{grid[i, j]:.3g}"
-            ax.text(j, i, txt, ha="center", va="center", color="w", fontsize=8)
+            nan = np.isnan(grid[i, j])
+            txt = "–" if nan else f"{grid[i, j]:.4g}"
+            ax.text(j, i, txt, ha="center", va="center", color="k" if nan else "w", fontsize=9)
     if mark is not None:
         ax.plot(*mark, marker="*", color="red", markersize=16, markeredgecolor="k", linestyle="none", label="the paper's trajectory")
         ax.legend(loc="upper right", fontsize=8)
@@ -317,21 +332,29 @@ def _axis_label(name: str) -> str:
         return f"{name} [deg/s]"
     if _is_angle(name):
         return f"{name} [deg]"
+    if name in ("turn.start", "turn.duration", "turn.gap"):
+        return f"{name} [s]"
+    if name == "trajectory.speed":
+        return f"{name} [m/s]"
+    if name == "turn.count":
+        return name
     return f"{name} [SI]"
 
 
-def build(campaign: Campaign, out: Path, extra: dict) -> dict:
-    """Writes report.json, report.md and the figures of a complete campaign; returns the
-    document."""
+def build(campaign: Campaign, out: Path, extra: dict, partial: bool = False) -> dict:
+    """Writes report.json, report.md and the figures of a complete campaign (with
+    ``partial``, of the chunks written so far); returns the document."""
     docs, curves = [], []
     for c, cell in enumerate(campaign.cells()):
-        doc, errors = cell_report(campaign, out, c, cell)
+        doc, errors = cell_report(campaign, out, c, cell, partial)
         docs.append(doc)
         curves.append((errors.times, percentile_curves(errors) if len(errors.runs) else {}))
     doc = {
         "campaign": campaign.as_json(),
         **extra,
-        "runs_total": campaign.runs * len(docs),
+        "runs_total": sum(d["runs_done"] + d["runs_failed"] for d in docs),
+        "runs_planned": campaign.runs * len(docs),
+        "partial": partial,
         "runs_failed": sum(d["runs_failed"] for d in docs),
         "cells": docs,
     }

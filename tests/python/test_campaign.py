@@ -1,0 +1,169 @@
+"""The campaign tools (emlog_ins_tools.campaign): Dask's LocalCluster gives the serial run's
+numbers bit for bit in any chunking, a killed worker loses nothing, failed runs are recorded
+and counted, an interrupted campaign resumes, and the trade study places the paper's
+trajectory. Small campaigns (seconds); the documented ones are in docs/campaigns.md."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+from emlog_ins_tools.campaign import engine, plan, report, stats
+from emlog_ins_tools.campaign.spec import Campaign, chunk_path, parse_value
+
+DEG = math.pi / 180
+
+
+@pytest.fixture(autouse=True)
+def native(tools_bin, monkeypatch):
+    """The campaign's native code is this tree's binary (the workers inherit it)."""
+    monkeypatch.setenv("EMLOG_INS_TOOLS", str(tools_bin))
+
+
+def small(chunk_size: int, **kw) -> Campaign:
+    base = dict(runs=6, seed=5, duration=600.0, record_every=60.0, chunk_size=chunk_size, grid=[("turn.rate", [DEG, 2 * DEG])], sideslip=0.02)
+    base.update(kw)
+    return Campaign(**base)
+
+
+def records(campaign: Campaign, out: Path) -> dict[int, np.ndarray]:
+    """Per cell, every record of every run as uint64 bits (rows in run and time order)."""
+    out_cells = {}
+    for c in range(len(campaign.cells())):
+        tables = [pq.read_table(chunk_path(out, c, f)) for f, _ in campaign.chunks()]
+        arr = np.concatenate([np.column_stack([t.column(n).to_numpy().astype("float64") for n in t.column_names]) for t in tables])
+        out_cells[c] = arr.view(np.uint64)
+    return out_cells
+
+
+def cells_report(campaign: Campaign, out: Path) -> list:
+    return report.build(campaign, out, {"cli_version": "test"})["cells"]
+
+
+def test_two_workers_give_the_serial_numbers_bit_for_bit_in_any_chunking(tmp_path):
+    serial, dask = small(4), small(3)
+    engine.execute(serial, tmp_path / "serial", serial=True, quiet=True)
+    outcome = engine.execute(dask, tmp_path / "dask", workers=2, quiet=True)
+    assert outcome.workers == 2 and outcome.runs_done == 12 and outcome.runs_failed == 0
+    a, b = records(serial, tmp_path / "serial"), records(dask, tmp_path / "dask")
+    for c in a:
+        assert a[c].shape == (6 * 11, 43)
+        assert np.array_equal(a[c], b[c]), f"cell {c}"
+    # The cells differ (the grid reaches the native code), and so do the reports' numbers.
+    assert not np.array_equal(a[0], a[1])
+    ra, rb = cells_report(serial, tmp_path / "serial"), cells_report(dask, tmp_path / "dask")
+    assert ra == rb
+    assert ra[0]["consistency"]["runs"] == 6
+    assert [p["percentile"] for p in ra[0]["percentiles"]["heading_abs"]["at_s"]["600"]] == [50, 90, 99, 99.9]
+
+
+def test_a_worker_killed_mid_chunk_loses_nothing(tmp_path):
+    campaign = small(4, runs=8)
+    engine.execute(campaign, tmp_path / "serial", serial=True, quiet=True)
+    killed = {}
+
+    def kill_one_busy_worker(client):
+        pids = client.run(os.getpid)
+
+        def killer():
+            deadline = time.monotonic() + 60
+            while time.monotonic() < deadline:
+                busy = [w for w, keys in client.processing().items() if keys]
+                if busy:
+                    killed["worker"], killed["pid"] = busy[0], pids[busy[0]]
+                    killed["keys"] = list(client.processing()[busy[0]])
+                    os.kill(pids[busy[0]], signal.SIGKILL)
+                    return
+                time.sleep(0.02)
+
+        threading.Thread(target=killer, daemon=True).start()
+
+    outcome = engine.execute(campaign, tmp_path / "dask", workers=2, quiet=True, cluster_hook=kill_one_busy_worker)
+    assert killed.get("keys"), "no worker was killed while it had a chunk"
+    assert outcome.runs_done == 16 and outcome.runs_failed == 0
+    assert outcome.workers == 2
+    a, b = records(campaign, tmp_path / "serial"), records(campaign, tmp_path / "dask")
+    for c in a:
+        assert np.array_equal(a[c], b[c]), f"cell {c}"
+
+
+def test_failed_runs_are_recorded_with_their_error_and_counted(tmp_path):
+    # The second cell's gyro limit (0.01 rad/s) is below the turn's 1 deg/s: its runs fail.
+    campaign = small(4, runs=5, duration=240.0, grid=[("imu.max_gyro", [10.0, 0.01])])
+    outcome = engine.execute(campaign, tmp_path, serial=True, quiet=True)
+    assert (outcome.runs_done, outcome.runs_failed) == (5, 5)
+    doc = report.build(campaign, tmp_path, {"cli_version": "test"})
+    assert doc["runs_failed"] == 5
+    ok, bad = doc["cells"]
+    assert (ok["runs_done"], ok["runs_failed"], bad["runs_done"], bad["runs_failed"]) == (5, 0, 0, 5)
+    assert [f["run"] for f in bad["failed"]] == [0, 1, 2, 3, 4]
+    assert all(f["error"].startswith("panicked:") for f in bad["failed"])
+    assert "5 failed" in (tmp_path / "report.md").read_text()
+
+
+def test_an_interrupted_campaign_resumes_from_the_chunks_written(tmp_path):
+    campaign = small(2)
+    engine.execute(campaign, tmp_path / "ref", serial=True, quiet=True)
+    out = tmp_path / "resumed"
+    engine.execute(campaign, out, serial=True, quiet=True)
+    # An interruption: one chunk never written, one written half (not renamed: a temporary),
+    # one damaged.
+    chunk_path(out, 0, 2).unlink()
+    (chunk_path(out, 1, 0).parent / ".chunk-000000004.parquet.x.tmp").write_bytes(b"PAR1")
+    chunk_path(out, 1, 4).unlink()
+    chunk_path(out, 1, 2).write_bytes(chunk_path(out, 1, 2).read_bytes()[:100])
+    engine.clean_temporaries(out)
+    outcome = engine.execute(campaign, out, serial=True, quiet=True)
+    assert outcome.runs_resumed == 12 - 6 and outcome.runs_done == 6
+    assert not list(out.glob("records/*/.*.tmp"))
+    a, b = records(campaign, tmp_path / "ref"), records(campaign, out)
+    for c in a:
+        assert np.array_equal(a[c], b[c])
+
+
+def test_order_statistic_intervals():
+    assert stats.order_ranks(100, 0.5)[:2] == (40, 61)
+    for n, p in [(100, 0.5), (1000, 0.99), (100_000, 0.999), (20, 0.999)]:
+        lo, hi, cov = stats.order_ranks(n, p)
+        assert cov >= 0.95 and 0 <= lo <= hi <= n + 1
+    # Too few runs for the tail: no upper bound.
+    assert stats.percentile(np.arange(20.0), 99.9).upper is None
+    rng = np.random.default_rng(0)
+    x = np.abs(rng.normal(size=20_000))
+    pc = stats.percentile(x, 99.0)
+    assert pc.lower < 2.5758 < pc.upper  # the true 99 % point of |N(0, 1)|
+
+
+def test_units():
+    assert parse_value("20arcmin") == pytest.approx(20 * DEG / 60)
+    assert parse_value("1.5deg/s") == pytest.approx(1.5 * DEG)
+    assert parse_value("180") == 180.0
+    with pytest.raises(ValueError):
+        parse_value("3 furlongs")
+
+
+def test_the_trade_study_places_the_papers_trajectory(tmp_path):
+    doc = plan.run(
+        target=parse_value("2.5deg"),
+        grid=[("turn.rate", [0.5 * DEG, DEG, 2 * DEG]), ("turn.start", [60.0, 180.0])],
+        sets=[],
+        duration=500.0,
+        out=tmp_path,
+        serial=True,
+        quiet=True,
+    )
+    times = {(c["parameters"]["turn.rate"], c["parameters"]["turn.start"]): c["time_to_target_s"] for c in doc["cells"]}
+    # The paper's trajectory is the cell (1 deg/s, 180 s), the same analysis.
+    assert doc["paper_trajectory"]["time_to_target_s"] == times[(DEG, 180.0)]
+    best = doc["best"]
+    assert best["time_to_target_s"] == min(t for t in times.values() if t is not None)
+    assert (tmp_path / "figures" / "heatmap_time_to_target.png").is_file()
+    assert json.loads((tmp_path / "plan.json").read_text())["best"] == best
