@@ -9,6 +9,8 @@ import json
 import math
 import os
 import signal
+import subprocess
+import sys
 import threading
 import time
 from pathlib import Path
@@ -167,3 +169,26 @@ def test_the_trade_study_places_the_papers_trajectory(tmp_path):
     assert best["time_to_target_s"] == min(t for t in times.values() if t is not None)
     assert (tmp_path / "figures" / "heatmap_time_to_target.png").is_file()
     assert json.loads((tmp_path / "plan.json").read_text())["best"] == best
+
+
+def test_the_worker_wheel_carries_the_package_and_the_same_native_code(tmp_path, tools_bin):
+    root = Path(__file__).resolve().parents[2]
+    built = subprocess.run([str(root / "tools" / "build-wheel")], capture_output=True, text=True, check=True)
+    wheel = built.stdout.strip().splitlines()[-1]
+    site = tmp_path / "site"
+    subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-index", "--target", str(site), wheel], check=True)
+    exe = site / "bin" / "emlog-ins-tools"
+    assert (site / "emlog_ins_tools" / "campaign" / "engine.py").is_file()
+    args = ["chunk", "--seed", "4", "--first", "2", "--count", "2", "--duration", "120", "--set", "turn.start=30"]
+    ours = subprocess.run([str(tools_bin), *args], capture_output=True, check=True).stdout
+    theirs = subprocess.run([str(exe), *args], capture_output=True, check=True).stdout
+    assert ours == theirs
+    # Installed, the package finds the wheel's binary on its own (no EMLOG_INS_TOOLS).
+    env = {k: v for k, v in os.environ.items() if k != "EMLOG_INS_TOOLS"}
+    env["PATH"] = f"{site / 'bin'}:{env.get('PATH', '')}"
+    env["PYTHONPATH"] = str(site)
+    found = subprocess.run(
+        [sys.executable, "-c", "from emlog_ins_tools.campaign import native; print(native.cli_path())"],
+        capture_output=True, text=True, check=True, env=env, cwd=tmp_path,
+    )  # fmt: skip
+    assert Path(found.stdout.strip()) == exe

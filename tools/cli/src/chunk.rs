@@ -250,7 +250,7 @@ pub fn consistency_run(args: &ConsistencyArgs) -> Result<()> {
             Frame::Done(run, _) | Frame::Failed(run) => *run,
         };
         ensure!(
-            last.is_none_or(|l| run > l),
+            last.map_or(true, |l| run > l),
             "run {run} after run {last:?}: the runs must be in increasing order"
         );
         last = Some(run);

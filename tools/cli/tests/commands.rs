@@ -42,6 +42,9 @@ fn every_command_has_help_and_version() {
         ("simulate", "--ideal"),
         ("replay", "--params"),
         ("summarize", "--sigma0"),
+        ("chunk", "--record-every"),
+        ("consistency", "--duration"),
+        ("covariance", "--target-heading-sigma"),
     ] {
         let help = ok(&[cmd, "--help"]);
         assert!(help.contains(option), "{cmd} --help: {help}");
