@@ -287,8 +287,7 @@ def heat_map(out: Path, grid: np.ndarray, a: tuple[str, list[float]], b: tuple[s
 
     (n1, v1), (n2, v2) = a, b
     fig, ax = plt.subplots(figsize=(1.2 * len(v2) + 3, 0.8 * len(v1) + 2.5))
-    cmap = matplotlib.colormaps["viridis_r"].copy()
-    cmap.set_bad("lightgrey")
+    cmap = matplotlib.colormaps["viridis_r"].with_extremes(bad="lightgrey")
     im = ax.imshow(np.ma.masked_invalid(grid), origin="lower", aspect="auto", cmap=cmap)
     ax.set_xticks(range(len(v2)), [_tick(n2, x) for x in v2])
     ax.set_yticks(range(len(v1)), [_tick(n1, x) for x in v1])
