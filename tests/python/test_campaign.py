@@ -112,7 +112,7 @@ def test_failed_runs_are_recorded_with_their_error_and_counted(tmp_path):
 
 
 def test_an_interrupted_campaign_resumes_from_the_chunks_written(tmp_path):
-    campaign = small(2)
+    campaign = small(2, grid=[("turn.rate", [DEG, 2 * DEG]), ("turn.start", [100.0])])
     engine.execute(campaign, tmp_path / "ref", serial=True, quiet=True)
     out = tmp_path / "resumed"
     engine.execute(campaign, out, serial=True, quiet=True)
@@ -129,6 +129,21 @@ def test_an_interrupted_campaign_resumes_from_the_chunks_written(tmp_path):
     a, b = records(campaign, tmp_path / "ref"), records(campaign, out)
     for c in a:
         assert np.array_equal(a[c], b[c])
+    # Over a 2-D grid the report has its heat map.
+    doc = report.build(campaign, out, {"cli_version": "test"})
+    assert "figures/heatmap_heading_p99.9_600s.png" in doc["figures"]
+    assert (out / "figures" / "heatmap_heading_p99.9_600s.png").is_file()
+
+
+def test_an_existing_cluster_by_its_address(tmp_path):
+    from distributed import LocalCluster
+
+    campaign = small(3, runs=4, grid=[])
+    engine.execute(campaign, tmp_path / "serial", serial=True, quiet=True)
+    with LocalCluster(n_workers=1, threads_per_worker=1, dashboard_address=":0") as cluster:
+        outcome = engine.execute(campaign, tmp_path / "remote", scheduler=cluster.scheduler_address, quiet=True)
+    assert outcome.workers == 1 and outcome.runs_done == 4
+    assert np.array_equal(records(campaign, tmp_path / "serial")[0], records(campaign, tmp_path / "remote")[0])
 
 
 def test_order_statistic_intervals():

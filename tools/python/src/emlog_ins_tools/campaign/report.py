@@ -250,8 +250,9 @@ def figures(campaign: Campaign, out: Path, docs: list[dict], curves: list[tuple[
             continue
         fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
         for ax, (key, _, _, disp, factor) in zip(axes.flat, QUANTITIES):
+            later = times > 0  # (the position error starts at exactly 0: no log scale there)
             for i, p in enumerate(PERCENTILES):
-                ax.semilogy(times, np.maximum(cur[key][i] / factor, 1e-12), label=f"p{p:g}")
+                ax.semilogy(times[later], cur[key][i][later] / factor, label=f"p{p:g}")
             ax.set_title(LABELS[key].replace("\\", ""))
             ax.set_ylabel(disp)
             ax.grid(True, which="both", alpha=0.3)
