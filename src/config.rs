@@ -212,6 +212,7 @@ macro_rules! parameter_table {
             (log_lever_arm_x, "log.lever_arm_x", Real, Length, fixed, -100.0, 100.0, 0.0, "position of the log's sensor relative to the IMU, body x (forward); the log measures the water velocity at its own position, omega_eb^b x r included"),
             (log_lever_arm_y, "log.lever_arm_y", Real, Length, fixed, -100.0, 100.0, 0.0, "position of the log's sensor relative to the IMU, body y (starboard)"),
             (log_lever_arm_z, "log.lever_arm_z", Real, Length, fixed, -100.0, 100.0, 0.0, "position of the log's sensor relative to the IMU, body z (down)"),
+            (imu_input, "imu.input", Integer, Count, fixed, 0, 1, 0, "what the IMU inputs are: 0 = rates and specific forces held over the step; 1 = their means over the step (the increments over the step divided by its length), with the two-sample coning and sculling compensation across consecutive steps"),
         }
     };
 }
@@ -420,6 +421,13 @@ impl Config {
         );
         (m != nalgebra::Vector3::zeros())
             .then(|| crate::attitude::dcm(&crate::attitude::quat_from_euler(&m)))
+    }
+
+    /// Whether the IMU inputs are increments (`imu.input = 1`: mean rates and specific
+    /// forces over each step, with coning and sculling compensation) rather than samples held
+    /// over the step (`imu.input = 0`, the default).
+    pub fn imu_increments(&self) -> bool {
+        self.imu_input == 1
     }
 
     /// Sea-current correlation time τ = d / max(|v|, floor) \[s\] for the speed `v` [m/s].

@@ -190,23 +190,25 @@ fn truncated_corrupted_and_foreign_states_are_rejected() {
         Err(DecodeError::Version(_))
     ));
     // A NaN in any floating-point word of the payload is caught — the integer words are the
-    // model variant (first), the grid counter (after P) and the Kalman counters (8th to 4th
-    // from the end); the smoothed-log slot (11th from the end) uses NaN for "no reading yet".
+    // model variant (first), the grid counter (after P) and the Kalman counters (before the
+    // previous IMU step's 7 words at the end); the smoothed-log slot uses NaN for "no reading
+    // yet".
     let words = (bytes.len() - 8) / 8;
     let n = emlog_ins_core::state::N;
     let grid_counter = 1 + emlog_ins_core::config::PARAMETERS.len() + 19 + n * n;
     // The integer words (a NaN's bits are some count) and the smoothed log (NaN: none yet).
+    let tail = words - 7;
     let skip = [
         0,
         grid_counter,
-        words - 13,
-        words - 10,
-        words - 9,
-        words - 8,
-        words - 7,
-        words - 6,
-        words - 2,
-        words - 1,
+        tail - 13,
+        tail - 10,
+        tail - 9,
+        tail - 8,
+        tail - 7,
+        tail - 6,
+        tail - 2,
+        tail - 1,
     ];
     for word in (0..words).filter(|w| !skip.contains(w)) {
         let mut v = bytes.clone();

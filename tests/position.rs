@@ -8,6 +8,7 @@ use emlog_ins_core::analysis::{
     ScenarioOptions,
 };
 use emlog_ins_core::config::Config;
+use emlog_ins_core::filter::codec::FORMAT_VERSION;
 use emlog_ins_core::filter::{FixOutcome, InputError, KF_STATUS_FIX_REJECTED};
 use emlog_ins_core::sim::{FixSchedule, SensorSim};
 use emlog_ins_core::Filter;
@@ -240,10 +241,11 @@ fn a_fix_inside_a_grid_interval_survives_a_state_round_trip() {
 fn a_state_of_the_previous_format_is_refused_with_a_clear_message() {
     let (f, _, _) = running_filter();
     let mut bytes = f.to_bytes();
-    bytes[4..8].copy_from_slice(&2u32.to_le_bytes());
+    bytes[4..8].copy_from_slice(&(FORMAT_VERSION - 1).to_le_bytes());
     let e = Filter::from_bytes(&bytes).unwrap_err().to_string();
     assert!(
-        e.contains("version 2") && e.contains("reads version 3"),
+        e.contains(&format!("version {}", FORMAT_VERSION - 1))
+            && e.contains(&format!("reads version {FORMAT_VERSION}")),
         "{e}"
     );
 }

@@ -49,9 +49,11 @@
  * `EMLOG_INS_CHECK_ABI()`. Version 2: the position states (sigmas and fix counters in the
  * solution, `sigma0_position` and `fix_gate` in the configuration) and `emlog_ins_fix`.
  * Version 3: the IMU's mounting (`imu_mount_roll`, `_pitch`, `_yaw`) and the log's lever arm
- * (`log_lever_arm_x`, `_y`, `_z`) appended to the configuration.
+ * (`log_lever_arm_x`, `_y`, `_z`) appended to the configuration. Version 4: `imu_input` (an
+ * `int32_t`: whether the IMU inputs are held samples or means over the step) appended to the
+ * configuration.
  */
-#define EMLOG_INS_API_VERSION 3
+#define EMLOG_INS_API_VERSION 4
 
 /**
  * `kf.status`: normal operation, the last scheduled update was applied.
@@ -360,6 +362,12 @@ typedef struct EmLogInsConfig {
      * [-100, 100].
      */
     double log_lever_arm_z;
+    /**
+     * `imu.input`: what the IMU inputs are: 0 = rates and specific forces held over the step; 1
+     * = their means over the step (the increments over the step divided by its length), with the
+     * two-sample coning and sculling compensation across consecutive steps [1], in [0, 1].
+     */
+    int32_t imu_input;
 } EmLogInsConfig;
 
 /**

@@ -44,8 +44,10 @@ use EmLogInsStatus::*;
 /// `EMLOG_INS_CHECK_ABI()`. Version 2: the position states (sigmas and fix counters in the
 /// solution, `sigma0_position` and `fix_gate` in the configuration) and `emlog_ins_fix`.
 /// Version 3: the IMU's mounting (`imu_mount_roll`, `_pitch`, `_yaw`) and the log's lever arm
-/// (`log_lever_arm_x`, `_y`, `_z`) appended to the configuration.
-pub const EMLOG_INS_API_VERSION: u32 = 3;
+/// (`log_lever_arm_x`, `_y`, `_z`) appended to the configuration. Version 4: `imu_input` (an
+/// `int32_t`: whether the IMU inputs are held samples or means over the step) appended to the
+/// configuration.
+pub const EMLOG_INS_API_VERSION: u32 = 4;
 
 /// `kf.status`: normal operation, the last scheduled update was applied.
 pub const EMLOG_INS_KF_STATUS_NORMAL: i32 = 0;

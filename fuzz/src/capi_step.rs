@@ -10,7 +10,9 @@
 
 use crate::input::{allow_nonfinite, step_size, Input};
 use emlog_ins::EmLogInsStatus::{self, *};
-use emlog_ins::{EmLogIns, EmLogInsSolution};
+use emlog_ins::{
+    EmLogIns, EmLogInsSolution, EMLOG_INS_KF_STATUS_FIX_REJECTED, EMLOG_INS_KF_STATUS_NORMAL,
+};
 use emlog_ins_core::analysis::draw_scenario;
 use emlog_ins_core::config::Config;
 use emlog_ins_core::filter::{check_inputs, InputError};
@@ -193,7 +195,7 @@ pub fn assert_solution_finite(s: &EmLogInsSolution, context: &str) {
         assert!(v.is_finite(), "{context}: {name} = {v} is not finite");
     }
     assert!(
-        (0..=4).contains(&s.kf.status),
+        (EMLOG_INS_KF_STATUS_NORMAL..=EMLOG_INS_KF_STATUS_FIX_REJECTED).contains(&s.kf.status),
         "{context}: kf.status {}",
         s.kf.status
     );

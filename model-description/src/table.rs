@@ -360,12 +360,12 @@ fn display_unit_of(name: &str, q: Quantity) -> Option<&'static str> {
 }
 
 const INPUT_DESCRIPTIONS: [&str; 7] = [
-    "measured angular rate omega_ib about the IMU's x axis (body x, forward, unless imu.mount_roll/pitch/yaw rotate the IMU), held over the step; |value| <= imu.max_gyro",
-    "measured angular rate omega_ib about the IMU's y axis (body y, starboard, unless imu.mount_* rotate the IMU), held over the step; |value| <= imu.max_gyro",
-    "measured angular rate omega_ib about the IMU's z axis (body z, down, unless imu.mount_* rotate the IMU), held over the step; |value| <= imu.max_gyro",
-    "measured specific force along the IMU's x axis (body x, forward, unless imu.mount_roll/pitch/yaw rotate the IMU), held over the step; |value| <= imu.max_accel",
-    "measured specific force along the IMU's y axis (body y, starboard, unless imu.mount_* rotate the IMU), held over the step; |value| <= imu.max_accel",
-    "measured specific force along the IMU's z axis (body z, down, -g0 at rest, unless imu.mount_* rotate the IMU), held over the step; |value| <= imu.max_accel",
+    "measured angular rate omega_ib about the IMU's x axis (body x, forward, unless imu.mount_roll/pitch/yaw rotate the IMU), held over the step (imu.input = 0) or its mean over the step (imu.input = 1); |value| <= imu.max_gyro",
+    "measured angular rate omega_ib about the IMU's y axis (body y, starboard, unless imu.mount_* rotate the IMU), held over the step (imu.input = 0) or its mean over the step (imu.input = 1); |value| <= imu.max_gyro",
+    "measured angular rate omega_ib about the IMU's z axis (body z, down, unless imu.mount_* rotate the IMU), held over the step (imu.input = 0) or its mean over the step (imu.input = 1); |value| <= imu.max_gyro",
+    "measured specific force along the IMU's x axis (body x, forward, unless imu.mount_roll/pitch/yaw rotate the IMU), held over the step (imu.input = 0) or its mean over the step (imu.input = 1); |value| <= imu.max_accel",
+    "measured specific force along the IMU's y axis (body y, starboard, unless imu.mount_* rotate the IMU), held over the step (imu.input = 0) or its mean over the step (imu.input = 1); |value| <= imu.max_accel",
+    "measured specific force along the IMU's z axis (body z, down, -g0 at rest, unless imu.mount_* rotate the IMU), held over the step (imu.input = 0) or its mean over the step (imu.input = 1); |value| <= imu.max_accel",
     "E.M. log reading: forward speed through the water, held over the communication step",
 ];
 

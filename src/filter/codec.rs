@@ -11,10 +11,11 @@ use std::fmt;
 // State serialisation.
 
 const MAGIC: &[u8; 4] = b"EMLI";
-/// The format version: 2 since the position states and fixes (version 1 had 15 states); 3
-/// since the IMU's mounting and the log's lever arm (`imu.mount_*`, `log.lever_arm_*`, six
-/// more configuration words).
-pub const FORMAT_VERSION: u32 = 3;
+/// The format version: 4 since the IMU's increments (`imu.input` and the previous step's
+/// means, the last seven words); 3 since the IMU's mounting and the log's lever arm
+/// (`imu.mount_*`, `log.lever_arm_*`, six more configuration words); 2 since the position
+/// states and fixes (version 1 had 15 states).
+pub const FORMAT_VERSION: u32 = 4;
 
 /// A byte string that is not a filter state.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -78,7 +79,7 @@ impl Reader<'_> {
 
 /// Number of 8-byte words after the 8-byte header.
 const WORDS: usize =
-    1 + PARAMETERS.len() + 3 + 3 + 4 + 2 + 3 + 2 + 2 + N * N + 1 + 2 + 3 + 3 + 3 + 5 + 3 + 2;
+    1 + PARAMETERS.len() + 3 + 3 + 4 + 2 + 3 + 2 + 2 + N * N + 1 + 2 + 3 + 3 + 3 + 5 + 3 + 2 + 7;
 
 impl<const REFERENCE: bool> Filter<REFERENCE> {
     /// Serialises the whole filter (configuration and state) into a self-describing byte
@@ -139,6 +140,13 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         w.f(self.kf.nis);
         w.u(self.kf.fix_updates);
         w.u(self.kf.fix_rejected);
+        for k in 0..3 {
+            w.f(self.prev_w[k]);
+        }
+        for k in 0..3 {
+            w.f(self.prev_f[k]);
+        }
+        w.f(self.prev_dt);
         debug_assert_eq!(w.0.len(), 8 + 8 * WORDS);
         w.0
     }
@@ -225,6 +233,13 @@ impl Filter {
         filter.kf.nis = r.f();
         filter.kf.fix_updates = r.u();
         filter.kf.fix_rejected = r.u();
+        for k in 0..3 {
+            filter.prev_w[k] = r.f();
+        }
+        for k in 0..3 {
+            filter.prev_f[k] = r.f();
+        }
+        filter.prev_dt = r.f();
         filter.check_consistent()?;
         Ok(filter)
     }
@@ -273,6 +288,15 @@ impl Filter {
                 .contains(&self.log_time);
         if !schedule_ok {
             return Err(DecodeError::Invalid("schedule"));
+        }
+        // The previous step's compensated means: a rotated input minus a bias, each within
+        // its limit, is within (√3 + 1) times it; zero unless imu.input = 1.
+        let previous_ok = within(self.prev_w.as_slice(), 3.0 * self.cfg.imu_max_gyro)
+            && within(self.prev_f.as_slice(), 3.0 * self.cfg.imu_max_accel)
+            && (0.0..=super::MAX_CALL_STEP).contains(&self.prev_dt)
+            && (self.cfg.imu_increments() || self.prev_dt == 0.0);
+        if !previous_ok {
+            return Err(DecodeError::Invalid("previous IMU step"));
         }
         if !finite(&[
             self.kf.innovation_north,

@@ -104,6 +104,16 @@ pub struct Filter<const REFERENCE: bool = false> {
     /// Valid-log time in the current update interval \[s\].
     log_time: f64,
     kf: KfSolution,
+    /// With `imu.input = 1`: the previous step's compensated mean body rate ω̄_{k−1}
+    /// [rad/s] (in body axes), for the two-sample coning and sculling terms of the next step
+    /// ([`Filter::step`]); zero otherwise.
+    prev_w: Vector3<f64>,
+    /// With `imu.input = 1`: the previous step's compensated mean specific force f̄_{k−1}
+    /// [m/s²] (body axes); zero otherwise.
+    prev_f: Vector3<f64>,
+    /// With `imu.input = 1`: the previous step's length h_{k−1} \[s\]; 0 before the first step
+    /// (no compensation in it) and with `imu.input = 0`.
+    prev_dt: f64,
     /// The IMU mounting `C_c^b` ([`Config::imu_mounting`]): the inputs are in the IMU's case
     /// axes and are rotated into the body axes before anything else; `None` when the case axes
     /// are the body axes.
@@ -198,6 +208,9 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             log_sum: 0.0,
             log_time: 0.0,
             kf: KfSolution::default(),
+            prev_w: Vector3::zeros(),
+            prev_f: Vector3::zeros(),
+            prev_dt: 0.0,
             c_cb: cfg.imu_mounting(),
             memo: LatitudeMemo::default(),
         })

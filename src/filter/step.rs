@@ -13,8 +13,17 @@ use nalgebra::Vector3;
 use std::panic::{catch_unwind, resume_unwind, AssertUnwindSafe};
 
 /// What changes between grid points ([`Filter::interval_state`]): navigation state, time
-/// since the grid point, ∫f dt, ∫ω dt, ∫log dt and valid-log time.
-type IntervalState = (NavState, f64, Vector3<f64>, Vector3<f64>, f64, f64);
+/// since the grid point, ∫f dt, ∫ω dt, ∫log dt, valid-log time, and the previous step's
+/// mean rate, specific force and length (`imu.input = 1`).
+type IntervalState = (
+    NavState,
+    f64,
+    Vector3<f64>,
+    Vector3<f64>,
+    f64,
+    f64,
+    (Vector3<f64>, Vector3<f64>, f64),
+);
 
 /// One mechanization sub-step of `nav`: the reference scheme, or the optimised one with the
 /// filter's latitude memo.
@@ -165,16 +174,55 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
     fn step_inside_interval(&mut self, x: StepInput<'_>) -> Result<(), InputError> {
         let (dt, gyro, accel, log_speed, log_valid) = x.parts();
         let (w, f) = self.compensate(gyro, accel);
+        let increments = self.cfg.imu_increments();
+        let (w_step, f_step) = if increments {
+            let (dw, df) = self.two_sample_terms(dt, &w, &f);
+            (w + dw, f + df)
+        } else {
+            (w, f)
+        };
         let mut nav = self.nav;
-        mechanize::<REFERENCE>(&mut self.memo, &mut nav, dt, &w, &f);
+        mechanize::<REFERENCE>(&mut self.memo, &mut nav, dt, &w_step, &f_step);
         if !nav_in_domain(&nav) {
             return Err(InputError::Diverged {
                 what: "navigation solution",
             });
         }
         self.nav = nav;
-        self.accumulate(dt, &w, &f, log_speed, log_valid);
+        self.accumulate(dt, &w_step, &f_step, log_speed, log_valid);
+        if increments {
+            (self.prev_w, self.prev_f, self.prev_dt) = (w, f, dt);
+        }
         Ok(())
+    }
+
+    /// The two-sample coning and sculling terms of a step of `dt` \[s\] whose compensated
+    /// mean rate and specific force are `w` = ω̄_k [rad/s] and `f` = f̄_k [m/s²], given the
+    /// previous step's (`imu.input = 1`): `(δω, δf)` to add to the means so that, held over
+    /// the step, they rotate by `Δθ_k + c Δθ_{k−1} × Δθ_k` and give the velocity increment
+    /// `Δv_k + ½ Δθ_k × Δv_k + c (Δθ_{k−1} × Δv_k + Δv_{k−1} × Δθ_k)` in the start-of-step
+    /// body axes (the ½ Δθ × Δv rotation term is the mechanization's mid-step attitude), with
+    /// `c = h_k² / (6 h_{k−1} (h_{k−1} + h_k))` (1/12 for equal steps): the exact coning
+    /// and sculling integrals of rates and specific forces linear in time over the two steps
+    /// (`docs/sensors.md`). In mean rates: `δω = k ω̄_{k−1} × ω̄_k`,
+    /// `δf = k (ω̄_{k−1} × f̄_k + f̄_{k−1} × ω̄_k)`, `k = h_k² / (6 (h_{k−1} + h_k))`. Zero
+    /// before the first step.
+    #[inline(always)]
+    fn two_sample_terms(
+        &self,
+        dt: f64,
+        w: &Vector3<f64>,
+        f: &Vector3<f64>,
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        if self.prev_dt > 0.0 {
+            let k = dt * dt / (6.0 * (self.prev_dt + dt));
+            (
+                self.prev_w.cross(w) * k,
+                (self.prev_w.cross(f) + self.prev_f.cross(w)) * k,
+            )
+        } else {
+            (Vector3::zeros(), Vector3::zeros())
+        }
     }
 
     /// What changes between grid points: the navigation state and the interval's sums.
@@ -187,6 +235,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             self.acc_w,
             self.log_sum,
             self.log_time,
+            (self.prev_w, self.prev_f, self.prev_dt),
         )
     }
 
@@ -200,6 +249,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             self.acc_w,
             self.log_sum,
             self.log_time,
+            (self.prev_w, self.prev_f, self.prev_dt),
         ) = s;
     }
 
@@ -274,6 +324,15 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         let (dt, gyro, accel, log_speed, log_valid) = x.parts();
         let max_step = self.cfg.imu_max_step;
         let tol = 1e-9 * self.grid_dt.min(max_step);
+        // With increments (`imu.input = 1`) the step's two-sample terms, once per call from
+        // the means compensated at its start (a grid point's update inside the call changes
+        // the biases, not these second-order terms).
+        let two_sample = self.cfg.imu_increments().then(|| {
+            let (w, f) = self.compensate(gyro, accel);
+            let terms = self.two_sample_terms(dt, &w, &f);
+            (self.prev_w, self.prev_f, self.prev_dt) = (w, f, dt);
+            terms
+        });
         let mut remaining = dt;
         while remaining > tol {
             let to_grid = self.grid_dt - self.acc_dt;
@@ -285,7 +344,11 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
                 h = remaining;
             }
             // (Per sub-step: a grid point's update changes the estimates.)
-            let (w, f) = self.compensate(gyro, accel);
+            let (mut w, mut f) = self.compensate(gyro, accel);
+            if let Some((dw, df)) = two_sample {
+                w += dw;
+                f += df;
+            }
             mechanize::<REFERENCE>(&mut self.memo, &mut self.nav, h, &w, &f);
             self.accumulate(h, &w, &f, log_speed, log_valid);
             remaining -= h;

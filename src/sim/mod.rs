@@ -19,6 +19,7 @@
 //! samples are the same with and without fixes).
 
 pub mod manoeuvre;
+pub mod oscillation;
 pub mod rng;
 
 use crate::aiding::PositionFix;
