@@ -248,6 +248,7 @@ fn the_interface_is_the_issues_and_derived_from_the_core_tables() {
         integers,
         [
             "kf.max_rejections",
+            "imu.input",
             "kf.updates",
             "kf.rejected",
             "kf.status",

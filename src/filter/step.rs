@@ -67,10 +67,13 @@ impl<'a> StepInput<'a> {
 }
 
 impl<const REFERENCE: bool> Filter<REFERENCE> {
-    /// Advances the filter by `dt` \[s\] with the body rate `gyro` = ω_ib^b [rad/s] and specific
-    /// force `accel` = f^b [m/s²] held over the step, and the log reading `log_speed` [m/s]
-    /// (forward speed through water), used by a Kalman update that falls in the step when
-    /// `log_valid`.
+    /// Advances the filter by `dt` \[s\] with the IMU's rate `gyro` = ω_ib [rad/s] and specific
+    /// force `accel` = f [m/s²] — in its case axes, which are the body axes unless
+    /// `imu.mount_*` rotate them ([`crate::config::Config::imu_mounting`]); held over the step
+    /// with `imu.input = 0`, their means over the step with `imu.input = 1` (then with the
+    /// two-sample coning and sculling terms, `docs/sensors.md`) — and the log reading
+    /// `log_speed` [m/s] (forward speed through water), used by a Kalman update that falls in
+    /// the step when `log_valid`.
     ///
     /// A step is a transaction: a `dt` outside (0, [`MAX_CALL_STEP`]], a non-finite or
     /// implausible sample ([`check_inputs`]), or a result outside the valid domain
