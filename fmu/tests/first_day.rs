@@ -88,3 +88,28 @@ fn a_long_step_with_changing_imu_inputs_warns_once_even_with_logging_off() {
     }
     assert_eq!(warnings(&f).len(), 1);
 }
+
+/// With `imu.input = 1` the IMU inputs are the IMU's means over each step, which a step of any
+/// length takes whole: long steps with changing inputs give no warning, and the FMU is the
+/// core with the same parameter, bit for bit (the two-sample terms included).
+#[test]
+fn long_steps_of_increments_do_not_warn_and_are_the_core() {
+    let (mut params, samples) = scenario(20.0, 50.0, 6);
+    params.push(("imu.input", 1.0));
+    let f = Fmu::new("long-increments");
+    f.initialize(None, &params);
+    let cfg = config_of(&params);
+    assert!(cfg.imu_increments());
+    let mut core = Filter::new(&cfg).unwrap();
+    for s in &samples[..12] {
+        set_imu(&f, s);
+        assert_eq!(f.do_step(f.time(), 1.28), fmi2OK);
+        core.step(1.28, &s.gyro, &s.accel, 0.0, false).unwrap();
+    }
+    assert!(warnings(&f).is_empty());
+    let (reals, ints) = f.outputs();
+    let (core_reals, core_ints) = solution_values(&core.solution());
+    assert_eq!(bits(&reals), bits(&core_reals));
+    assert_eq!(ints, core_ints);
+    f.log.assert_clean("increments");
+}

@@ -199,11 +199,16 @@ impl Model for EmLogIns {
     /// step and its fix are one transaction: a fix the filter refuses as input (a correction
     /// that would leave the valid domain) refuses the step. A fix refused by the gate is not
     /// an error (it is counted in `kf.fix_rejected`). A step longer than [`LONG_STEP`] while
-    /// the IMU inputs change gives a warning, once per instance.
+    /// the IMU inputs change gives a warning, once per instance — unless the inputs are the
+    /// IMU's means over each step (`imu.input = 1`), which a step of any length takes whole.
     fn do_step(&mut self, h: f64) -> Outcome {
         self.step_with_fix(h)?;
         // (A step of 0.1 s plus rounding, a 10 Hz IMU's, is not long.)
-        if h > LONG_STEP * (1.0 + 1e-9) && self.imu_changed && !self.long_step_warned {
+        if h > LONG_STEP * (1.0 + 1e-9)
+            && self.imu_changed
+            && !self.long_step_warned
+            && !self.config.imu_increments()
+        {
             self.long_step_warned = true;
             self.warning = Some(format!(
                 "communication step h = {h} s is longer than {LONG_STEP} s while the IMU inputs change: each sample is held over the whole step, so the IMU is sampled every {h} s, not at its own rate; step with the IMU's period (fmpy: output_interval = the IMU period). Given once per instance"
