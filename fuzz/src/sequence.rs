@@ -4,7 +4,7 @@
 //!
 //! After every call: the status is an `fmi2Status` (0…5); the logger saw no contract
 //! violation (non-NULL category, format `"%s"`, no caught panic); a call that did not return
-//! `fmi2OK` left the instance's serialized state exactly as before, and an `fmi2Error` was
+//! `fmi2OK` (or, for `fmi2DoStep`, its long-step `fmi2Warning`: the step was done) left the instance's serialized state exactly as before, and an `fmi2Error` was
 //! logged; Real outputs read with `fmi2OK` are finite.
 //!
 //! Shared by the fuzz target `fmi_call_sequence` and `fmu/tests/properties.rs`.
@@ -13,7 +13,7 @@
 
 use crate::input::{allow_nonfinite, or_null, or_null_mut, step_size, Input};
 use emlog_ins_fmi_host::{c, header, snapshot_bytes, status, value_references, vr, with_checksum};
-use emlog_ins_fmi_host::{callbacks, FmiState, Fmu, Log, DISCARD, ERROR, GUID, OK};
+use emlog_ins_fmi_host::{callbacks, FmiState, Fmu, Log, DISCARD, ERROR, GUID, OK, WARNING};
 use emlog_ins_fmi_host::{log_category_names, real_outputs};
 use emlog_ins_model_description::INPUT_NAMES;
 use std::collections::HashSet;
@@ -186,6 +186,13 @@ impl Machine<'_> {
         let before = self.fmu.state_bytes();
         let errors = self.fmu.log.error_count();
         let s = status(name, f(self.fmu.c));
+        // fmi2DoStep's warning (a step longer than 0.1 s while the held IMU inputs change, given
+        // once per instance): the step was done, as with OK.
+        let s = if s == WARNING && name == "fmi2DoStep" {
+            OK
+        } else {
+            s
+        };
         self.fmu.log.assert_clean(name);
         self.counts.calls += 1;
         if s == OK {

@@ -14,7 +14,7 @@
 use crate::input::{allow_nonfinite, or_null, or_null_mut, step_size, Input};
 use emlog_ins_fmi_host::c3::{self, Inst, State, Vr};
 use emlog_ins_fmi_host::{log_category_names, real_outputs, value_references, vr};
-use emlog_ins_fmi_host::{record3, Log, ERROR, GUID, OK};
+use emlog_ins_fmi_host::{record3, Log, ERROR, GUID, OK, WARNING};
 use emlog_ins_model_description::{INDEPENDENT_VR, INPUT_NAMES};
 use std::collections::HashSet;
 use std::ffi::{c_char, c_int, c_void, CString};
@@ -141,6 +141,13 @@ impl Machine<'_> {
         let before = self.state_bytes();
         let errors = self.log.error_count();
         let s = f(self.c);
+        // fmi3DoStep's warning (a step longer than 0.1 s while the held IMU inputs change, given
+        // once per instance): the step was done, as with OK.
+        let s = if s == WARNING && name == "fmi3DoStep" {
+            OK
+        } else {
+            s
+        };
         assert!(
             (0..=4).contains(&s),
             "{name} returned {s}, not an fmi3Status"
