@@ -10,8 +10,8 @@ use crate::filter::Filter;
 use crate::sim::manoeuvre::Manoeuvre;
 use crate::sim::rng::Rng;
 use crate::sim::{
-    draw_fixes, FixSchedule, LogInstallation, SensorErrors, SensorSim, TrajectorySpec, Truth,
-    TruthState, Turn,
+    draw_fixes, FixSchedule, LogInstallation, Sample, SensorErrors, SensorSim, TrajectorySpec,
+    Truth, TruthState, Turn,
 };
 use crate::solution::{
     quantities_of, Group, NavSolution, QuantitySpec, SigmaSolution, Solution, QUANTITIES,
@@ -218,6 +218,10 @@ pub struct McRecord {
     pub sigma: [f64; MC_N],
     /// NEES per state group, `eᵀ P_g⁻¹ e`.
     pub nees: [f64; MC_GROUPS_N],
+    /// `kf.consecutive_rejections` at `t`.
+    pub consecutive_rejections: u64,
+    /// `kf.status` at `t`.
+    pub status: i32,
 }
 
 /// The seed of run `i` of a campaign seeded with `seed`.
@@ -243,6 +247,35 @@ pub struct McScenario {
     pub fixes: Vec<(f64, PositionFix)>,
     /// How the simulated log is installed.
     pub log_install: LogInstallation,
+    /// Log outages `[start, end)` \[s\] ([`ScenarioOptions::log_outages`]).
+    pub log_outages: Vec<(f64, f64)>,
+    /// Log faults `(start, end, offset)` ([`ScenarioOptions::log_faults`]).
+    pub log_faults: Vec<(f64, f64, f64)>,
+}
+
+impl McScenario {
+    /// The sensor samples the filter is given: the simulator's, with the scenario's log
+    /// outages and faults applied (by the sample's start time).
+    pub fn samples(&self, rate: f64) -> impl Iterator<Item = Sample> + '_ {
+        SensorSim::new(&self.truth, self.errors, rate, self.noise_seed)
+            .with_log_installation(self.log_install)
+            .map(move |mut s| {
+                if self.log_outages.iter().any(|&(a, b)| s.t >= a && s.t < b) {
+                    s.log_valid = false;
+                }
+                for &(a, b, offset) in &self.log_faults {
+                    if s.t >= a && s.t < b {
+                        s.log_speed += offset;
+                    }
+                }
+                s
+            })
+    }
+
+    /// Whether the log is faulty (a [`ScenarioOptions::log_faults`] window) at `t` \[s\].
+    pub fn log_faulty_at(&self, t: f64) -> bool {
+        self.log_faults.iter().any(|&(a, b, _)| t >= a && t < b)
+    }
 }
 
 /// What a Monte Carlo scenario contains beyond the drawn sensor errors.
@@ -261,6 +294,18 @@ pub struct ScenarioOptions {
     pub log_lever_arm: Vector3<f64>,
     /// The trajectory's manoeuvre (default: the paper's).
     pub manoeuvre: Manoeuvre,
+    /// The initial heading error of the INS (its initial heading − the true one) \[rad\], forced
+    /// instead of drawn from `sigma0.heading` (the other initial errors are drawn as usual, and
+    /// the random streams stay those of the unforced scenario); `None`: drawn.
+    pub heading_error: Option<f64>,
+    /// Log outages: in each `[start, end)` \[s\] the log reading is invalid.
+    pub log_outages: Vec<(f64, f64)>,
+    /// Log faults: in each `(start, end, offset)` the reading is off by `offset` [m/s] (still
+    /// flagged valid): a failed log.
+    pub log_faults: Vec<(f64, f64, f64)>,
+    /// The forward speed through the water [m/s] instead of the paper's 4.572 m/s (the
+    /// filter's initial velocity follows it); `None`: the paper's.
+    pub speed: Option<f64>,
 }
 
 /// Seeds the fixes' noise stream from the sensor-noise seed (a stream of their own, so the
@@ -282,11 +327,14 @@ pub fn draw_scenario_with(
     options: &ScenarioOptions,
 ) -> McScenario {
     let mut rng = Rng::new(seed);
-    let mut trajectory = TrajectorySpec::with_manoeuvre(cfg, &options.manoeuvre, duration);
+    let mut spec = TrajectorySpec::with_manoeuvre(cfg, &options.manoeuvre, duration);
     if let Some(turns) = &options.turns {
-        trajectory.turns = turns.clone();
+        spec.turns = turns.clone();
     }
-    let spec = trajectory.with_disturbances(
+    if let Some(speed) = options.speed {
+        spec.speed = speed;
+    }
+    let spec = spec.with_disturbances(
         &mut rng,
         cfg.sigma0_current,
         cfg.current_correlation_distance,
@@ -304,7 +352,8 @@ pub fn draw_scenario_with(
     filter_cfg.init_v_east = t0.v_n[1] + cfg.sigma0_velocity * rng.normal();
     filter_cfg.init_roll = t0.euler[0] + cfg.sigma0_roll * rng.normal();
     filter_cfg.init_pitch = t0.euler[1] + cfg.sigma0_pitch * rng.normal();
-    filter_cfg.init_heading = wrap_pi(t0.euler[2] + cfg.sigma0_heading * rng.normal());
+    let heading_draw = cfg.sigma0_heading * rng.normal();
+    filter_cfg.init_heading = wrap_pi(t0.euler[2] + options.heading_error.unwrap_or(heading_draw));
     if cfg.sigma0_position > 0.0 {
         // (Drawn only when asked for, so that the default campaigns keep their streams.)
         let rm = earth::meridian_radius(t0.lat) + t0.h;
@@ -324,6 +373,8 @@ pub fn draw_scenario_with(
             lever_arm_b: options.log_lever_arm,
             lateral_noise: None,
         },
+        log_outages: options.log_outages.clone(),
+        log_faults: options.log_faults.clone(),
     }
 }
 
@@ -338,8 +389,7 @@ pub fn run_scenario(
     let rate = 1.0 / cfg.imu_max_step;
     let every = (record_every * rate).round().max(1.0) as u64;
     let total = (duration * rate).round() as u64;
-    let sim = SensorSim::new(&sc.truth, sc.errors, rate, sc.noise_seed)
-        .with_log_installation(sc.log_install);
+    let sim = sc.samples(rate);
     let mut out = Vec::with_capacity((total / every) as usize + 1);
     out.push(mc_record(&filter, sc, 0.0));
     let mut fixes = sc.fixes.iter().peekable();
@@ -441,6 +491,8 @@ fn mc_record(filter: &Filter, sc: &McScenario, t: f64) -> McRecord {
         error,
         sigma,
         nees,
+        consecutive_rejections: sol.kf.consecutive_rejections,
+        status: sol.kf.status,
     }
 }
 

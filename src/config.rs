@@ -198,7 +198,7 @@ macro_rules! parameter_table {
             (kf_period, "kf.period", Real, Time, fixed, 0.01, 3600.0, 3.0, "Kalman update period (log measurement)"),
             (kf_gate, "kf.gate", Real, Ratio, tunable, 0.1, 1e6, $crate::config::CHI2_2DOF_999, "innovation gate on the NIS (chi-square, 2 dof): an update whose NIS exceeds it is rejected; default the 99.9 % point"),
             (kf_recovery_gate, "kf.recovery_gate", Real, Ratio, fixed, 0.1, 1e6, $crate::config::CHI2_2DOF_95, "NIS below which an update ends a run of rejections (hysteresis); default the 95 % point"),
-            (kf_max_rejections, "kf.max_rejections", Integer, Count, fixed, 1, 1_000_000, 20, "consecutive rejections after which the log-bias and current variances are re-inflated to their initial values and the update retried"),
+            (kf_max_rejections, "kf.max_rejections", Integer, Count, fixed, 1, 1_000_000, 20, "consecutive rejections after which the recovery rule re-inflates the log-bias and current variances by their initial values and retries the update (again after every further kf.max_rejections)"),
             (log_smoothing_time, "log.smoothing_time", Real, Time, fixed, 0.01, 1e5, 30.0, "time constant of the low-pass filter on the log reading that linearises H and sets tau"),
             (imu_max_step, "imu.max_step", Real, Time, fixed, 1e-4, 1.0, 0.02, "largest mechanization sub-step"),
             (imu_max_gyro, "imu.max_gyro", Real, AngularRate, fixed, 1e-3, 1e3, 10.0, "largest plausible gyro sample per axis; larger samples are rejected"),
@@ -213,6 +213,9 @@ macro_rules! parameter_table {
             (log_lever_arm_y, "log.lever_arm_y", Real, Length, fixed, -100.0, 100.0, 0.0, "position of the log's sensor relative to the IMU, body y (starboard)"),
             (log_lever_arm_z, "log.lever_arm_z", Real, Length, fixed, -100.0, 100.0, 0.0, "position of the log's sensor relative to the IMU, body z (down)"),
             (imu_input, "imu.input", Integer, Count, fixed, 0, 1, 0, "what the IMU inputs are: 0 = rates and specific forces held over the step; 1 = their means over the step (the increments over the step divided by its length), with the two-sample coning and sculling compensation across consecutive steps"),
+            (kf_reacquire_gap, "kf.reacquire_gap", Real, Time, fixed, 0.0, 1e6, 120.0, "free-inertial time (no accepted update) after which a run of rejections is taken for INS drift and the log is re-acquired by rescaling the INS covariance (velocity, attitude, position, IMU biases)"),
+            (kf_reacquire_rejections, "kf.reacquire_rejections", Integer, Count, fixed, 1, 1_000_000, 3, "rejections in a row after a free-inertial gap of kf.reacquire_gap before the log is re-acquired"),
+            (kf_plausibility, "kf.plausibility", Real, Ratio, fixed, 1.0, 1e3, 5.0, "plausibility bound in sigmas: the recovery rule lets the log in only if the log bias and current needed to explain it are within this many prior sigmas; re-acquisition scales the INS sigmas by at most this factor"),
         }
     };
 }

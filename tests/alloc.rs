@@ -12,7 +12,7 @@
 
 use emlog_ins_core::analysis::draw_scenario;
 use emlog_ins_core::config::Config;
-use emlog_ins_core::filter::{KF_STATUS_INFLATED, KF_STATUS_REJECTED};
+use emlog_ins_core::filter::{KF_STATUS_INFLATED, KF_STATUS_LOG_INCONSISTENT, KF_STATUS_REJECTED};
 use emlog_ins_core::sim::{Sample, SensorSim};
 use emlog_ins_core::{Filter, Solution};
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -160,7 +160,12 @@ fn steady_state_steps_do_not_allocate() {
     let sol = f.solution();
     assert!(sol.kf.rejected >= 20, "rejections: {}", sol.kf.rejected);
     assert!(
-        sol.kf.status == KF_STATUS_REJECTED || sol.kf.status == KF_STATUS_INFLATED,
+        [
+            KF_STATUS_REJECTED,
+            KF_STATUS_INFLATED,
+            KF_STATUS_LOG_INCONSISTENT
+        ]
+        .contains(&sol.kf.status),
         "status {}",
         sol.kf.status
     );

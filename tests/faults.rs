@@ -237,6 +237,17 @@ fn a_persistent_offset_is_not_locked_out_forever() {
         first.0 >= 20 && first.1 >= 1,
         "rejections then inflated updates: {first:?}"
     );
+    // Let in because plausible: the log bias and current it implies are within
+    // kf.plausibility (5) prior sigmas.
+    let cfg = &sc.filter_cfg;
+    let implied = f.solution().est;
+    assert!(implied.log_bias.abs() <= cfg.kf_plausibility * cfg.sigma0_log_bias);
+    for c in [implied.current_north, implied.current_east] {
+        assert!(
+            c.abs() <= cfg.kf_plausibility * cfg.sigma0_current,
+            "current {c}"
+        );
+    }
     let last = outcomes(&mut f, &samples[(900.0 * RATE) as usize..], 1800.0, 2400.0);
     assert!(last.2 >= 190, "accepting again at the end: {last:?}");
     // The jump went into the log-error and current states, not into the INS velocity.

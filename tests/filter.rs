@@ -191,13 +191,14 @@ fn truncated_corrupted_and_foreign_states_are_rejected() {
     ));
     // A NaN in any floating-point word of the payload is caught — the integer words are the
     // model variant (first), the grid counter (after P) and the Kalman counters (before the
-    // previous IMU step's 7 words at the end); the smoothed-log slot uses NaN for "no reading
+    // previous IMU step's 7 words, then the aiding history's 5: three times and two flags whose
+    // words must be 0 or 1); the smoothed-log slot uses NaN for "no reading
     // yet".
     let words = (bytes.len() - 8) / 8;
     let n = emlog_ins_core::state::N;
     let grid_counter = 1 + emlog_ins_core::config::PARAMETERS.len() + 19 + n * n;
     // The integer words (a NaN's bits are some count) and the smoothed log (NaN: none yet).
-    let tail = words - 7;
+    let tail = words - 7 - 5;
     let skip = [
         0,
         grid_counter,

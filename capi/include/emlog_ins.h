@@ -52,8 +52,10 @@
  * (`log_lever_arm_x`, `_y`, `_z`) appended to the configuration. Version 4: `imu_input` (an
  * `int32_t`: whether the IMU inputs are held samples or means over the step) appended to the
  * configuration.
+ * Version 5: `kf_reacquire_gap`, `kf_reacquire_rejections` and `kf_plausibility` appended to
+ * the configuration, `kf.status` 6 and 7.
  */
-#define EMLOG_INS_API_VERSION 4
+#define EMLOG_INS_API_VERSION 5
 
 /**
  * `kf.status`: normal operation, the last scheduled update was applied.
@@ -72,8 +74,8 @@
 
 /**
  * `kf.status`: the last update was accepted after `kf_max_rejections` rejections in a row,
- * once the recovery rule had re-inflated the log-bias and current variances to their initial
- * values.
+ * once the recovery rule had re-inflated the log-bias and current variances by their initial
+ * values, with the log bias and current it implies within `kf_plausibility` prior sigmas.
  */
 #define EMLOG_INS_KF_STATUS_INFLATED 3
 
@@ -88,6 +90,21 @@
  * log update sets the status anew).
  */
 #define EMLOG_INS_KF_STATUS_FIX_REJECTED 5
+
+/**
+ * `kf.status`: the last update re-acquired the log after a free-inertial gap of at least
+ * `kf_reacquire_gap`: after `kf_reacquire_rejections` rejections in a row it was accepted
+ * once the velocity, attitude, position and IMU-bias covariance had been rescaled to the
+ * innovation (by at most `kf_plausibility` in sigma).
+ */
+#define EMLOG_INS_KF_STATUS_REACQUIRED 6
+
+/**
+ * `kf.status`: the log is refused as inconsistent: the recovery rule found no log bias and
+ * current within `kf_plausibility` prior sigmas that explain it; it stays refused until an
+ * update passes the gate again.
+ */
+#define EMLOG_INS_KF_STATUS_LOG_INCONSISTENT 7
 
 /**
  * The result of a function of this library. `EMLOG_INS_OK` (0) is success; every other value
@@ -289,8 +306,9 @@ typedef struct EmLogInsConfig {
      */
     double kf_recovery_gate;
     /**
-     * `kf.max_rejections`: consecutive rejections after which the log-bias and current variances
-     * are re-inflated to their initial values and the update retried [1], in [1, 1e6].
+     * `kf.max_rejections`: consecutive rejections after which the recovery rule re-inflates the
+     * log-bias and current variances by their initial values and retries the update (again after
+     * every further kf.max_rejections) [1], in [1, 1e6].
      */
     int32_t kf_max_rejections;
     /**
@@ -368,6 +386,23 @@ typedef struct EmLogInsConfig {
      * two-sample coning and sculling compensation across consecutive steps [1], in [0, 1].
      */
     int32_t imu_input;
+    /**
+     * `kf.reacquire_gap`: free-inertial time (no accepted update) after which a run of
+     * rejections is taken for INS drift and the log is re-acquired by rescaling the INS
+     * covariance (velocity, attitude, position, IMU biases) [s], in [0, 1e6].
+     */
+    double kf_reacquire_gap;
+    /**
+     * `kf.reacquire_rejections`: rejections in a row after a free-inertial gap of
+     * kf.reacquire_gap before the log is re-acquired [1], in [1, 1e6].
+     */
+    int32_t kf_reacquire_rejections;
+    /**
+     * `kf.plausibility`: plausibility bound in sigmas: the recovery rule lets the log in only if
+     * the log bias and current needed to explain it are within this many prior sigmas;
+     * re-acquisition scales the INS sigmas by at most this factor [1], in [1, 1000].
+     */
+    double kf_plausibility;
 } EmLogInsConfig;
 
 /**
@@ -565,7 +600,9 @@ typedef struct EmLogInsKf {
     /**
      * `kf.status`: 0 normal, 1 coasting without log, 2 update rejected, 3 update accepted after
      * the recovery rule re-inflated the log-bias and current variances, 4 covariance repaired, 5
-     * position fix refused by its gate. One of the `EMLOG_INS_KF_STATUS_*` codes.
+     * position fix refused by its gate, 6 log re-acquired after a free-inertial gap by rescaling
+     * the INS covariance, 7 log refused as inconsistent with any plausible log bias and current.
+     * One of the `EMLOG_INS_KF_STATUS_*` codes.
      */
     int32_t status;
     /**

@@ -47,7 +47,9 @@ use EmLogInsStatus::*;
 /// (`log_lever_arm_x`, `_y`, `_z`) appended to the configuration. Version 4: `imu_input` (an
 /// `int32_t`: whether the IMU inputs are held samples or means over the step) appended to the
 /// configuration.
-pub const EMLOG_INS_API_VERSION: u32 = 4;
+/// Version 5: `kf_reacquire_gap`, `kf_reacquire_rejections` and `kf_plausibility` appended to
+/// the configuration, `kf.status` 6 and 7.
+pub const EMLOG_INS_API_VERSION: u32 = 5;
 
 /// `kf.status`: normal operation, the last scheduled update was applied.
 pub const EMLOG_INS_KF_STATUS_NORMAL: i32 = 0;
@@ -56,8 +58,8 @@ pub const EMLOG_INS_KF_STATUS_COASTING: i32 = 1;
 /// `kf.status`: the last update was rejected by the innovation gate `kf_gate`.
 pub const EMLOG_INS_KF_STATUS_REJECTED: i32 = 2;
 /// `kf.status`: the last update was accepted after `kf_max_rejections` rejections in a row,
-/// once the recovery rule had re-inflated the log-bias and current variances to their initial
-/// values.
+/// once the recovery rule had re-inflated the log-bias and current variances by their initial
+/// values, with the log bias and current it implies within `kf_plausibility` prior sigmas.
 pub const EMLOG_INS_KF_STATUS_INFLATED: i32 = 3;
 /// `kf.status`: the covariance was found not positive semi-definite (or not finite) since
 /// the last scheduled update and was repaired.
@@ -65,6 +67,15 @@ pub const EMLOG_INS_KF_STATUS_REPAIRED: i32 = 4;
 /// `kf.status`: the last position fix was refused by its gate `fix_gate` (the next scheduled
 /// log update sets the status anew).
 pub const EMLOG_INS_KF_STATUS_FIX_REJECTED: i32 = 5;
+/// `kf.status`: the last update re-acquired the log after a free-inertial gap of at least
+/// `kf_reacquire_gap`: after `kf_reacquire_rejections` rejections in a row it was accepted
+/// once the velocity, attitude, position and IMU-bias covariance had been rescaled to the
+/// innovation (by at most `kf_plausibility` in sigma).
+pub const EMLOG_INS_KF_STATUS_REACQUIRED: i32 = 6;
+/// `kf.status`: the log is refused as inconsistent: the recovery rule found no log bias and
+/// current within `kf_plausibility` prior sigmas that explain it; it stays refused until an
+/// update passes the gate again.
+pub const EMLOG_INS_KF_STATUS_LOG_INCONSISTENT: i32 = 7;
 
 /// A navigation filter: the strapdown INS with its 17-state Kalman filter, created by
 /// `emlog_ins_new()` and destroyed by `emlog_ins_free()`. Opaque to C.
@@ -710,6 +721,13 @@ mod tests {
             EMLOG_INS_KF_STATUS_FIX_REJECTED,
             filter::KF_STATUS_FIX_REJECTED
         );
+        assert_eq!(EMLOG_INS_KF_STATUS_REACQUIRED, filter::KF_STATUS_REACQUIRED);
+        assert_eq!(
+            EMLOG_INS_KF_STATUS_LOG_INCONSISTENT,
+            filter::KF_STATUS_LOG_INCONSISTENT
+        );
+        // Every status of the core has its constant.
+        assert_eq!(filter::KF_STATUS_VALUES.len(), 8);
     }
 
     #[test]

@@ -195,7 +195,7 @@ pub fn assert_solution_finite(s: &EmLogInsSolution, context: &str) {
         assert!(v.is_finite(), "{context}: {name} = {v} is not finite");
     }
     assert!(
-        (EMLOG_INS_KF_STATUS_NORMAL..=EMLOG_INS_KF_STATUS_FIX_REJECTED).contains(&s.kf.status),
+        emlog_ins_core::filter::KF_STATUS_VALUES.contains(&s.kf.status),
         "{context}: kf.status {}",
         s.kf.status
     );

@@ -2,6 +2,7 @@
 //! self-describing, checked byte string.
 
 use super::inputs::MAX_LATITUDE;
+use super::update::KF_STATUS_VALUES;
 use super::Filter;
 use crate::config::{Config, QuaternionBlock, PARAMETERS};
 use crate::state::N;
@@ -11,11 +12,12 @@ use std::fmt;
 // State serialisation.
 
 const MAGIC: &[u8; 4] = b"EMLI";
-/// The format version: 4 since the IMU's increments (`imu.input` and the previous step's
+/// The format version: 5 since the aiding history of the recovery and re-acquisition rules
+/// (the last five words, and their three parameters); 4 since the IMU's increments (`imu.input` and the previous step's
 /// means, the last seven words); 3 since the IMU's mounting and the log's lever arm
 /// (`imu.mount_*`, `log.lever_arm_*`, six more configuration words); 2 since the position
 /// states and fixes (version 1 had 15 states).
-pub const FORMAT_VERSION: u32 = 4;
+pub const FORMAT_VERSION: u32 = 5;
 
 /// A byte string that is not a filter state.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -78,8 +80,26 @@ impl Reader<'_> {
 }
 
 /// Number of 8-byte words after the 8-byte header.
-const WORDS: usize =
-    1 + PARAMETERS.len() + 3 + 3 + 4 + 2 + 3 + 2 + 2 + N * N + 1 + 2 + 3 + 3 + 3 + 5 + 3 + 2 + 7;
+const WORDS: usize = 1
+    + PARAMETERS.len()
+    + 3
+    + 3
+    + 4
+    + 2
+    + 3
+    + 2
+    + 2
+    + N * N
+    + 1
+    + 2
+    + 3
+    + 3
+    + 3
+    + 5
+    + 3
+    + 2
+    + 7
+    + 5;
 
 impl<const REFERENCE: bool> Filter<REFERENCE> {
     /// Serialises the whole filter (configuration and state) into a self-describing byte
@@ -147,6 +167,12 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             w.f(self.prev_f[k]);
         }
         w.f(self.prev_dt);
+        let a = &self.aiding;
+        w.f(a.last_aided);
+        w.f(a.streak_start);
+        w.f(a.gap_before_streak);
+        w.u(a.drift_run as u64);
+        w.u(a.log_inconsistent as u64);
         debug_assert_eq!(w.0.len(), 8 + 8 * WORDS);
         w.0
     }
@@ -224,9 +250,10 @@ impl Filter {
         filter.kf.rejected = r.u();
         filter.kf.consecutive_rejections = r.u();
         filter.kf.repairs = r.u();
-        filter.kf.status = match r.u() {
-            v @ 0..=5 => v as i32,
-            _ => return Err(DecodeError::Invalid("Kalman status")),
+        let status = r.u();
+        filter.kf.status = match KF_STATUS_VALUES.iter().find(|&&v| v as u64 == status) {
+            Some(&v) => v,
+            None => return Err(DecodeError::Invalid("Kalman status")),
         };
         filter.kf.innovation_north = r.f();
         filter.kf.innovation_east = r.f();
@@ -240,6 +267,16 @@ impl Filter {
             filter.prev_f[k] = r.f();
         }
         filter.prev_dt = r.f();
+        let flag = |v: u64| match v {
+            0 => Ok(false),
+            1 => Ok(true),
+            _ => Err(DecodeError::Invalid("aiding history")),
+        };
+        filter.aiding.last_aided = r.f();
+        filter.aiding.streak_start = r.f();
+        filter.aiding.gap_before_streak = r.f();
+        filter.aiding.drift_run = flag(r.u())?;
+        filter.aiding.log_inconsistent = flag(r.u())?;
         filter.check_consistent()?;
         Ok(filter)
     }
@@ -297,6 +334,15 @@ impl Filter {
             && (self.cfg.imu_increments() || self.prev_dt == 0.0);
         if !previous_ok {
             return Err(DecodeError::Invalid("previous IMU step"));
+        }
+        let a = &self.aiding;
+        let t = self.time();
+        let times_ok = [a.last_aided, a.streak_start]
+            .iter()
+            .all(|v| (0.0..=t * (1.0 + 1e-12)).contains(v))
+            && (0.0..=t * (1.0 + 1e-12)).contains(&a.gap_before_streak);
+        if !times_ok {
+            return Err(DecodeError::Invalid("aiding history"));
         }
         if !finite(&[
             self.kf.innovation_north,

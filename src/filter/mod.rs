@@ -39,8 +39,8 @@ pub use codec::DecodeError;
 pub use inputs::{check_inputs, InputError, INPUT_NAMES, MAX_CALL_STEP, MAX_LATITUDE};
 pub use update::{
     check_fix, FixOutcome, FIX_INPUT_NAMES, FIX_SIGMA_START, FIX_VALID_NAME, KF_STATUS_COASTING,
-    KF_STATUS_FIX_REJECTED, KF_STATUS_INFLATED, KF_STATUS_NORMAL, KF_STATUS_REJECTED,
-    KF_STATUS_REPAIRED, MAX_FIX_SIGMA,
+    KF_STATUS_FIX_REJECTED, KF_STATUS_INFLATED, KF_STATUS_LOG_INCONSISTENT, KF_STATUS_NORMAL,
+    KF_STATUS_REACQUIRED, KF_STATUS_REJECTED, KF_STATUS_REPAIRED, KF_STATUS_VALUES, MAX_FIX_SIGMA,
 };
 
 use crate::attitude::{quat_from_euler, quat_from_euler_jacobian};
@@ -118,8 +118,31 @@ pub struct Filter<const REFERENCE: bool = false> {
     /// axes and are rotated into the body axes before anything else; `None` when the case axes
     /// are the body axes.
     c_cb: Option<nalgebra::Matrix3<f64>>,
+    /// The log-aiding history the gate's recovery and re-acquisition read
+    /// ([`update`]'s rules).
+    aiding: AidingHistory,
     /// sin/cos memo of the mechanization (a pure cache, not serialised).
     memo: LatitudeMemo,
+}
+
+/// What the log update's recovery and re-acquisition rules remember of the aiding (times are
+/// filter times, [`Filter::time`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct AidingHistory {
+    /// Time of the last update accepted by the gate or the recovery rule, or of the last
+    /// position fix applied \[s\] (0 at start).
+    pub last_aided: f64,
+    /// Time of the first accepted update of the current run of accepted updates \[s\].
+    pub streak_start: f64,
+    /// The free-inertial gap (time without an accepted update) that ended when the current
+    /// run of accepted updates began \[s\].
+    pub gap_before_streak: f64,
+    /// Whether the current run of rejections is taken for INS drift after a free-inertial
+    /// gap (re-acquisition) rather than for a wrong log (recovery rule).
+    pub drift_run: bool,
+    /// Whether the recovery rule found the log inconsistent (no plausible log bias and
+    /// current explain it) since the last accepted update.
+    pub log_inconsistent: bool,
 }
 
 /// The filter with the reference computations (see [`Filter`]); not serialisable back into
@@ -212,6 +235,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             prev_f: Vector3::zeros(),
             prev_dt: 0.0,
             c_cb: cfg.imu_mounting(),
+            aiding: AidingHistory::default(),
             memo: LatitudeMemo::default(),
         })
     }

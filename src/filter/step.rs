@@ -3,7 +3,10 @@
 
 use super::health::project_norm_direction;
 use super::inputs::{check_inputs, inputs_plausible, nav_in_domain, InputError};
-use super::update::{KF_STATUS_COASTING, KF_STATUS_INFLATED, KF_STATUS_NORMAL, KF_STATUS_REPAIRED};
+use super::update::{
+    KF_STATUS_COASTING, KF_STATUS_INFLATED, KF_STATUS_NORMAL, KF_STATUS_REACQUIRED,
+    KF_STATUS_REPAIRED,
+};
 use super::Filter;
 use crate::error_model::{self, Nominal};
 use crate::kalman;
@@ -419,7 +422,11 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             } else {
                 KF_STATUS_COASTING
             };
-            if (status == KF_STATUS_NORMAL || status == KF_STATUS_INFLATED) && self.log_time > 0.0 {
+            let accepted = matches!(
+                status,
+                KF_STATUS_NORMAL | KF_STATUS_INFLATED | KF_STATUS_REACQUIRED
+            );
+            if accepted && self.log_time > 0.0 {
                 let mean = self.log_sum / self.log_time;
                 self.log_smoothed = if self.log_smoothed.is_nan() {
                     mean

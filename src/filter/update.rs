@@ -10,7 +10,7 @@ use crate::aiding::{
 };
 use crate::earth;
 use crate::kalman::{self, Gain, VecN};
-use crate::state::{BAX, BAY, BGX, BGY, BGZ, CE, CN, LB, PE, PN, Q0, Q1, Q2, Q3, SF, VE, VN};
+use crate::state::{BAX, BAY, BGX, BGY, BGZ, CE, CN, LB, N, PE, PN, Q0, Q1, Q2, Q3, SF, VE, VN};
 use nalgebra::{Vector2, Vector3, Vector4};
 
 /// The largest 1σ a position fix may state \[m\] (a larger one is almost surely a unit error;
@@ -39,9 +39,9 @@ pub const KF_STATUS_NORMAL: i32 = 0;
 pub const KF_STATUS_COASTING: i32 = 1;
 /// `kf.status`: the last update was rejected by the innovation gate.
 pub const KF_STATUS_REJECTED: i32 = 2;
-/// `kf.status`: the last update was accepted after `kf.max_rejections` rejections in a row,
-/// once the recovery rule had re-inflated the log-bias and current variances to their
-/// initial values.
+/// `kf.status`: the last update was accepted after `kf.max_rejections` rejections in a row
+/// (or a multiple), once the recovery rule had re-inflated the log-bias and current variances
+/// by their initial values, with the log bias and current it implies plausible.
 pub const KF_STATUS_INFLATED: i32 = 3;
 /// `kf.status`: the covariance was found not positive semi-definite (or not finite) since the
 /// last scheduled update and was repaired.
@@ -49,6 +49,28 @@ pub const KF_STATUS_REPAIRED: i32 = 4;
 /// `kf.status`: the last position fix was refused by its gate (`fix.gate`); the next
 /// scheduled log update sets the status anew.
 pub const KF_STATUS_FIX_REJECTED: i32 = 5;
+/// `kf.status`: the last update re-acquired the log after a free-inertial gap: rejected
+/// `kf.reacquire_rejections` times in a row after the gap, it was accepted once the
+/// velocity, attitude and position covariance had been rescaled to the innovation (by at most
+/// `kf.plausibility` in sigma).
+pub const KF_STATUS_REACQUIRED: i32 = 6;
+/// `kf.status`: the log is refused as inconsistent: the recovery rule found no log bias and
+/// current within `kf.plausibility` prior sigmas that explain it (and no re-acquisition
+/// did); it stays refused, the rule retried after every further `kf.max_rejections`
+/// rejections, until an update is accepted (the covariance, untouched, keeps growing with the
+/// free-inertial time meanwhile).
+pub const KF_STATUS_LOG_INCONSISTENT: i32 = 7;
+/// Every `kf.status` value, in order (0, 1, …).
+pub const KF_STATUS_VALUES: [i32; 8] = [
+    KF_STATUS_NORMAL,
+    KF_STATUS_COASTING,
+    KF_STATUS_REJECTED,
+    KF_STATUS_INFLATED,
+    KF_STATUS_REPAIRED,
+    KF_STATUS_FIX_REJECTED,
+    KF_STATUS_REACQUIRED,
+    KF_STATUS_LOG_INCONSISTENT,
+];
 
 impl<const REFERENCE: bool> Filter<REFERENCE> {
     /// The forward speed through water [m/s] used in H and in τ = d/v: the smoothed log
@@ -80,6 +102,17 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
     /// The gated log update with the compensated body rate `omega_ib_b` [rad/s] of the
     /// sub-step that reached the update (for the lever arm, [`installed_log_measurement`]);
     /// returns the `KF_STATUS_*` outcome.
+    ///
+    /// An innovation inside the gate is applied. A run of rejections is classified at its
+    /// first rejection: **INS drift** when it starts after a free-inertial gap of at least
+    /// `kf.reacquire_gap` (or within `kf.max_rejections` updates of the end of such a gap),
+    /// otherwise **log wrong**. In a drift run, from the `kf.reacquire_rejections`-th
+    /// rejection on, the log is re-acquired ([`Filter::reacquire`]) when the rescaling it needs
+    /// is plausible. In either run, after `kf.max_rejections` rejections the recovery rule
+    /// ([`Filter::recover`]) tries the log-bias and current hypothesis, bounded by its
+    /// plausibility, and again after every further `kf.max_rejections`; once it has failed,
+    /// the log is refused as inconsistent ([`KF_STATUS_LOG_INCONSISTENT`]) until an update is
+    /// accepted.
     pub(super) fn log_update(&mut self, log_speed: f64, omega_ib_b: &Vector3<f64>) -> i32 {
         let est = LogEstimates {
             scale_factor: self.est.log_scale_factor,
@@ -102,15 +135,14 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             &lever,
             None,
         );
+        let now = self.time();
         // The gain first: the posterior covariance is formed only for an accepted innovation.
-        let Some(mut u) = kalman::gain(&self.p, &m.z, &m.h, &m.r) else {
-            self.kf.rejected += 1;
-            return KF_STATUS_REJECTED;
+        let Some(u) = kalman::gain(&self.p, &m.z, &m.h, &m.r) else {
+            return self.refuse();
         };
         self.kf.innovation_north = m.z[0];
         self.kf.innovation_east = m.z[1];
         self.kf.nis = u.nis;
-        let mut outcome = KF_STATUS_NORMAL;
         // Hysteresis: once rejecting, accept again only below the (lower) recovery gate, so
         // that a persistent fault is not let in by a noise dip.
         let gate = if self.kf.consecutive_rejections > 0 {
@@ -118,38 +150,154 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         } else {
             self.cfg.kf_gate
         };
-        if u.nis > gate {
-            if (self.kf.consecutive_rejections as f64) < f64::from(self.cfg.kf_max_rejections) {
-                self.kf.rejected += 1;
-                self.kf.consecutive_rejections += 1;
-                return KF_STATUS_REJECTED;
-            }
-            // Recovery: a log that disagrees for kf.max_rejections updates in a row most likely
-            // means its bias or the current changed. Give those states back their initial
-            // uncertainty (the INS's own velocity and attitude keep theirs) and try again with
-            // the normal gate; if it still fails, a new run of rejections starts.
-            self.p[(LB, LB)] += self.cfg.sigma0_log_bias.powi(2);
-            self.p[(CN, CN)] += self.cfg.sigma0_current.powi(2);
-            self.p[(CE, CE)] += self.cfg.sigma0_current.powi(2);
-            match kalman::gain(&self.p, &m.z, &m.h, &m.r) {
-                Some(v) if v.nis <= self.cfg.kf_gate => {
-                    self.kf.nis = v.nis;
-                    u = v;
-                }
-                _ => {
-                    self.kf.rejected += 1;
-                    self.kf.consecutive_rejections = 1;
-                    return KF_STATUS_REJECTED;
-                }
-            }
-            outcome = KF_STATUS_INFLATED;
+        if u.nis <= gate {
+            self.accept(&u, &m, now, true);
+            return KF_STATUS_NORMAL;
         }
-        self.kf.consecutive_rejections = 0;
-        self.apply(&u, &m);
-        self.kf.updates += 1;
-        outcome
+        let c = self.kf.consecutive_rejections as f64;
+        if c == 0.0 {
+            // A new run of rejections: INS drift after a free-inertial gap, or a wrong log?
+            let h = &self.aiding;
+            let window = f64::from(self.cfg.kf_max_rejections) * self.cfg.kf_period;
+            self.aiding.drift_run = now - h.last_aided >= self.cfg.kf_reacquire_gap
+                || (h.gap_before_streak >= self.cfg.kf_reacquire_gap
+                    && now - h.streak_start < window);
+        }
+        if self.aiding.drift_run && c + 1.0 >= f64::from(self.cfg.kf_reacquire_rejections) {
+            if let Some(v) = self.reacquire(&m) {
+                self.kf.nis = v.nis;
+                // (Not an aiding that ends the drift: `last_aided` stays before the gap.)
+                self.accept(&v, &m, now, false);
+                return KF_STATUS_REACQUIRED;
+            }
+        }
+        let max = f64::from(self.cfg.kf_max_rejections);
+        if c >= max && (c - max) % max == 0.0 {
+            if let Some((p, v)) = self.recover(&m) {
+                self.kf.nis = v.nis;
+                self.p = p;
+                self.accept(&v, &m, now, true);
+                return KF_STATUS_INFLATED;
+            }
+            self.aiding.log_inconsistent = true;
+        }
+        self.refuse()
     }
 
+    /// Counts a refused log update; returns its status.
+    fn refuse(&mut self) -> i32 {
+        self.kf.rejected += 1;
+        self.kf.consecutive_rejections += 1;
+        if self.aiding.log_inconsistent {
+            KF_STATUS_LOG_INCONSISTENT
+        } else {
+            KF_STATUS_REJECTED
+        }
+    }
+
+    /// Applies an accepted log update and records it in the aiding history (`aided`: whether
+    /// it ends a free-inertial gap).
+    fn accept(&mut self, u: &Gain, m: &Measurement, now: f64, aided: bool) {
+        self.kf.consecutive_rejections = 0;
+        self.aiding.log_inconsistent = false;
+        if aided {
+            self.mark_aided(now);
+        }
+        self.apply(u, m);
+        self.kf.updates += 1;
+    }
+
+    /// Records an accepted aiding (log update or position fix) at `now`.
+    fn mark_aided(&mut self, now: f64) {
+        let h = &mut self.aiding;
+        let gap = now - h.last_aided;
+        // A gap longer than two update periods ends a run of accepted updates.
+        if gap > 2.0 * self.cfg.kf_period * (1.0 + 1e-9) {
+            h.gap_before_streak = gap;
+            h.streak_start = now;
+        }
+        h.last_aided = now;
+    }
+
+    /// The recovery rule (the log is wrong): the log bias or the current changed. Gives
+    /// those states their initial variance on top of what they have (the INS's own velocity
+    /// and attitude keep theirs) and retries the update with the normal gate. The log is let
+    /// in only if it is plausible: if the log bias and current needed to explain it stay
+    /// within `k = kf.plausibility` prior sigmas (`sigma0.log_bias`, `sigma0.current`) — the
+    /// estimates `b̂ + δb`, `ĉ + δc` of the same update with `(k σ₀)²` added to those states
+    /// instead (a prior that lets them go as far as the bound), each within `k σ₀`. Returns
+    /// the inflated covariance and the gain, or `None` (the covariance is then left as it
+    /// was).
+    fn recover(&self, m: &Measurement) -> Option<(crate::error_model::MatN, Gain)> {
+        let inflated = |k: f64| {
+            let mut p = self.p;
+            p[(LB, LB)] += (k * self.cfg.sigma0_log_bias).powi(2);
+            p[(CN, CN)] += (k * self.cfg.sigma0_current).powi(2);
+            p[(CE, CE)] += (k * self.cfg.sigma0_current).powi(2);
+            p
+        };
+        let k = self.cfg.kf_plausibility;
+        let needed = kalman::gain(&inflated(k), &m.z, &m.h, &m.r)?;
+        let bias = self.est.log_bias + needed.dx[LB];
+        let current = self.est.current + Vector2::new(needed.dx[CN], needed.dx[CE]);
+        let plausible = bias.abs() <= k * self.cfg.sigma0_log_bias
+            && current
+                .iter()
+                .all(|c| c.abs() <= k * self.cfg.sigma0_current);
+        let p = inflated(1.0);
+        let v = kalman::gain(&p, &m.z, &m.h, &m.r)?;
+        (v.nis <= self.cfg.kf_gate && plausible).then_some((p, v))
+    }
+
+    /// Re-acquisition after a free-inertial gap (the INS drifted): the innovation says the
+    /// velocity, attitude and position errors grew beyond their covariance, so the INS error
+    /// model (the navigation errors and the IMU biases that drive their growth) was
+    /// overconfident. Scales that block of P (rows and columns of δV, δq, δp, B_a, δω) by the smallest `s² ∈ [1, kf.plausibility²]` —
+    /// `P ← D P D`, `D = diag(s I₁₃, I₄)`, which keeps P positive semi-definite and the
+    /// correlations with the sensor states — for which the innovation's NIS falls to its
+    /// expected value 2 (or to `kf.recovery_gate` at the bound), and commits it. Returns the
+    /// gain with the scaled covariance, or `None` (nothing changed) if even the bound does not
+    /// bring the NIS below `kf.recovery_gate`.
+    fn reacquire(&mut self, m: &Measurement) -> Option<Gain> {
+        // The INS states: velocity, attitude, position and the IMU biases that drive them.
+        const D: usize = BGZ + 1;
+        let scaled = |s: f64| {
+            let mut p = self.p;
+            for i in 0..N {
+                for j in 0..N {
+                    let f = (if i < D { s } else { 1.0 }) * (if j < D { s } else { 1.0 });
+                    p[(i, j)] *= f;
+                }
+            }
+            p
+        };
+        let nis =
+            |s: f64| kalman::gain(&scaled(s), &m.z, &m.h, &m.r).map_or(f64::INFINITY, |g| g.nis);
+        let s_max = self.cfg.kf_plausibility;
+        let target = 2.0;
+        let s = if nis(s_max) > target {
+            s_max
+        } else {
+            // Bisection for the smallest scale with NIS ≤ 2 (the NIS falls as s grows).
+            let (mut lo, mut hi) = (1.0, s_max);
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if nis(mid) > target {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            hi
+        };
+        let p = scaled(s);
+        let g = kalman::gain(&p, &m.z, &m.h, &m.r)?;
+        if g.nis > self.cfg.kf_recovery_gate.max(target) {
+            return None;
+        }
+        self.p = p;
+        Some(g)
+    }
     /// Applies an accepted update: feedback of `K z` and reset of the error state, the
     /// Joseph-form posterior, the tangent projection of the quaternion block.
     fn apply(&mut self, u: &Gain, m: &Measurement) {
@@ -206,6 +354,8 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         };
         next.apply(&u, &m);
         next.kf.fix_updates += 1;
+        let now = next.time();
+        next.mark_aided(now);
         if !nav_in_domain(&next.nav) || !(0..crate::state::N).all(|k| next.p[(k, k)].is_finite()) {
             return Err(InputError::Diverged {
                 what: "navigation solution",

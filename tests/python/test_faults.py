@@ -9,6 +9,7 @@ from emlog_ins_tools.fmu import Instance
 from helpers import start
 
 STATUS_NORMAL, STATUS_COASTING, STATUS_REJECTED, STATUS_INFLATED = 0, 1, 2, 3
+STATUS_LOG_INCONSISTENT = 7
 
 
 def _update_row(inputs: np.ndarray, t: float) -> int:
@@ -58,10 +59,12 @@ def test_without_log_the_filter_coasts_and_its_sigmas_grow(package, short_scenar
 
 
 def test_the_recovery_rule_reports_its_status(package, short_scenario):
-    """A log that disagrees by 3 m/s from 30 s on: rejections, then after kf.max_rejections
-    the recovery rule (status 3), then normal updates."""
+    """A log that disagrees by 2 m/s from 30 s on (explained by a log bias and current within
+    kf.plausibility prior sigmas): rejections, then after kf.max_rejections (or a multiple,
+    refused as inconsistent, status 7, in between) the recovery rule (status 3), then normal
+    updates."""
     inputs = short_scenario.inputs.copy()
-    inputs[inputs[:, 0] >= 30.0, 8] += 3.0
+    inputs[inputs[:, 0] >= 30.0, 8] += 2.0
     params = dict(short_scenario.params, **{"kf.max_rejections": 5})
     seen = []
     with Instance(package, instance_name="recovery") as inst:
@@ -77,6 +80,8 @@ def test_the_recovery_rule_reports_its_status(package, short_scenario):
     first_rejection = seen.index(STATUS_REJECTED)
     assert seen[first_rejection : first_rejection + 5] == [STATUS_REJECTED] * 5
     assert STATUS_INFLATED in seen[first_rejection:]
+    recovered = seen.index(STATUS_INFLATED, first_rejection)
+    assert set(seen[first_rejection + 5 : recovered]) <= {STATUS_LOG_INCONSISTENT}
     assert seen[-1] == STATUS_NORMAL
 
 

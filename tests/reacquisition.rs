@@ -1,0 +1,395 @@
+//! Re-acquisition of the log after an outage (and the recovery rule's plausibility bound),
+//! and consistency for large initial heading errors. The longer campaigns are the
+//! `--ignored` tests of this file (`docs/testing.md`).
+
+use emlog_ins_core::analysis::{
+    draw_scenario_with, monte_carlo_run, position_error, McRecord, McScenario, McSettings,
+    ScenarioOptions,
+};
+use emlog_ins_core::config::Config;
+use emlog_ins_core::earth::wrap_pi;
+use emlog_ins_core::filter::{
+    KF_STATUS_COASTING, KF_STATUS_LOG_INCONSISTENT, KF_STATUS_NORMAL, KF_STATUS_REACQUIRED,
+};
+use emlog_ins_core::sim::Turn;
+use emlog_ins_core::units::DEG;
+use emlog_ins_core::{Filter, Solution};
+
+const RATE: f64 = 50.0;
+
+/// The lockout scenario: 10° N, heading 45°, 3 m/s, turns at 150 s and 320 s (90° each), a
+/// 180° turn from 510 s inside a 300 s log outage from 500 s, and turns at 1000 s and 1300 s;
+/// the filter told σ0 = 2.5° for its heading while the initial heading error is −15°: its
+/// heading error is 4.6σ when the outage starts.
+fn lockout_scenario(cfg: Config) -> McScenario {
+    let turn = |start: f64, rate: f64| Turn {
+        start,
+        duration: 90.0,
+        rate: rate * DEG,
+    };
+    let options = ScenarioOptions {
+        heading_error: Some(-15.0 * DEG),
+        log_outages: vec![(500.0, 800.0)],
+        turns: Some(vec![
+            turn(150.0, 1.0),
+            turn(320.0, -1.0),
+            turn(510.0, 2.0),
+            turn(1000.0, -1.0),
+            turn(1300.0, 1.0),
+        ]),
+        speed: Some(3.0),
+        ..Default::default()
+    };
+    let cfg = Config {
+        init_latitude: 10.0 * DEG,
+        init_heading: 45.0 * DEG,
+        sigma0_heading: 2.5 * DEG,
+        ..cfg
+    };
+    draw_scenario_with(&cfg, 1, 1810.0, &options)
+}
+
+/// (heading, v_north, v_east, position north, position east) errors over their sigmas.
+fn normalised(sc: &McScenario, sol: &Solution) -> [f64; 5] {
+    let tr = sc.truth.state(sol.time);
+    let dp = position_error(&sol.nav, &tr);
+    [
+        wrap_pi(sol.nav.heading - tr.euler[2]) / sol.sigma.heading,
+        (sol.nav.v_north - tr.v_n[0]) / sol.sigma.v_north,
+        (sol.nav.v_east - tr.v_n[1]) / sol.sigma.v_east,
+        dp[0] / sol.sigma.position_north,
+        dp[1] / sol.sigma.position_east,
+    ]
+}
+
+/// Runs the lockout scenario with `cfg`; calls `each` with every second's solution.
+fn run_lockout(cfg: Config, mut each: impl FnMut(&McScenario, &Solution)) -> Solution {
+    let sc = lockout_scenario(cfg);
+    let mut f = Filter::new(&sc.filter_cfg).unwrap();
+    for (n, s) in sc.samples(RATE).take((1800.0 * RATE) as usize).enumerate() {
+        f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
+            .unwrap();
+        if (n + 1) % RATE as usize == 0 {
+            each(&sc, &f.solution());
+        }
+    }
+    f.solution()
+}
+
+#[test]
+fn the_log_is_reacquired_after_an_outage_that_ends_with_a_heading_error_at_4_sigma() {
+    let mut at_outage = 0.0;
+    let mut reacquired = None;
+    let mut worst = [0.0f64; 5];
+    let sol = run_lockout(Config::default(), |sc, sol| {
+        let z = normalised(sc, sol);
+        if sol.time == 500.0 {
+            at_outage = z[0];
+        }
+        if sol.time > 800.0 && reacquired.is_none() && sol.kf.status == KF_STATUS_REACQUIRED {
+            reacquired = Some(sol.time);
+        }
+        if reacquired.is_some() {
+            for (w, z) in worst.iter_mut().zip(z) {
+                *w = w.max(z.abs());
+            }
+        }
+    });
+    assert!(
+        at_outage < -4.0,
+        "heading error at the outage: {at_outage:.2} sigma"
+    );
+    let t = reacquired.expect("re-acquired");
+    assert!(t <= 860.0, "re-acquired at {t} s");
+    for (name, w) in ["heading", "v_north", "v_east", "p_north", "p_east"]
+        .iter()
+        .zip(worst)
+    {
+        assert!(
+            w <= 3.0,
+            "{name}: max |error/sigma| {w:.2} after re-acquisition"
+        );
+    }
+    assert_eq!(sol.kf.status, KF_STATUS_NORMAL);
+    println!("heading at the outage {at_outage:.2} sigma, re-acquired at {t} s, max |z| after {worst:.2?}");
+}
+
+#[test]
+fn without_reacquisition_the_same_run_is_locked_out_and_says_so() {
+    let cfg = Config {
+        kf_reacquire_gap: 1e6,
+        ..Config::default()
+    };
+    let mut coasting = 0;
+    let sol = run_lockout(cfg, |_, sol| {
+        coasting += (sol.kf.status == KF_STATUS_COASTING) as u32
+    });
+    assert!(coasting >= 290);
+    assert!(
+        sol.kf.consecutive_rejections > 300,
+        "{}",
+        sol.kf.consecutive_rejections
+    );
+    // Refused as inconsistent with any plausible log bias and current.
+    assert_eq!(sol.kf.status, KF_STATUS_LOG_INCONSISTENT);
+    let sc = lockout_scenario(cfg);
+    let dp = position_error(&sol.nav, &sc.truth.state(sol.time)).norm();
+    assert!(dp > 10e3, "position error {dp} m");
+    println!(
+        "without re-acquisition: {} refusals in a row, status {}, position error {:.1} km at 1800 s",
+        sol.kf.consecutive_rejections,
+        sol.kf.status,
+        dp / 1e3
+    );
+}
+
+/// The outage campaigns' trajectory: the paper's two turns, a third at 700–780 s (+1°/s) and
+/// a fourth 60 s after the outage ends (−1°/s, 80 s).
+fn outage_options(start: f64, length: f64) -> ScenarioOptions {
+    let turn = |start: f64, rate: f64| Turn {
+        start,
+        duration: 80.0,
+        rate: rate * DEG,
+    };
+    ScenarioOptions {
+        log_outages: vec![(start, start + length)],
+        turns: Some(vec![
+            turn(180.0, 1.0),
+            turn(380.0, -1.0),
+            turn(700.0, 1.0),
+            turn((start + length + 60.0).max(800.0), -1.0),
+        ]),
+        ..Default::default()
+    }
+}
+
+/// One outage campaign: `runs` runs of the outage of `length` s from `start` s (720 s: in the
+/// turn at 700–780 s; 900 s: on a straight leg), to 600 s after its end. Returns the runs,
+/// the consistency from 60 s after the outage on, and the longest run of refusals.
+fn outage_campaign(
+    start: f64,
+    length: f64,
+    runs: usize,
+) -> (
+    Vec<Vec<McRecord>>,
+    emlog_ins_core::analysis::Consistency,
+    u64,
+) {
+    let settings = McSettings {
+        runs,
+        seed: 1200 + length as u64 + start as u64,
+        duration: start + length + 600.0,
+        record_every: 1.0,
+        options: outage_options(start, length),
+    };
+    let all: Vec<Vec<McRecord>> = (0..runs)
+        .map(|i| monte_carlo_run(&Config::default(), &settings, i).unwrap())
+        .collect();
+    let end = start + length;
+    let c = emlog_ins_core::analysis::consistency(&all, end + 60.0, &[end + 60.0, end + 600.0]);
+    let longest = all
+        .iter()
+        .flat_map(|r| r.iter().map(|m| m.consecutive_rejections))
+        .max()
+        .unwrap();
+    (all, c, longest)
+}
+
+/// One campaign's line of the docs' table and its failures (rms(error/σ) of a group outside
+/// [0.7, 1.4], more than `kf.max_rejections` + 5 refusals in a row).
+fn outage_campaign_line(start: f64, length: f64, runs: usize) -> (String, Vec<String>) {
+    let (_, c, longest) = outage_campaign(start, length, runs);
+    let cfg = Config::default();
+    let leg = if start == 720.0 {
+        "in a turn"
+    } else {
+        "straight leg"
+    };
+    let mut line = format!("| {length:.0} s | {start:.0} s, {leg} | {runs} | {longest} |");
+    let mut failures = vec![];
+    for (group, rms) in &c.rms_normalized {
+        line += &format!(" {rms:.2} |");
+        if !(0.7..=1.4).contains(rms) {
+            failures.push(format!(
+                "outage {length} s from {start} s: rms(error/sigma) of {group} = {rms:.3}"
+            ));
+        }
+    }
+    if longest as f64 > f64::from(cfg.kf_max_rejections) + 5.0 {
+        failures.push(format!(
+            "outage {length} s from {start} s: {longest} refusals in a row"
+        ));
+    }
+    (line, failures)
+}
+
+/// Runs the campaigns of `cases` (outage length, start), prints the table and checks every
+/// line.
+fn outage_campaigns(cases: &[(f64, f64)], runs: usize) {
+    let groups: Vec<&str> = emlog_ins_core::analysis::mc_groups()
+        .iter()
+        .map(|(g, _)| g.name())
+        .collect();
+    println!(
+        "| outage | start | runs | most refusals in a row | {} |",
+        groups.join(" | ")
+    );
+    let mut failures = vec![];
+    for &(length, start) in cases {
+        let (line, f) = outage_campaign_line(start, length, runs);
+        println!("{line}");
+        failures.extend(f);
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+#[test]
+fn after_a_300_s_outage_in_a_turn_and_a_600_s_one_on_a_straight_leg_the_filter_is_consistent() {
+    outage_campaigns(&[(300.0, 720.0), (600.0, 900.0)], 10);
+}
+
+/// The six campaigns of 50 runs: outages of 60, 300 and 600 s, in a turn and on a straight
+/// leg (`cargo test --release --test reacquisition -- --ignored --nocapture`).
+#[test]
+#[ignore]
+fn outage_campaigns_of_50_runs() {
+    let cases: Vec<(f64, f64)> = [60.0, 300.0, 600.0]
+        .into_iter()
+        .flat_map(|l| [(l, 720.0), (l, 900.0)])
+        .collect();
+    outage_campaigns(&cases, 50);
+}
+
+/// The paper's scenario in which the log reads 0 m/s, still flagged valid, from 600 s on (a
+/// disconnected log): run to 1200 s with `cfg`; returns the scenario, the filter and the
+/// statuses of the updates from 600 s on.
+fn log_reads_zero_from_600_s(cfg: Config) -> (McScenario, Filter, Vec<i32>) {
+    let sc = emlog_ins_core::analysis::draw_scenario(&cfg, 7, 1210.0);
+    let mut f = Filter::new(&sc.filter_cfg).unwrap();
+    let mut statuses = vec![];
+    for (n, s) in sc.samples(RATE).take((1200.0 * RATE) as usize).enumerate() {
+        let log = if s.t >= 600.0 { 0.0 } else { s.log_speed };
+        f.step(s.dt, &s.gyro, &s.accel, log, true).unwrap();
+        if s.t >= 600.0 && (n + 1) % (3.0 * RATE) as usize == 0 {
+            statuses.push(f.solution().kf.status);
+        }
+    }
+    (sc, f, statuses)
+}
+
+#[test]
+fn a_log_reading_zero_is_refused_as_inconsistent_not_absorbed() {
+    // The log disagrees by 4.6 m/s along track. After kf.max_rejections the recovery rule
+    // finds that explaining it would need a current beyond 5 prior sigmas: the log is refused
+    // as inconsistent, the rule retried every kf.max_rejections. Only once the coasting INS's
+    // own sigma has grown enough for a current within 5 prior sigmas and an INS velocity error
+    // within its sigma to explain the reading is it let in, and then bounded by plausibility.
+    let (sc, f, statuses) = log_reads_zero_from_600_s(Config::default());
+    let sol = f.solution();
+    let cfg = &sc.filter_cfg;
+    let max = cfg.kf_max_rejections as usize;
+    assert!(
+        statuses[..max]
+            .iter()
+            .all(|&s| s == emlog_ins_core::filter::KF_STATUS_REJECTED),
+        "{statuses:?}"
+    );
+    let refused = statuses[max..]
+        .iter()
+        .take_while(|&&s| s == KF_STATUS_LOG_INCONSISTENT)
+        .count();
+    assert!(
+        refused >= 60,
+        "refused as inconsistent for {refused} updates: {statuses:?}"
+    );
+    let k = cfg.kf_plausibility;
+    assert!(sol.est.log_bias.abs() <= k * cfg.sigma0_log_bias);
+    for c in [sol.est.current_north, sol.est.current_east] {
+        assert!(c.abs() <= k * cfg.sigma0_current, "current {c}");
+    }
+    let z = normalised(&sc, &sol);
+    assert!(z.iter().all(|z| z.abs() < 3.0), "{z:.2?}");
+    println!(
+        "log reading 0 from 600 s: {max} rejected, then {refused} refused as inconsistent (to {:.0} s); at 1200 s log bias {:.2} and current ({:.2}, {:.2}) prior sigmas, |error/sigma| {:.2?}",
+        600.0 + 3.0 * (max + refused) as f64,
+        sol.est.log_bias / cfg.sigma0_log_bias,
+        sol.est.current_north / cfg.sigma0_current,
+        sol.est.current_east / cfg.sigma0_current,
+        z
+    );
+}
+
+/// The heading of every second from 300 s to 1200 s of `runs` runs of the paper's scenario
+/// with the initial heading error forced to `psi` (the other errors drawn): per second, the
+/// rms over the runs of heading error/σ and the mean of it; and the number of runs whose
+/// |heading error/σ| exceeds 3 at some second.
+fn forced_heading_campaign(psi: f64, runs: usize) -> (Vec<(f64, f64)>, usize) {
+    let settings = McSettings {
+        runs,
+        seed: 77,
+        duration: 1200.0,
+        record_every: 1.0,
+        options: ScenarioOptions {
+            heading_error: Some(psi),
+            ..Default::default()
+        },
+    };
+    let k = emlog_ins_core::analysis::mc_components()
+        .iter()
+        .position(|c| *c == "heading")
+        .unwrap();
+    let all: Vec<Vec<McRecord>> = (0..runs)
+        .map(|i| monte_carlo_run(&Config::default(), &settings, i).unwrap())
+        .collect();
+    let z = |r: &McRecord| r.error[k] / r.sigma[k];
+    let per_second = (300..=1200)
+        .map(|t| {
+            let zs: Vec<f64> = all.iter().map(|run| z(&run[t])).collect();
+            let n = zs.len() as f64;
+            let rms = (zs.iter().map(|v| v * v).sum::<f64>() / n).sqrt();
+            (rms, zs.iter().sum::<f64>() / n)
+        })
+        .collect();
+    let beyond = all
+        .iter()
+        .filter(|run| run[300..].iter().any(|r| z(r).abs() > 3.0))
+        .count();
+    (per_second, beyond)
+}
+
+/// Checks the forced-heading campaigns: at every second after 300 s the rms over the runs of
+/// heading error/σ is at most 3, and its mean stays within the initial |error|/σ0 (what a
+/// consistent linear filter gives: the part of the initial error not yet removed is at most
+/// that many of its σ); prints the table of the docs.
+fn forced_heading_campaigns(runs: usize) {
+    println!("| initial heading error | runs | worst rms(error/σ) | worst |mean error/σ| | runs beyond 3σ at some second |");
+    let sigma0 = Config::default().sigma0_heading;
+    for psi_deg in [-15.0, -12.5, -10.0, 10.0, 12.5, 15.0] {
+        let psi = psi_deg * DEG;
+        let (per_second, beyond) = forced_heading_campaign(psi, runs);
+        let worst_rms = per_second.iter().map(|p| p.0).fold(0.0, f64::max);
+        let worst_mean = per_second.iter().map(|p| p.1.abs()).fold(0.0, f64::max);
+        println!("| {psi_deg}° | {runs} | {worst_rms:.2} | {worst_mean:.2} | {beyond} |");
+        assert!(
+            worst_rms <= 3.0,
+            "{psi_deg}°: rms(heading error/sigma) {worst_rms:.2}"
+        );
+        assert!(
+            worst_mean <= psi.abs() / sigma0,
+            "{psi_deg}°: mean heading error/sigma {worst_mean:.2}"
+        );
+    }
+}
+
+#[test]
+fn with_the_initial_heading_error_forced_to_10_to_15_degrees_the_heading_sigma_holds() {
+    forced_heading_campaigns(6);
+}
+
+/// The forced-heading campaigns with 50 runs per initial error
+/// (`cargo test --release --test reacquisition -- --ignored --nocapture`).
+#[test]
+#[ignore]
+fn forced_heading_campaigns_of_50_runs() {
+    forced_heading_campaigns(50);
+}
