@@ -249,6 +249,7 @@ fn the_interface_is_the_issues_and_derived_from_the_core_tables() {
         [
             "kf.max_rejections",
             "imu.input",
+            "kf.reacquire_rejections",
             "kf.updates",
             "kf.rejected",
             "kf.status",
