@@ -218,9 +218,10 @@ pub struct McRecord {
     pub sigma: [f64; MC_N],
     /// NEES per state group, `eᵀ P_g⁻¹ e`.
     pub nees: [f64; MC_GROUPS_N],
-    /// `kf.consecutive_rejections` at `t`.
+    /// `kf.consecutive_rejections` at `t` (not carried by the command line's chunk files,
+    /// which read it back as 0).
     pub consecutive_rejections: u64,
-    /// `kf.status` at `t`.
+    /// `kf.status` at `t` (not carried by the chunk files either).
     pub status: i32,
 }
 

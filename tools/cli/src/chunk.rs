@@ -219,11 +219,15 @@ fn read_frame(r: &mut impl Read) -> Result<Option<Frame>> {
                     let error = std::array::from_fn(|_| next());
                     let sigma = std::array::from_fn(|_| next());
                     let nees = std::array::from_fn(|_| next());
+                    // (The chunk format carries the errors, sigmas and NEES; the Kalman
+                    // counters of a record are not in it and read back as 0.)
                     McRecord {
                         t,
                         error,
                         sigma,
                         nees,
+                        consecutive_rejections: 0,
+                        status: 0,
                     }
                 })
                 .collect();
