@@ -195,8 +195,7 @@ impl Machine<'_> {
         };
         self.fmu.log.assert_clean(name);
         self.counts.calls += 1;
-        // fmi2DoStep warns (once) of a long step while the IMU inputs change, and steps.
-        if s == OK || (s == WARNING && name == "fmi2DoStep") {
+        if s == OK {
             self.counts.ok += 1;
         } else {
             if s == ERROR {
