@@ -10,9 +10,7 @@
 
 use crate::input::{allow_nonfinite, step_size, Input};
 use emlog_ins::EmLogInsStatus::{self, *};
-use emlog_ins::{
-    EmLogIns, EmLogInsSolution, EMLOG_INS_KF_STATUS_FIX_REJECTED, EMLOG_INS_KF_STATUS_NORMAL,
-};
+use emlog_ins::{EmLogIns, EmLogInsSolution};
 use emlog_ins_core::analysis::draw_scenario;
 use emlog_ins_core::config::Config;
 use emlog_ins_core::filter::{check_inputs, InputError};
