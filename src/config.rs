@@ -216,6 +216,7 @@ macro_rules! parameter_table {
             (kf_reacquire_gap, "kf.reacquire_gap", Real, Time, fixed, 0.0, 1e6, 120.0, "free-inertial time (no accepted update) after which a run of rejections is taken for INS drift and the log is re-acquired by rescaling the INS covariance (velocity, attitude, position, IMU biases)"),
             (kf_reacquire_rejections, "kf.reacquire_rejections", Integer, Count, fixed, 1, 1_000_000, 3, "rejections in a row after a free-inertial gap of kf.reacquire_gap before the log is re-acquired"),
             (kf_plausibility, "kf.plausibility", Real, Ratio, fixed, 1.0, 1e3, 5.0, "plausibility bound in sigmas: the recovery rule lets the log in only if the log bias and current needed to explain it are within this many prior sigmas; re-acquisition scales the INS sigmas by at most this factor"),
+            (input_policy, "input.policy", Integer, Count, fixed, 0, 1, 0, "what the FMU does with an implausible or non-finite input: 0 substitute (an IMU value is replaced by the last accepted one, or before any by its start value, a log reading is treated as invalid; the call returns a warning and kf.bad_inputs counts the step), 1 strict (the value is refused with an error); the C library is always strict"),
         }
     };
 }

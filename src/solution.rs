@@ -285,12 +285,13 @@ reported_quantities! {
         rejected: u64 => [(rejected, 37, Integer, -, "number of log updates rejected by the innovation gate")],
         consecutive_rejections: u64 => [(consecutive_rejections, 42, Integer, -, "log updates rejected in a row so far (0 after an applied update)")],
         repairs: u64 => [(repairs, 43, Integer, -, "number of covariance repairs so far")],
-        status: i32 => [(status, 38, Integer, -, "0 normal, 1 coasting without log, 2 update rejected, 3 update accepted after the recovery rule re-inflated the log-bias and current variances, 4 covariance repaired, 5 position fix refused by its gate, 6 log re-acquired after a free-inertial gap by rescaling the INS covariance, 7 log refused as inconsistent with any plausible log bias and current")],
+        status: i32 => [(status, 38, Integer, -, "0 normal, 1 coasting without log, 2 update rejected, 3 update accepted after the recovery rule re-inflated the log-bias and current variances, 4 covariance repaired, 5 position fix refused by its gate, 6 log re-acquired after a free-inertial gap by rescaling the INS covariance, 7 log refused as inconsistent with any plausible log bias and current, 8 an implausible input substituted in the last step")],
         innovation_north: f64 => [(innovation_north, 39, Velocity, -, "last log innovation, north")],
         innovation_east: f64 => [(innovation_east, 40, Velocity, -, "last log innovation, east")],
         nis: f64 => [(nis, 41, Ratio, -, "normalised innovation squared of the last log update")],
         fix_updates: u64 => [(fix_updates, 47, Integer, -, "number of position fixes applied")],
         fix_rejected: u64 => [(fix_rejected, 48, Integer, -, "number of position fixes refused by the fix gate")],
+        bad_inputs: u64 => [(bad_inputs, 49, Integer, -, "number of steps in which an implausible or non-finite input was substituted (input.policy = 0: an IMU value by the last accepted one, a log reading treated as invalid)")],
     }
 }
 
@@ -454,6 +455,7 @@ mod tests {
             nis: next(),
             fix_updates: next() as u64,
             fix_rejected: next() as u64,
+            bad_inputs: next() as u64,
         };
         let values: Vec<f64> = QUANTITIES.iter().map(|q| (q.get)(&s)).collect();
         let distinct: HashSet<u64> = values.iter().map(|v| v.to_bits()).collect();

@@ -198,7 +198,9 @@ fn truncated_corrupted_and_foreign_states_are_rejected() {
     let n = emlog_ins_core::state::N;
     let grid_counter = 1 + emlog_ins_core::config::PARAMETERS.len() + 19 + n * n;
     // The integer words (a NaN's bits are some count) and the smoothed log (NaN: none yet).
-    let tail = words - 7 - 5;
+    // The last nineteen words are the previous IMU step (seven), the aiding history (five),
+    // kf.bad_inputs (an integer) and the last accepted IMU sample (six).
+    let tail = words - 7 - 5 - 7;
     let skip = [
         0,
         grid_counter,
@@ -210,6 +212,7 @@ fn truncated_corrupted_and_foreign_states_are_rejected() {
         tail - 6,
         tail - 2,
         tail - 1,
+        tail + 7 + 5,
     ];
     for word in (0..words).filter(|w| !skip.contains(w)) {
         let mut v = bytes.clone();

@@ -208,6 +208,7 @@ static void print_solution(const EmLogInsSolution *s) {
     printf("kf.nis %.17g\n", k->nis);
     printf("kf.fix_updates %" PRIu64 "\n", k->fix_updates);
     printf("kf.fix_rejected %" PRIu64 "\n", k->fix_rejected);
+    printf("kf.bad_inputs %" PRIu64 "\n", k->bad_inputs);
 }
 
 int main(int argc, char **argv) {

@@ -221,6 +221,7 @@ void print_solution(const EmLogInsSolution &s) {
     real("kf.nis", s.kf.nis);
     count("kf.fix_updates", s.kf.fix_updates);
     count("kf.fix_rejected", s.kf.fix_rejected);
+    count("kf.bad_inputs", s.kf.bad_inputs);
 }
 
 int run(int argc, char **argv) {

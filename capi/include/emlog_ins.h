@@ -54,6 +54,9 @@
  * configuration.
  * Version 5: `kf_reacquire_gap`, `kf_reacquire_rejections` and `kf_plausibility` appended to
  * the configuration, `kf.status` 6 and 7.
+ * configuration. Version 5: `input_policy` (an `int32_t`, the FMU's handling of an implausible
+ * input; this library is always strict) appended to the configuration, `bad_inputs` appended
+ * to the Kalman part of the solution.
  */
 #define EMLOG_INS_API_VERSION 5
 
@@ -105,6 +108,11 @@
  * update passes the gate again.
  */
 #define EMLOG_INS_KF_STATUS_LOG_INCONSISTENT 7
+ * `kf.status`: an implausible input was substituted in the last step. Not set by this library
+ * (`emlog_ins_step()` is strict whatever `input_policy`: it refuses such a step); shared with
+ * the FMU, whose default `input.policy` = 0 substitutes.
+ */
+#define EMLOG_INS_KF_STATUS_BAD_INPUT 6
 
 /**
  * The result of a function of this library. `EMLOG_INS_OK` (0) is success; every other value
@@ -403,6 +411,13 @@ typedef struct EmLogInsConfig {
      * re-acquisition scales the INS sigmas by at most this factor [1], in [1, 1000].
      */
     double kf_plausibility;
+     * `input.policy`: what the FMU does with an implausible or non-finite input: 0 substitute
+     * (an IMU value is replaced by the last accepted one, or before any by its start value, a
+     * log reading is treated as invalid; the call returns a warning and kf.bad_inputs counts the
+     * step), 1 strict (the value is refused with an error); the C library is always strict
+     * [1], in [0, 1].
+     */
+    int32_t input_policy;
 } EmLogInsConfig;
 
 /**
@@ -603,6 +618,8 @@ typedef struct EmLogInsKf {
      * position fix refused by its gate, 6 log re-acquired after a free-inertial gap by rescaling
      * the INS covariance, 7 log refused as inconsistent with any plausible log bias and current.
      * One of the `EMLOG_INS_KF_STATUS_*` codes.
+     * position fix refused by its gate, 6 an implausible input substituted in the last step. One
+     * of the `EMLOG_INS_KF_STATUS_*` codes.
      */
     int32_t status;
     /**
@@ -625,6 +642,12 @@ typedef struct EmLogInsKf {
      * `kf.fix_rejected`: number of position fixes refused by the fix gate.
      */
     uint64_t fix_rejected;
+    /**
+     * `kf.bad_inputs`: number of steps in which an implausible or non-finite input was
+     * substituted (input.policy = 0: an IMU value by the last accepted one, a log reading
+     * treated as invalid).
+     */
+    uint64_t bad_inputs;
 } EmLogInsKf;
 
 /**
@@ -780,9 +803,13 @@ enum EmLogInsStatus emlog_ins_get_config(const struct EmLogIns *ins, struct EmLo
  * - `gyro`: array of 3, body angular rate omega_ib^b, body axes x forward, y starboard,
  *   z down [rad/s];
  * - `accel`: array of 3, specific force f^b, body axes [m/s^2];
- * - `log_speed`: E.M. log forward speed through water [m/s];
+ * - `log_speed`: E.M. log forward speed through water [m/s]; checked only when `log_valid`
+ *   (NaN, the usual "no reading", is accepted when `log_valid` is false);
  * - `log_valid`: whether `log_speed` is valid; a Kalman update falling in the step uses it
  *   only if true (otherwise the filter coasts).
+ *
+ * Strict whatever `input_policy` (which is the FMU's): an implausible sample is refused with
+ * its status and changes nothing; the caller decides what to substitute.
  *
  * The step is split into sub-steps of at most `imu_max_step`; the Kalman update runs every
  * `kf_period`. A `dt` outside (0, 3600] s (`EMLOG_INS_ERROR_BAD_STEP`), a NaN or infinite

@@ -49,7 +49,10 @@ use EmLogInsStatus::*;
 /// configuration.
 /// Version 5: `kf_reacquire_gap`, `kf_reacquire_rejections` and `kf_plausibility` appended to
 /// the configuration, `kf.status` 6 and 7.
-pub const EMLOG_INS_API_VERSION: u32 = 5;
+/// Version 6: `input_policy` (an `int32_t`, the FMU's handling of an implausible input; this
+/// library is always strict) appended to the configuration, `bad_inputs` appended to the
+/// Kalman part of the solution, `kf.status` 8.
+pub const EMLOG_INS_API_VERSION: u32 = 6;
 
 /// `kf.status`: normal operation, the last scheduled update was applied.
 pub const EMLOG_INS_KF_STATUS_NORMAL: i32 = 0;
@@ -76,6 +79,10 @@ pub const EMLOG_INS_KF_STATUS_REACQUIRED: i32 = 6;
 /// current within `kf_plausibility` prior sigmas that explain it; it stays refused until an
 /// update passes the gate again.
 pub const EMLOG_INS_KF_STATUS_LOG_INCONSISTENT: i32 = 7;
+/// `kf.status`: an implausible input was substituted in the last step. Not set by this library
+/// (`emlog_ins_step()` is strict whatever `input_policy`: it refuses such a step); shared with
+/// the FMU, whose default `input.policy` = 0 substitutes.
+pub const EMLOG_INS_KF_STATUS_BAD_INPUT: i32 = 8;
 
 /// A navigation filter: the strapdown INS with its 17-state Kalman filter, created by
 /// `emlog_ins_new()` and destroyed by `emlog_ins_free()`. Opaque to C.
@@ -501,9 +508,13 @@ pub unsafe extern "C" fn emlog_ins_get_config(
 /// - `gyro`: array of 3, body angular rate omega_ib^b, body axes x forward, y starboard,
 ///   z down [rad/s];
 /// - `accel`: array of 3, specific force f^b, body axes [m/s^2];
-/// - `log_speed`: E.M. log forward speed through water [m/s];
+/// - `log_speed`: E.M. log forward speed through water [m/s]; checked only when `log_valid`
+///   (NaN, the usual "no reading", is accepted when `log_valid` is false);
 /// - `log_valid`: whether `log_speed` is valid; a Kalman update falling in the step uses it
 ///   only if true (otherwise the filter coasts).
+///
+/// Strict whatever `input_policy` (which is the FMU's): an implausible sample is refused with
+/// its status and changes nothing; the caller decides what to substitute.
 ///
 /// The step is split into sub-steps of at most `imu_max_step`; the Kalman update runs every
 /// `kf_period`. A `dt` outside (0, 3600] s (`EMLOG_INS_ERROR_BAD_STEP`), a NaN or infinite
@@ -727,7 +738,8 @@ mod tests {
             filter::KF_STATUS_LOG_INCONSISTENT
         );
         // Every status of the core has its constant.
-        assert_eq!(filter::KF_STATUS_VALUES.len(), 8);
+        assert_eq!(filter::KF_STATUS_VALUES.len(), 9);
+        assert_eq!(EMLOG_INS_KF_STATUS_BAD_INPUT, filter::KF_STATUS_BAD_INPUT);
     }
 
     #[test]

@@ -437,6 +437,8 @@ fn bad_inputs_are_refused_and_leave_the_filter_exactly_as_before() {
         }
         let mut s = good;
         s.log_speed = bad;
+        // Checked only when valid.
+        s.log_valid = true;
         cases.push((EMLOG_INS_ERROR_NOT_FINITE, s, "log.speed"));
         let mut s = good;
         s.dt = bad;
@@ -459,6 +461,10 @@ fn bad_inputs_are_refused_and_leave_the_filter_exactly_as_before() {
     }
     for (status, sample, what) in &cases {
         for valid in [true, false] {
+            if !valid && *what == "log.speed" {
+                // Not checked without a valid reading (a NaN is "no reading").
+                continue;
+            }
             let s = Sample {
                 log_valid: valid,
                 ..*sample
@@ -811,5 +817,40 @@ fn position_fixes_are_checked_gated_and_counted() {
     let s = solution(ins);
     assert_eq!(s.kf.fix_updates, 1);
     assert!(s.sigma.position_horizontal < 3.0, "{:?}", s.sigma);
+    unsafe { emlog_ins_free(ins) };
+}
+
+#[test]
+fn a_nan_log_speed_is_no_reading_when_log_valid_is_false() {
+    let (cfg, samples) = scenario(4, 20.0);
+    let ins = new_handle(&cfg);
+    let mut core = Filter::new(&cfg).unwrap();
+    for (k, s) in samples[..600].iter().enumerate() {
+        let mut s = *s;
+        if k >= 300 {
+            // No log from 300 on: NaN, the usual "no reading".
+            s.log_speed = f64::NAN;
+            s.log_valid = false;
+        }
+        assert_eq!(step(ins, &s), EMLOG_INS_OK, "sample {k}");
+        let log = if k >= 300 { 0.0 } else { s.log_speed };
+        core.step(s.dt, &s.gyro, &s.accel, log, s.log_valid)
+            .unwrap();
+    }
+    let (c, f) = (solution(ins), core.solution());
+    assert_eq!(
+        c.nav.latitude.to_bits(),
+        f.nav.latitude.to_bits(),
+        "{} {}",
+        c.nav.latitude,
+        f.nav.latitude
+    );
+    assert_eq!(c.kf.updates, f.kf.updates);
+    assert_eq!(c.kf.bad_inputs, 0);
+    // Strict whatever input_policy: a NaN log speed while valid is refused.
+    let mut s = samples[600];
+    s.log_speed = f64::NAN;
+    s.log_valid = true;
+    assert_eq!(step(ins, &s), EMLOG_INS_ERROR_NOT_FINITE);
     unsafe { emlog_ins_free(ins) };
 }

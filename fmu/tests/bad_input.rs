@@ -1,5 +1,6 @@
 //! Bad input is refused with fmi2Error and a message naming the variable, and leaves the
-//! instance exactly as before (its serialized state is byte-identical), usable on.
+//! instance exactly as before (its serialized state is byte-identical), usable on; for the
+//! inputs, under `input.policy` = 1 (strict).
 
 use emlog_ins_core::Filter;
 use emlog_ins_fmi_host::*;
@@ -8,7 +9,9 @@ use emlog_ins_fmu::fmi2::fmi2Status;
 /// An instance after initialization and a few steps of the scenario, its core twin, and
 /// the remaining samples.
 fn running() -> (Fmu, Filter, Vec<emlog_ins_core::sim::Sample>) {
-    let (params, samples) = scenario(6.0, 50.0, 11);
+    let (mut params, samples) = scenario(6.0, 50.0, 11);
+    // Strict: a bad input is refused (the default, 0, substitutes: tests/input_policy.rs).
+    params.push(("input.policy", 1.0));
     let f = Fmu::new("bad");
     f.initialize(Some(6.0), &params);
     let mut core = Filter::new(&config_of(&params)).unwrap();
@@ -198,6 +201,7 @@ fn invalid_parameters_are_reported_at_exit_and_can_be_corrected() {
 fn held_inputs_are_checked_against_the_final_limits() {
     let f = Fmu::new("limits");
     assert_eq!(f.enter(), fmi2OK);
+    assert_eq!(f.set_parameter("input.policy", 1.0), fmi2OK);
     assert_eq!(f.set_real(&[vr("imu.gyro_x")], &[0.5]), fmi2OK);
     // Lowering the limit below the held input: refused when the filter is built.
     assert_eq!(f.set_real(&[vr("imu.max_gyro")], &[0.1]), fmi2OK);

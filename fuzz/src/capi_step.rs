@@ -207,11 +207,12 @@ fn expected_status(
     g: &[f64; 3],
     a: &[f64; 3],
     log: f64,
+    log_valid: bool,
 ) -> EmLogInsStatus {
     if nulls.0 || nulls.1 || nulls.2 {
         return EMLOG_INS_ERROR_NULL_POINTER;
     }
-    match check_inputs(dt, g, a, log, cfg) {
+    match check_inputs(dt, g, a, log, log_valid, cfg) {
         Ok(()) => EMLOG_INS_OK,
         Err(InputError::BadStep(_)) => EMLOG_INS_ERROR_BAD_STEP,
         Err(InputError::NotFinite { .. }) => EMLOG_INS_ERROR_NOT_FINITE,
@@ -297,6 +298,7 @@ pub fn check_step(
         &r.gyro,
         &r.accel,
         r.log_speed,
+        r.log_valid,
     );
     // Inputs that pass the checks may still be refused when the step would take the solution
     // out of its valid domain (EMLOG_INS_ERROR_DIVERGED): a refusal like the others.

@@ -198,7 +198,7 @@ pub fn step_size(dt: f64, max: f64) -> f64 {
     use emlog_ins_core::config::Config;
     use emlog_ins_core::filter::{check_inputs, InputError};
     let zero = [0.0; 3];
-    match check_inputs(dt, &zero, &zero, 0.0, &Config::default()) {
+    match check_inputs(dt, &zero, &zero, 0.0, true, &Config::default()) {
         Err(InputError::BadStep(_)) => dt,
         _ => bound_step(dt, max),
     }

@@ -195,7 +195,8 @@ impl Machine<'_> {
         };
         self.fmu.log.assert_clean(name);
         self.counts.calls += 1;
-        if s == OK {
+        // fmi2Warning (1): done, with a remark (a substituted input, a long step).
+        if s == OK || s == 1 {
             self.counts.ok += 1;
         } else {
             if s == ERROR {
@@ -204,7 +205,10 @@ impl Machine<'_> {
                     "{name} returned fmi2Error without logging an error"
                 );
             } else {
-                assert_eq!(s, DISCARD, "{name}: only fmi2OK, fmi2Discard and fmi2Error");
+                assert_eq!(
+                    s, DISCARD,
+                    "{name}: only fmi2OK, fmi2Warning, fmi2Discard and fmi2Error"
+                );
             }
             assert!(
                 self.fmu.state_bytes() == before,

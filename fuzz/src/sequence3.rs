@@ -154,10 +154,11 @@ impl Machine<'_> {
         );
         self.log.assert_clean(name);
         self.counts.calls += 1;
-        if s == OK {
+        // fmi3Warning (1): done, with a remark (a substituted input, a long step).
+        if s == OK || s == 1 {
             self.counts.ok += 1;
         } else {
-            assert_eq!(s, ERROR, "{name}: only fmi3OK and fmi3Error");
+            assert_eq!(s, ERROR, "{name}: only fmi3OK, fmi3Warning and fmi3Error");
             assert!(
                 self.log.error_count() > errors,
                 "{name} returned fmi3Error without logging an error"
@@ -258,8 +259,13 @@ impl Machine<'_> {
                     )
                 });
                 if s == OK {
+                    // The Integer outputs are counters and codes (the Integer parameters
+                    // hold what was set).
+                    let outputs = emlog_ins_fmi_host::integer_outputs();
                     assert!(
-                        values.iter().all(|&v| v >= 0),
+                        vrs.iter()
+                            .zip(&values)
+                            .all(|(r, &v)| v >= 0 || !outputs.contains(r)),
                         "negative counter {values:?}"
                     );
                 }

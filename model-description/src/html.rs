@@ -95,8 +95,17 @@ nothing) and used from the next covariance propagation (process noise) or the ne
 Integer parameter. Outputs read in Initialization Mode are the
 solution of the filter built from the current parameters. <code>init.*</code> is the INS's
 initial solution, including the misalignment the filter is to remove.</li>
-<li><b>Bad input is refused and changes nothing</b>: a non-finite input, a gyro or accelerometer
-sample beyond the plausible range (<code>imu.max_gyro</code>, <code>imu.max_accel</code>), a
+<li><b>A bad sample does not end the run</b> (<code>input.policy</code> = 0, the default): a
+non-finite or implausible IMU value (beyond <code>imu.max_gyro</code>,
+<code>imu.max_accel</code>) is replaced in the step by the same input of the last accepted
+sample (before any, by its start value), a non-finite or implausible <code>log.speed</code>
+while <code>log.valid</code> makes the step treat the log as invalid; the step returns
+<code>fmi2Warning</code> with a logged message naming the input, the step counts in
+<code>kf.bad_inputs</code> and sets <code>kf.status</code> to 8. A NaN <code>log.speed</code>
+while <code>log.valid</code> is false is no reading. With <code>input.policy</code> = 1
+(strict) such an input is refused as below.</li>
+<li><b>Bad input is refused and changes nothing</b>: under <code>input.policy</code> = 1 a
+non-finite input or a gyro or accelerometer sample beyond the plausible range; always a
 position fix value outside its range, a non-finite parameter value, h &le; 0, a <code>currentCommunicationPoint</code> other than the
 FMU's time, a step past a defined stop time, an unknown value reference or a fixed parameter set
 after initialization each return <code>fmi2Error</code> with a message (category

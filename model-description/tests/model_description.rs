@@ -250,13 +250,15 @@ fn the_interface_is_the_issues_and_derived_from_the_core_tables() {
             "kf.max_rejections",
             "imu.input",
             "kf.reacquire_rejections",
+            "input.policy",
             "kf.updates",
             "kf.rejected",
             "kf.status",
             "kf.consecutive_rejections",
             "kf.repairs",
             "kf.fix_updates",
-            "kf.fix_rejected"
+            "kf.fix_rejected",
+            "kf.bad_inputs"
         ]
     );
 }

@@ -12,12 +12,13 @@ use std::fmt;
 // State serialisation.
 
 const MAGIC: &[u8; 4] = b"EMLI";
-/// The format version: 5 since the aiding history of the recovery and re-acquisition rules
-/// (the last five words, and their three parameters); 4 since the IMU's increments (`imu.input` and the previous step's
-/// means, the last seven words); 3 since the IMU's mounting and the log's lever arm
-/// (`imu.mount_*`, `log.lever_arm_*`, six more configuration words); 2 since the position
-/// states and fixes (version 1 had 15 states).
-pub const FORMAT_VERSION: u32 = 5;
+/// The format version: 6 since the input policy (`kf.bad_inputs` and the last accepted IMU
+/// sample, the last seven words); 5 since the aiding history of the recovery and
+/// re-acquisition rules (five words, and their three parameters); 4 since the IMU's
+/// increments (`imu.input` and the previous step's means, seven words); 3 since the IMU's
+/// mounting and the log's lever arm (`imu.mount_*`, `log.lever_arm_*`, six more configuration
+/// words); 2 since the position states and fixes (version 1 had 15 states).
+pub const FORMAT_VERSION: u32 = 6;
 
 /// A byte string that is not a filter state.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -99,7 +100,9 @@ const WORDS: usize = 1
     + 3
     + 2
     + 7
-    + 5;
+    + 5
+    + 1
+    + 6;
 
 impl<const REFERENCE: bool> Filter<REFERENCE> {
     /// Serialises the whole filter (configuration and state) into a self-describing byte
@@ -173,6 +176,10 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         w.f(a.gap_before_streak);
         w.u(a.drift_run as u64);
         w.u(a.log_inconsistent as u64);
+        w.u(self.kf.bad_inputs);
+        for &x in &self.last_imu {
+            w.f(x);
+        }
         debug_assert_eq!(w.0.len(), 8 + 8 * WORDS);
         w.0
     }
@@ -277,6 +284,22 @@ impl Filter {
         filter.aiding.gap_before_streak = r.f();
         filter.aiding.drift_run = flag(r.u())?;
         filter.aiding.log_inconsistent = flag(r.u())?;
+        filter.kf.bad_inputs = r.u();
+        for x in &mut filter.last_imu {
+            *x = r.f();
+        }
+        // The last accepted sample is a plausible one (or the start values).
+        let c = &filter.cfg;
+        if !filter.last_imu.iter().enumerate().all(|(k, x)| {
+            x.abs()
+                <= if k < 3 {
+                    c.imu_max_gyro
+                } else {
+                    c.imu_max_accel.max(crate::units::G0)
+                }
+        }) {
+            return Err(DecodeError::Invalid("last accepted IMU sample"));
+        }
         filter.check_consistent()?;
         Ok(filter)
     }

@@ -90,12 +90,23 @@ pub const INPUT_NAMES: [&str; 7] = [
     "log.speed",
 ];
 
-/// Checks a step's inputs without touching any state.
+/// `input.policy`: an implausible or non-finite input is substituted ([`crate::Filter::step_with_policy`]).
+pub const INPUT_POLICY_SUBSTITUTE: i32 = 0;
+/// `input.policy`: an implausible or non-finite input is refused (today's [`crate::Filter::step`]).
+pub const INPUT_POLICY_STRICT: i32 = 1;
+
+/// The IMU sample substituted before any was accepted: the start values of the FMU's IMU
+/// inputs (`imu.gyro_*` 0, `imu.accel_*` 0, 0, −g0: level and at rest), [`INPUT_NAMES`] order.
+pub const IMU_START: [f64; 6] = [0.0, 0.0, 0.0, 0.0, 0.0, -crate::units::G0];
+
+/// Checks a step's inputs without touching any state. The log reading is checked only when
+/// `log_valid` (a NaN `log_speed` is the usual "no reading").
 pub fn check_inputs(
     dt: f64,
     gyro: &[f64; 3],
     accel: &[f64; 3],
     log_speed: f64,
+    log_valid: bool,
     cfg: &Config,
 ) -> Result<(), InputError> {
     if !(dt > 0.0 && dt <= MAX_CALL_STEP) {
@@ -105,6 +116,9 @@ pub fn check_inputs(
         gyro[0], gyro[1], gyro[2], accel[0], accel[1], accel[2], log_speed,
     ];
     for (k, (name, value)) in INPUT_NAMES.iter().zip(values).enumerate() {
+        if k == 6 && !log_valid {
+            break;
+        }
         if !value.is_finite() {
             return Err(InputError::NotFinite { name, value });
         }
@@ -142,6 +156,7 @@ pub(super) fn inputs_plausible(
     gyro: &[f64; 3],
     accel: &[f64; 3],
     log_speed: f64,
+    log_valid: bool,
     cfg: &Config,
 ) -> bool {
     let (lg, la, ll) = (
@@ -156,5 +171,5 @@ pub(super) fn inputs_plausible(
         & (accel[0].abs() <= la)
         & (accel[1].abs() <= la)
         & (accel[2].abs() <= la)
-        & (log_speed.abs() <= ll)
+        & ((log_speed.abs() <= ll) | !log_valid)
 }

@@ -36,11 +36,15 @@ mod step;
 mod update;
 
 pub use codec::DecodeError;
-pub use inputs::{check_inputs, InputError, INPUT_NAMES, MAX_CALL_STEP, MAX_LATITUDE};
+pub use inputs::{
+    check_inputs, InputError, IMU_START, INPUT_NAMES, INPUT_POLICY_STRICT, INPUT_POLICY_SUBSTITUTE,
+    MAX_CALL_STEP, MAX_LATITUDE,
+};
 pub use update::{
-    check_fix, FixOutcome, FIX_INPUT_NAMES, FIX_SIGMA_START, FIX_VALID_NAME, KF_STATUS_COASTING,
-    KF_STATUS_FIX_REJECTED, KF_STATUS_INFLATED, KF_STATUS_LOG_INCONSISTENT, KF_STATUS_NORMAL,
-    KF_STATUS_REACQUIRED, KF_STATUS_REJECTED, KF_STATUS_REPAIRED, KF_STATUS_VALUES, MAX_FIX_SIGMA,
+    check_fix, FixOutcome, FIX_INPUT_NAMES, FIX_SIGMA_START, FIX_VALID_NAME, KF_STATUS_BAD_INPUT,
+    KF_STATUS_COASTING, KF_STATUS_FIX_REJECTED, KF_STATUS_INFLATED, KF_STATUS_LOG_INCONSISTENT,
+    KF_STATUS_NORMAL, KF_STATUS_REACQUIRED, KF_STATUS_REJECTED, KF_STATUS_REPAIRED,
+    KF_STATUS_VALUES, MAX_FIX_SIGMA,
 };
 
 use crate::attitude::{quat_from_euler, quat_from_euler_jacobian};
@@ -114,6 +118,9 @@ pub struct Filter<const REFERENCE: bool = false> {
     /// With `imu.input = 1`: the previous step's length h_{k−1} \[s\]; 0 before the first step
     /// (no compensation in it) and with `imu.input = 0`.
     prev_dt: f64,
+    /// The last accepted IMU sample (gyro x, y, z, accel x, y, z; [`IMU_START`] before any):
+    /// what [`Filter::step_with_policy`] substitutes for an implausible value.
+    last_imu: [f64; 6],
     /// The IMU mounting `C_c^b` ([`Config::imu_mounting`]): the inputs are in the IMU's case
     /// axes and are rotated into the body axes before anything else; `None` when the case axes
     /// are the body axes.
@@ -234,6 +241,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             prev_w: Vector3::zeros(),
             prev_f: Vector3::zeros(),
             prev_dt: 0.0,
+            last_imu: IMU_START,
             c_cb: cfg.imu_mounting(),
             aiding: AidingHistory::default(),
             memo: LatitudeMemo::default(),

@@ -2,7 +2,11 @@
 //! (the schedule of [`super`]'s documentation), with its AVX2 build.
 
 use super::health::project_norm_direction;
-use super::inputs::{check_inputs, inputs_plausible, nav_in_domain, InputError};
+use super::inputs::{
+    check_inputs, inputs_plausible, nav_in_domain, InputError, INPUT_POLICY_STRICT,
+};
+#[cfg(doc)]
+use super::inputs::{IMU_START, INPUT_POLICY_SUBSTITUTE};
 use super::update::{
     KF_STATUS_COASTING, KF_STATUS_INFLATED, KF_STATUS_NORMAL, KF_STATUS_REACQUIRED,
     KF_STATUS_REPAIRED,
@@ -99,11 +103,74 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             log_valid,
         };
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
+        let r = if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2 (checked just above).
-            return unsafe { self.step_avx2(x) };
+            unsafe { self.step_avx2(x) }
+        } else {
+            self.step_portable(x)
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let r = self.step_portable(x);
+        if r.is_ok() {
+            self.last_imu = [gyro[0], gyro[1], gyro[2], accel[0], accel[1], accel[2]];
         }
-        self.step_portable(x)
+        r
+    }
+
+    /// [`Filter::step`] under `input.policy` ([`Config::input_policy`]): strict
+    /// ([`INPUT_POLICY_STRICT`]) it is [`Filter::step`]; substitute
+    /// ([`INPUT_POLICY_SUBSTITUTE`], the default) an implausible or non-finite IMU value
+    /// (beyond `imu.max_gyro` / `imu.max_accel`) is replaced by the same input of the last
+    /// accepted sample (before any, [`IMU_START`]), and an implausible or non-finite log
+    /// reading while `log_valid` makes the step treat the log as invalid. A step with a
+    /// substitution counts once in `kf.bad_inputs` and sets `kf.status` to
+    /// [`KF_STATUS_BAD_INPUT`](crate::filter::KF_STATUS_BAD_INPUT). Returns the substituted
+    /// inputs (bit k: input k of [`INPUT_NAMES`](crate::filter::INPUT_NAMES); 0: none). A bad
+    /// `dt` or a diverging step is still refused, changing nothing.
+    ///
+    /// [`Config::input_policy`]: crate::config::Config::input_policy
+    pub fn step_with_policy(
+        &mut self,
+        dt: f64,
+        gyro: &[f64; 3],
+        accel: &[f64; 3],
+        log_speed: f64,
+        log_valid: bool,
+    ) -> Result<u8, InputError> {
+        if self.cfg.input_policy == INPUT_POLICY_STRICT {
+            return self.step(dt, gyro, accel, log_speed, log_valid).map(|()| 0);
+        }
+        let mut s = [gyro[0], gyro[1], gyro[2], accel[0], accel[1], accel[2]];
+        let mut replaced = 0u8;
+        for (k, x) in s.iter_mut().enumerate() {
+            let limit = if k < 3 {
+                self.cfg.imu_max_gyro
+            } else {
+                self.cfg.imu_max_accel
+            };
+            // NaN fails the comparison.
+            if x.is_nan() || x.abs() > limit {
+                *x = self.last_imu[k];
+                replaced |= 1 << k;
+            }
+        }
+        let mut valid = log_valid;
+        if log_valid && (log_speed.is_nan() || log_speed.abs() > self.cfg.log_max_speed) {
+            valid = false;
+            replaced |= 1 << 6;
+        }
+        self.step(
+            dt,
+            &[s[0], s[1], s[2]],
+            &[s[3], s[4], s[5]],
+            log_speed,
+            valid,
+        )?;
+        if replaced != 0 {
+            self.kf.bad_inputs += 1;
+            self.kf.status = super::KF_STATUS_BAD_INPUT;
+        }
+        Ok(replaced)
     }
 
     /// [`Filter::step`] compiled for AVX2 (its 3-operand forms and wider registers), without
@@ -129,21 +196,25 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         log_speed: f64,
         log_valid: bool,
     ) -> Result<(), InputError> {
-        self.step_portable(StepInput {
+        let r = self.step_portable(StepInput {
             dt,
             gyro,
             accel,
             log_speed,
             log_valid,
-        })
+        });
+        if r.is_ok() {
+            self.last_imu = [gyro[0], gyro[1], gyro[2], accel[0], accel[1], accel[2]];
+        }
+        r
     }
 
     /// The step, for any instruction set (inlined into [`Filter::step`] and its AVX2 build).
     #[inline(always)]
     fn step_portable(&mut self, x: StepInput<'_>) -> Result<(), InputError> {
-        let (dt, gyro, accel, log_speed, _) = x.parts();
-        if !inputs_plausible(dt, gyro, accel, log_speed, &self.cfg) {
-            check_inputs(dt, gyro, accel, log_speed, &self.cfg)?;
+        let (dt, gyro, accel, log_speed, log_valid) = x.parts();
+        if !inputs_plausible(dt, gyro, accel, log_speed, log_valid, &self.cfg) {
+            check_inputs(dt, gyro, accel, log_speed, log_valid, &self.cfg)?;
         }
         let reaches_grid = self.acc_dt + dt >= self.grid_dt * (1.0 - 1e-9);
         // The common case, with only the navigation state to commit: the conditions under which

@@ -60,8 +60,12 @@ pub const KF_STATUS_REACQUIRED: i32 = 6;
 /// rejections, until an update is accepted (the covariance, untouched, keeps growing with the
 /// free-inertial time meanwhile).
 pub const KF_STATUS_LOG_INCONSISTENT: i32 = 7;
+/// `kf.status`: the last step had an implausible or non-finite input substituted
+/// (`input.policy` = 0, counted in `kf.bad_inputs`); the next scheduled log update sets the
+/// status anew.
+pub const KF_STATUS_BAD_INPUT: i32 = 8;
 /// Every `kf.status` value, in order (0, 1, …).
-pub const KF_STATUS_VALUES: [i32; 8] = [
+pub const KF_STATUS_VALUES: [i32; 9] = [
     KF_STATUS_NORMAL,
     KF_STATUS_COASTING,
     KF_STATUS_REJECTED,
@@ -70,6 +74,7 @@ pub const KF_STATUS_VALUES: [i32; 8] = [
     KF_STATUS_FIX_REJECTED,
     KF_STATUS_REACQUIRED,
     KF_STATUS_LOG_INCONSISTENT,
+    KF_STATUS_BAD_INPUT,
 ];
 
 impl<const REFERENCE: bool> Filter<REFERENCE> {

@@ -14,7 +14,15 @@ from emlog_ins_tools import fmu as emlog_fmu
 from emlog_ins_tools.fmu import Instance, InstantiateError
 from fmpy.fmi1 import FMICallException
 import helpers
-from helpers import assert_matches, expect_refused, model, start
+from helpers import assert_matches, expect_refused, model
+
+
+def start(package, sc, name: str = "emlog", **kw) -> Instance:
+    """An instance set up for ``sc`` under ``input.policy`` = 1 (strict: a bad input is
+    refused; the default 0 substitutes, tests/python/test_input_policy.py)."""
+    inst = Instance(package, instance_name=name, **kw)
+    inst.initialize({**sc.params, "input.policy": 1}, start=0.0, stop=sc.stop)
+    return inst
 
 FMI2_ERROR = 3
 N_BEFORE = 300  # steps run before the bad call (6 s: two log updates)
@@ -266,7 +274,7 @@ def test_errors_are_logged_with_logging_off(package, short_scenario):
     sc = short_scenario
     inst = Instance(package, logging_on=False)
     with inst:
-        inst.initialize(sc.params, start=0.0, stop=sc.stop)
+        inst.initialize({**sc.params, "input.policy": 1}, start=0.0, stop=sc.stop)
         name = REAL_INPUTS[0]
         row = _bad_row(sc, name, math.nan)
         expect_refused(inst, lambda: (inst.set_input_row(row), inst.do_step(row[0], row[1])), (name,))

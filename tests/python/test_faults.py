@@ -87,7 +87,10 @@ def test_the_recovery_rule_reports_its_status(package, short_scenario):
 
 @pytest.mark.parametrize("vr_name, value", [("imu.gyro_z", 20.0), ("imu.accel_x", -500.0)])
 def test_an_absurd_imu_sample_is_refused_and_changes_nothing(package, short_scenario, vr_name, value):
-    with start(package, short_scenario, "absurd") as inst:
+    """Under input.policy = 1 (strict); the default substitutes (test_input_policy.py)."""
+    sc = short_scenario
+    with Instance(package, instance_name="absurd") as inst:
+        inst.initialize({**sc.params, "input.policy": 1}, start=0.0, stop=sc.stop)
         _run(inst, short_scenario.inputs[:100])
         before = inst.snapshot()
         with pytest.raises(Exception):

@@ -186,8 +186,15 @@ def test_bad_arguments_are_refused(running3, package3, short_scenario):
     expect_refused(inst, lambda: s.setFloat64([package3.vr("time")], [1.0]), ("independent",))
     expect_refused(inst, lambda: s.setFloat64([package3.vr("nav.latitude")], [0.5]), ("nav.latitude",))
     expect_refused(inst, lambda: s.setFloat64([package3.vr("kf.period")], [1.0]), ("kf.period",))
-    # Bad inputs.
-    expect_refused(inst, lambda: s.setFloat64([package3.vr("imu.gyro_z")], [math.nan]), ("imu.gyro_z",))
+    # Bad inputs: a fix value out of range always; an IMU value under input.policy = 1 (strict;
+    # the default substitutes in the step, test_input_policy.py).
+    expect_refused(inst, lambda: s.setFloat64([package3.vr("fix.sigma")], [math.nan]), ("fix.sigma",))
+    strict3 = Instance3(package3, instance_name="strict3")
+    with strict3:
+        strict3.initialize({**short_scenario.params, "input.policy": 1}, start=0.0, stop=short_scenario.stop)
+        expect_refused(
+            strict3, lambda: strict3.slave.setFloat64([package3.vr("imu.gyro_z")], [math.nan]), ("imu.gyro_z",)
+        )
     # fmi3DoStep: NULL result pointers, bad step size, wrong communication point, past the stop.
     t = inst.time()
     out = [fmi3Boolean() for _ in range(3)]

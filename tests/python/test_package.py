@@ -48,7 +48,7 @@ INPUTS = {
 #: Integer output is a unitless kf.* quantity, every other output a Real with a unit).
 INTEGER_OUTPUTS = {"kf.updates", "kf.rejected", "kf.status"}
 #: The Integer parameters.
-INTEGER_PARAMETERS = {"kf.max_rejections", "imu.input", "kf.reacquire_rejections"}
+INTEGER_PARAMETERS = {"kf.max_rejections", "imu.input", "kf.reacquire_rejections", "input.policy"}
 
 
 def test_archive_follows_the_fmi_distribution_rules(fmu_path):

@@ -10,7 +10,9 @@ use crate::fmi::{
 };
 use emlog_ins_core::aiding::PositionFix;
 use emlog_ins_core::config::{Config, PARAMETERS};
-use emlog_ins_core::filter::{check_fix, check_inputs, FIX_INPUT_NAMES, INPUT_NAMES};
+use emlog_ins_core::filter::{
+    check_fix, check_inputs, FIX_INPUT_NAMES, INPUT_NAMES, INPUT_POLICY_STRICT, KF_STATUS_BAD_INPUT,
+};
 use emlog_ins_core::fix_input::{fix_from_values, HeldFix};
 use emlog_ins_core::Filter;
 use emlog_ins_model_description::{self as md, Role};
@@ -87,10 +89,23 @@ pub(crate) struct EmLogIns {
 /// 1.28 s).
 pub(crate) const LONG_STEP: f64 = 0.1;
 
-/// Checks held inputs against `config` (at a nominal step of 1 s, which is always valid).
+/// Checks held inputs against `config` (at a nominal step of 1 s, which is always valid),
+/// under `input.policy` = 1 (strict; the log reading too, as before the policy existed):
+/// under the default 0 (substitute) every value is taken and a step substitutes what is
+/// implausible.
 fn check_held(i: &[f64; N_INPUTS], config: &Config) -> Result<(), String> {
-    check_inputs(1.0, &[i[0], i[1], i[2]], &[i[3], i[4], i[5]], i[6], config)
-        .map_err(|e| e.to_string())
+    if config.input_policy != INPUT_POLICY_STRICT {
+        return Ok(());
+    }
+    check_inputs(
+        1.0,
+        &[i[0], i[1], i[2]],
+        &[i[3], i[4], i[5]],
+        i[6],
+        true,
+        config,
+    )
+    .map_err(|e| e.to_string())
 }
 
 impl EmLogIns {
@@ -98,32 +113,67 @@ impl EmLogIns {
     fn step_with_fix(&mut self, h: f64) -> Outcome {
         let (i, log_valid) = (self.inputs, self.log_valid);
         let step = |f: &mut Filter| {
-            f.step(h, &[i[0], i[1], i[2]], &[i[3], i[4], i[5]], i[6], log_valid)
+            f.step_with_policy(h, &[i[0], i[1], i[2]], &[i[3], i[4], i[5]], i[6], log_valid)
                 .map_err(|e| Refusal::error(format!("{e}; the step was not done")))
         };
         let fix = fix_from_values(self.fix);
         if !self.held_fix.due(self.fix_valid, &fix) {
-            return self
+            let replaced = self
                 .filter
                 .step(step)
-                .ok_or_else(|| Refusal::error("no filter (internal error)"))?;
+                .ok_or_else(|| Refusal::error("no filter (internal error)"))??;
+            self.note_substitution(replaced);
+            return Ok(());
         }
         let mut held = self.held_fix;
-        self.filter
+        let replaced = self
+            .filter
             .modify(|f| {
                 let mut next = f.clone();
-                step(&mut next)?;
+                let replaced = step(&mut next)?;
                 held.apply(&mut next, true, &fix).map_err(|e| {
                     Refusal::error(format!(
                         "the position fix at the end of the step: {e}; the step was not done"
                     ))
                 })?;
                 *f = next;
-                Ok(())
+                Ok(replaced)
             })
             .ok_or_else(|| Refusal::error("no filter (internal error)"))??;
         self.held_fix = held;
+        self.note_substitution(replaced);
         Ok(())
+    }
+
+    /// The warning of a step that substituted the inputs of `replaced` (bit k: input k).
+    fn note_substitution(&mut self, replaced: u8) {
+        if replaced == 0 {
+            return;
+        }
+        self.filter.forget_kf();
+        let what: Vec<String> = (0..N_INPUTS)
+            .filter(|k| replaced & (1 << k) != 0)
+            .map(|k| {
+                let (name, x) = (INPUT_NAMES[k], self.inputs[k]);
+                if k == 6 {
+                    format!("{name} = {x} is not a plausible reading (|value| <= log.max_speed): the step treated the log as invalid")
+                } else {
+                    format!("{name} = {x} is not a plausible sample (finite, within imu.max_gyro / imu.max_accel): the step used the last accepted sample's value")
+                }
+            })
+            .collect();
+        self.push_warning(format!(
+            "{} (input.policy = 0, substitute; counted in kf.bad_inputs, kf.status = {KF_STATUS_BAD_INPUT})",
+            what.join("; ")
+        ));
+    }
+
+    /// Adds a warning for the generic layer (joined to one already there).
+    fn push_warning(&mut self, w: String) {
+        self.warning = Some(match self.warning.take() {
+            Some(first) => format!("{first}; {w}"),
+            None => w,
+        });
     }
 }
 
@@ -210,7 +260,7 @@ impl Model for EmLogIns {
             && !self.config.imu_increments()
         {
             self.long_step_warned = true;
-            self.warning = Some(format!(
+            self.push_warning(format!(
                 "communication step h = {h} s is longer than {LONG_STEP} s while the IMU inputs change: each sample is held over the whole step, so the IMU is sampled every {h} s, not at its own rate; step with the IMU's period (fmpy: output_interval = the IMU period). Given once per instance"
             ));
         }

@@ -114,6 +114,12 @@ impl FilterSlot {
         Some(r)
     }
 
+    /// Forgets the cached Kalman-filter group (a step that substituted an input changed
+    /// `kf.bad_inputs` and `kf.status` inside a grid interval).
+    pub(super) fn forget_kf(&mut self) {
+        self.valid &= !(1 << Group::Kf.index());
+    }
+
     /// Runs `modify` on the filter and forgets every cached group (a position fix changes
     /// the estimates and the covariance without moving the grid epoch); `None` without a
     /// filter.
