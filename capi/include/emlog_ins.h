@@ -54,11 +54,11 @@
  * configuration.
  * Version 5: `kf_reacquire_gap`, `kf_reacquire_rejections` and `kf_plausibility` appended to
  * the configuration, `kf.status` 6 and 7.
- * configuration. Version 5: `input_policy` (an `int32_t`, the FMU's handling of an implausible
- * input; this library is always strict) appended to the configuration, `bad_inputs` appended
- * to the Kalman part of the solution.
+ * Version 6: `input_policy` (an `int32_t`, the FMU's handling of an implausible input; this
+ * library is always strict) appended to the configuration, `bad_inputs` appended to the
+ * Kalman part of the solution, `kf.status` 8.
  */
-#define EMLOG_INS_API_VERSION 5
+#define EMLOG_INS_API_VERSION 6
 
 /**
  * `kf.status`: normal operation, the last scheduled update was applied.
@@ -108,11 +108,13 @@
  * update passes the gate again.
  */
 #define EMLOG_INS_KF_STATUS_LOG_INCONSISTENT 7
+
+/**
  * `kf.status`: an implausible input was substituted in the last step. Not set by this library
  * (`emlog_ins_step()` is strict whatever `input_policy`: it refuses such a step); shared with
  * the FMU, whose default `input.policy` = 0 substitutes.
  */
-#define EMLOG_INS_KF_STATUS_BAD_INPUT 6
+#define EMLOG_INS_KF_STATUS_BAD_INPUT 8
 
 /**
  * The result of a function of this library. `EMLOG_INS_OK` (0) is success; every other value
@@ -411,6 +413,7 @@ typedef struct EmLogInsConfig {
      * re-acquisition scales the INS sigmas by at most this factor [1], in [1, 1000].
      */
     double kf_plausibility;
+    /**
      * `input.policy`: what the FMU does with an implausible or non-finite input: 0 substitute
      * (an IMU value is replaced by the last accepted one, or before any by its start value, a
      * log reading is treated as invalid; the call returns a warning and kf.bad_inputs counts the
@@ -616,10 +619,9 @@ typedef struct EmLogInsKf {
      * `kf.status`: 0 normal, 1 coasting without log, 2 update rejected, 3 update accepted after
      * the recovery rule re-inflated the log-bias and current variances, 4 covariance repaired, 5
      * position fix refused by its gate, 6 log re-acquired after a free-inertial gap by rescaling
-     * the INS covariance, 7 log refused as inconsistent with any plausible log bias and current.
-     * One of the `EMLOG_INS_KF_STATUS_*` codes.
-     * position fix refused by its gate, 6 an implausible input substituted in the last step. One
-     * of the `EMLOG_INS_KF_STATUS_*` codes.
+     * the INS covariance, 7 log refused as inconsistent with any plausible log bias and current,
+     * 8 an implausible input substituted in the last step. One of the `EMLOG_INS_KF_STATUS_*`
+     * codes.
      */
     int32_t status;
     /**

@@ -392,7 +392,7 @@ fn header_has_the_contract_names() {
         "EMLOG_INS_OK = 0,",
         "EMLOG_INS_ERROR_NULL_POINTER",
         "EMLOG_INS_ERROR_VERSION_MISMATCH",
-        "#define EMLOG_INS_API_VERSION 5",
+        "#define EMLOG_INS_API_VERSION 6",
         "#define EMLOG_INS_CHECK_ABI()",
         "#define EMLOG_INS_KF_STATUS_REPAIRED 4",
         "#define EMLOG_INS_KF_STATUS_FIX_REJECTED 5",
