@@ -61,6 +61,8 @@ typedef fmi2Status (*fComponent)(fmi2Component);
 typedef void (*fFreeInstance)(fmi2Component);
 typedef fmi2Status (*fSetReal)(fmi2Component, const fmi2ValueReference *, size_t,
                                const fmi2Real *);
+typedef fmi2Status (*fSetInteger)(fmi2Component, const fmi2ValueReference *, size_t,
+                                  const fmi2Integer *);
 typedef fmi2Status (*fSetBoolean)(fmi2Component, const fmi2ValueReference *, size_t,
                                   const fmi2Boolean *);
 typedef fmi2Status (*fGetReal)(fmi2Component, const fmi2ValueReference *, size_t, fmi2Real *);
@@ -76,6 +78,7 @@ typedef struct {
     fComponent terminate;
     fFreeInstance free_instance;
     fSetReal set_real;
+    fSetInteger set_integer;
     fSetBoolean set_boolean;
     fGetReal get_real;
     fGetInteger get_integer;
@@ -206,20 +209,36 @@ typedef struct {
     fmi2ValueReference vr[MAX_VARS];
     fmi2Real value[MAX_VARS];
     int n;
+    fmi2ValueReference int_vr[MAX_VARS];
+    fmi2Integer int_value[MAX_VARS];
+    int n_int;
 } Params;
 
+/* Collects one parameter of params.txt: a Real parameter is set with fmi2SetReal, an Integer
+ * one (whose value must then be integral) with fmi2SetInteger. */
 static int collect_param(void *ctx, const char *name, double value) {
     Params *p = (Params *)ctx;
     const Var *v = find_var(p->model, name);
-    if (v == NULL || strcmp(v->causality, "parameter") != 0 || strcmp(v->type, "Real") != 0 ||
-        p->n == MAX_VARS) {
-        fprintf(stderr, "bench_fmu_host: %s is not a Real parameter of the FMU\n", name);
+    if (v == NULL || strcmp(v->causality, "parameter") != 0 || p->n == MAX_VARS ||
+        p->n_int == MAX_VARS) {
+        fprintf(stderr, "bench_fmu_host: %s is not a parameter of the FMU\n", name);
         return -1;
     }
-    p->vr[p->n] = v->vr;
-    p->value[p->n] = value;
-    p->n++;
-    return 0;
+    if (strcmp(v->type, "Real") == 0) {
+        p->vr[p->n] = v->vr;
+        p->value[p->n] = value;
+        p->n++;
+        return 0;
+    }
+    if (strcmp(v->type, "Integer") == 0 && value == (double)(fmi2Integer)value) {
+        p->int_vr[p->n_int] = v->vr;
+        p->int_value[p->n_int] = (fmi2Integer)value;
+        p->n_int++;
+        return 0;
+    }
+    fprintf(stderr, "bench_fmu_host: %s = %g is neither a Real parameter nor an integral value "
+            "of an Integer one\n", name, value);
+    return -1;
 }
 
 #define LOAD(field, symbol)                                                         \
@@ -373,6 +392,7 @@ int main(int argc, char **argv) {
     LOAD(terminate, "fmi2Terminate");
     LOAD(free_instance, "fmi2FreeInstance");
     LOAD(set_real, "fmi2SetReal");
+    LOAD(set_integer, "fmi2SetInteger");
     LOAD(set_boolean, "fmi2SetBoolean");
     LOAD(get_real, "fmi2GetReal");
     LOAD(get_integer, "fmi2GetInteger");
@@ -398,6 +418,8 @@ int main(int argc, char **argv) {
             CHECK(fmi.setup_experiment(c, 0, 0.0, 0.0, 0, 0.0), "fmi2SetupExperiment");
             CHECK(fmi.set_real(c, params.vr, (size_t)params.n, params.value),
                   "fmi2SetReal(parameters)");
+            CHECK(fmi.set_integer(c, params.int_vr, (size_t)params.n_int, params.int_value),
+                  "fmi2SetInteger(parameters)");
             CHECK(fmi.enter_init(c), "fmi2EnterInitializationMode");
             CHECK(fmi.exit_init(c), "fmi2ExitInitializationMode");
             t0 = bench_now();
@@ -448,8 +470,8 @@ int main(int argc, char **argv) {
     printf("{\"program\": \"bench_fmu_host\", \"inputs\": \"%s\", \"samples\": %zu, "
            "\"simulated_s\": %.9g, \"repeats\": %d, \"real_outputs\": %d, "
            "\"integer_outputs\": %d, \"parameters_set\": %d, \"ten_outputs_vr\": [%u, %u]",
-           argv[2], n, sim_seconds, repeats, n_real_out, n_int_out, params.n, ten_out[0],
-           ten_out[9]);
+           argv[2], n, sim_seconds, repeats, n_real_out, n_int_out, params.n + params.n_int,
+           ten_out[0], ten_out[9]);
     {
         static const char *KEYS[3] = {"full", "ten_outputs", "step_only"};
         for (mode = first_mode; mode <= last_mode; ++mode) {
