@@ -6,7 +6,7 @@ use crate::attitude::{euler_from_quat, euler_jacobian};
 use crate::config::{Config, ConfigError};
 use crate::earth;
 use crate::earth::wrap_pi;
-use crate::filter::Filter;
+use crate::filter::{Filter, LateralLog};
 use crate::sim::manoeuvre::Manoeuvre;
 use crate::sim::rng::Rng;
 use crate::sim::{
@@ -252,6 +252,8 @@ pub struct McScenario {
     pub log_outages: Vec<(f64, f64)>,
     /// Log faults `(start, end, offset)` ([`ScenarioOptions::log_faults`]).
     pub log_faults: Vec<(f64, f64, f64)>,
+    /// Whether the filter is given the lateral readings of a dual-axis log.
+    pub use_lateral_log: bool,
 }
 
 impl McScenario {
@@ -263,6 +265,7 @@ impl McScenario {
             .map(move |mut s| {
                 if self.log_outages.iter().any(|&(a, b)| s.t >= a && s.t < b) {
                     s.log_valid = false;
+                    s.log_lateral_valid = false;
                 }
                 for &(a, b, offset) in &self.log_faults {
                     if s.t >= a && s.t < b {
@@ -307,6 +310,16 @@ pub struct ScenarioOptions {
     /// The forward speed through the water [m/s] instead of the paper's 4.572 m/s (the
     /// filter's initial velocity follows it); `None`: the paper's.
     pub speed: Option<f64>,
+    /// The sideslip of the turns: the pivot point's distance ahead of the IMU \[m\]
+    /// ([`TrajectorySpec::with_turn_sideslip`]: lateral speed `−pivot_x·ψ̇` at the IMU); 0 for
+    /// none.
+    pub pivot_x: f64,
+    /// A dual-axis simulated log: the 1σ white noise of its lateral reading [m/s]; `None`: a
+    /// single-axis log.
+    pub lateral_log_noise: Option<f64>,
+    /// Whether the filter is given the lateral readings (`log.lateral_valid`); false runs the
+    /// single-axis filter on the same samples.
+    pub use_lateral_log: bool,
 }
 
 /// Seeds the fixes' noise stream from the sensor-noise seed (a stream of their own, so the
@@ -335,14 +348,16 @@ pub fn draw_scenario_with(
     if let Some(speed) = options.speed {
         spec.speed = speed;
     }
-    let spec = spec.with_disturbances(
-        &mut rng,
-        cfg.sigma0_current,
-        cfg.current_correlation_distance,
-        30.0,
-        options.sideslip_sigma,
-        cfg.kf_period,
-    );
+    let spec = spec
+        .with_disturbances(
+            &mut rng,
+            cfg.sigma0_current,
+            cfg.current_correlation_distance,
+            30.0,
+            options.sideslip_sigma,
+            cfg.kf_period,
+        )
+        .with_turn_sideslip(options.pivot_x);
     let truth = Truth::new(spec);
     let errors = SensorErrors::draw(cfg, &mut rng);
     let t0 = truth.state(0.0);
@@ -372,10 +387,11 @@ pub fn draw_scenario_with(
         fixes,
         log_install: LogInstallation {
             lever_arm_b: options.log_lever_arm,
-            lateral_noise: None,
+            lateral_noise: options.lateral_log_noise,
         },
         log_outages: options.log_outages.clone(),
         log_faults: options.log_faults.clone(),
+        use_lateral_log: options.use_lateral_log,
     }
 }
 
@@ -395,8 +411,12 @@ pub fn run_scenario(
     out.push(mc_record(&filter, sc, 0.0));
     let mut fixes = sc.fixes.iter().peekable();
     for (k, s) in sim.take(total as usize).enumerate() {
+        let lateral = LateralLog {
+            speed: s.log_speed_lateral,
+            valid: s.log_lateral_valid && sc.use_lateral_log,
+        };
         filter
-            .step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
+            .step_with_lateral(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid, &lateral)
             .expect("simulated samples are finite");
         // A fix is applied at the end of the step that reaches its time.
         while let Some((_, fix)) = fixes.next_if(|(t, _)| *t <= s.t + s.dt + 1e-9) {

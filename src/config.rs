@@ -217,6 +217,7 @@ macro_rules! parameter_table {
             (kf_reacquire_rejections, "kf.reacquire_rejections", Integer, Count, fixed, 1, 1_000_000, 3, "rejections in a row after a free-inertial gap of kf.reacquire_gap before the log is re-acquired"),
             (kf_plausibility, "kf.plausibility", Real, Ratio, fixed, 1.0, 1e3, 5.0, "plausibility bound in sigmas: the recovery rule lets the log in only if the log bias and current needed to explain it are within this many prior sigmas; re-acquisition scales the INS sigmas by at most this factor"),
             (input_policy, "input.policy", Integer, Count, fixed, 0, 1, 0, "what the FMU does with an implausible or non-finite input: 0 substitute (an IMU value is replaced by the last accepted one, or before any by its start value, a log reading is treated as invalid; the call returns a warning and kf.bad_inputs counts the step), 1 strict (the value is refused with an error); the C library is always strict"),
+            (noise_log_lateral, "noise.log_lateral", Real, Velocity, tunable, 1e-4, 10.0, 1.0 * $crate::units::FOOT, "white noise of a dual-axis log's lateral (athwartships) reading, 1-sigma per update; used instead of noise.log for the lateral axis while log.lateral_valid"),
         }
     };
 }
@@ -511,7 +512,13 @@ mod tests {
             .collect();
         assert_eq!(
             tunable,
-            ["noise.accel", "noise.gyro", "noise.log", "kf.gate"]
+            [
+                "noise.accel",
+                "noise.gyro",
+                "noise.log",
+                "kf.gate",
+                "noise.log_lateral"
+            ]
         );
     }
 

@@ -4,8 +4,8 @@
 //! inconsistent, one that knows it is consistent.
 
 use emlog_ins_core::analysis::{
-    consistency, draw_scenario_with, monte_carlo, run_seed, Consistency, McSettings,
-    ScenarioOptions,
+    consistency, draw_scenario_with, mc_components, monte_carlo, run_seed, Consistency, McRecord,
+    McSettings, ScenarioOptions,
 };
 use emlog_ins_core::config::Config;
 use emlog_ins_core::sim::{SensorSim, Turn};
@@ -157,4 +157,183 @@ fn without_the_lever_arm_the_log_error_states_are_inconsistent() {
         .filter(|(_, m)| *m > without.band.1)
         .count();
     assert!(above >= 2, "{:?} vs {:?}", without.mean, without.band);
+}
+
+// ---------------------------------------------------------------------------------------
+// The dual-axis log.
+
+/// The turns' pivot point, 6 m ahead of the IMU: in the ±3°/s turns the vehicle slides
+/// sideways through the water at 6 m × 0.052 rad/s = 0.31 m/s (at the IMU).
+const PIVOT_X: f64 = 6.0;
+
+fn dual_settings(use_lateral: bool, runs: usize, duration: f64) -> McSettings {
+    McSettings {
+        runs,
+        seed: 2718,
+        duration,
+        record_every: 10.0,
+        options: ScenarioOptions {
+            turns: Some(turns()),
+            pivot_x: PIVOT_X,
+            lateral_log_noise: Some(Config::default().noise_log_lateral),
+            use_lateral_log: use_lateral,
+            ..ScenarioOptions::default()
+        },
+    }
+}
+
+/// rms over the runs and the records from `t_from` on of the components `keys` [SI].
+fn rms_error(runs: &[Vec<McRecord>], keys: &[&str], t_from: f64) -> f64 {
+    let comps = mc_components();
+    let idx: Vec<usize> = keys
+        .iter()
+        .map(|k| comps.iter().position(|c| c == k).unwrap())
+        .collect();
+    let (mut s, mut n) = (0.0, 0usize);
+    for r in runs.iter().flatten().filter(|r| r.t >= t_from - 1e-9) {
+        for &k in &idx {
+            s += r.error[k].powi(2);
+            n += 1;
+        }
+    }
+    (s / n as f64).sqrt()
+}
+
+#[test]
+fn the_dual_axis_log_is_consistent_and_better_in_a_sideslip_scenario() {
+    let cfg = Config::default();
+    let (runs, duration) = (16, 900.0);
+    let single = monte_carlo(&cfg, &dual_settings(false, runs, duration)).unwrap();
+    let dual = monte_carlo(&cfg, &dual_settings(true, runs, duration)).unwrap();
+    let times = [240.0, 300.0, 420.0, 480.0, 600.0, 660.0, 780.0, duration];
+    let (c_single, c_dual) = (
+        consistency(&single, 300.0, &times),
+        consistency(&dual, 300.0, &times),
+    );
+    let heading = |r: &[Vec<McRecord>]| rms_error(r, &["heading"], 300.0) / DEG;
+    let current = |r: &[Vec<McRecord>]| rms_error(r, &["current_north", "current_east"], 300.0);
+    println!(
+        "sideslip in the turns (pivot {PIVOT_X} m ahead), {runs} runs, from 300 s: rms heading error \
+         single-axis {:.3} deg, dual-axis {:.3} deg; rms current error single-axis {:.4} m/s, \
+         dual-axis {:.4} m/s",
+        heading(&single),
+        heading(&dual),
+        current(&single),
+        current(&dual)
+    );
+    for (name, c) in [("single-axis", &c_single), ("dual-axis", &c_dual)] {
+        println!("{name}: rms(error/sigma) {:?}", c.rms_normalized);
+        for g in &c.nees {
+            println!("  mean NEES {} {:?} band {:?}", g.group, g.mean, g.band);
+        }
+    }
+    // The dual-axis log is consistent: every group's rms(error/σ) near 1, and the mean NEES
+    // of the groups the lateral row informs inside its band at every checked time.
+    for (group, rms) in &c_dual.rms_normalized {
+        assert!(
+            (0.7..=1.4).contains(rms),
+            "dual-axis rms(error/sigma) of {group} = {rms}"
+        );
+    }
+    let nees =
+        |c: &Consistency, group: &str| c.nees.iter().find(|g| g.group == group).unwrap().clone();
+    for group in ["attitude", "accel_bias", "log", "current"] {
+        let g = nees(&c_dual, group);
+        assert!(
+            g.within_band(),
+            "dual-axis {group}: {:?} outside {:?}",
+            g.mean,
+            g.band
+        );
+    }
+    // The single-axis log, whose zero-lateral-speed constraint the sideslip violates, is not:
+    // its accelerometer-bias estimate absorbs the sideslip.
+    let g = nees(&c_single, "accel_bias");
+    assert!(
+        g.mean.iter().filter(|(_, m)| *m > g.band.1).count() >= 4,
+        "{:?}",
+        g.mean
+    );
+    // And the dual-axis log estimates the heading better, the current no worse.
+    assert!(heading(&dual) < 0.8 * heading(&single));
+    assert!(current(&dual) <= current(&single));
+}
+
+#[test]
+fn a_lateral_reading_that_is_not_valid_changes_nothing_and_a_bad_one_is_refused() {
+    use emlog_ins_core::filter::{InputError, LateralLog};
+    let options = ScenarioOptions {
+        turns: Some(turns()),
+        pivot_x: PIVOT_X,
+        lateral_log_noise: Some(0.05),
+        ..ScenarioOptions::default()
+    };
+    let cfg = Config::default();
+    let sc = draw_scenario_with(&cfg, 5, 300.0, &options);
+    let sim = SensorSim::new(&sc.truth, sc.errors, 50.0, sc.noise_seed)
+        .with_log_installation(sc.log_install);
+    let (mut a, mut b, mut c) = (
+        Filter::new(&sc.filter_cfg).unwrap(),
+        Filter::new(&sc.filter_cfg).unwrap(),
+        Filter::new(&sc.filter_cfg).unwrap(),
+    );
+    let mut lateral_in_turn = vec![];
+    for s in sim.take(15_000) {
+        assert!(s.log_lateral_valid);
+        let t = s.t + 0.5 * s.dt;
+        if turn_rate(t) != 0.0 && turn_rate(t - 1.0) != 0.0 {
+            lateral_in_turn.push(s.log_speed_lateral / turn_rate(t));
+        }
+        a.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
+            .unwrap();
+        let ignored = LateralLog {
+            speed: s.log_speed_lateral,
+            valid: false,
+        };
+        b.step_with_lateral(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid, &ignored)
+            .unwrap();
+        let used = LateralLog {
+            valid: true,
+            ..ignored
+        };
+        c.step_with_lateral(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid, &used)
+            .unwrap();
+    }
+    assert_eq!(a.to_bytes(), b.to_bytes());
+    assert_ne!(a.to_bytes(), c.to_bytes());
+    // The simulated sideslip of the turns: −pivot·ψ̇ at the IMU (the log is at the IMU here),
+    // plus the reading's 0.05 m/s of noise.
+    let n = lateral_in_turn.len() as f64;
+    let mean = lateral_in_turn.iter().sum::<f64>() / n;
+    assert!((mean + PIVOT_X).abs() < 0.1, "{mean} over {n} samples");
+    // A non-finite or implausible lateral reading is refused, valid or not.
+    let before = c.to_bytes();
+    for valid in [true, false] {
+        for speed in [f64::NAN, 60.0] {
+            let e = c
+                .step_with_lateral(
+                    0.02,
+                    &[0.0; 3],
+                    &[0.0, 0.0, -9.8],
+                    4.5,
+                    true,
+                    &LateralLog { speed, valid },
+                )
+                .unwrap_err();
+            assert!(
+                matches!(
+                    e,
+                    InputError::NotFinite {
+                        name: "log.speed_lateral",
+                        ..
+                    } | InputError::OutOfRange {
+                        name: "log.speed_lateral",
+                        ..
+                    }
+                ),
+                "{e:?}"
+            );
+        }
+    }
+    assert_eq!(c.to_bytes(), before);
 }

@@ -57,8 +57,10 @@
  * Version 6: `input_policy` (an `int32_t`, the FMU's handling of an implausible input; this
  * library is always strict) appended to the configuration, `bad_inputs` appended to the
  * Kalman part of the solution, `kf.status` 8.
+ * Version 7: the dual-axis log, `noise_log_lateral` appended to the configuration and
+ * `emlog_ins_step_dual` (`emlog_ins_step` is unchanged: a single-axis log).
  */
-#define EMLOG_INS_API_VERSION 6
+#define EMLOG_INS_API_VERSION 7
 
 /**
  * `kf.status`: normal operation, the last scheduled update was applied.
@@ -421,6 +423,12 @@ typedef struct EmLogInsConfig {
      * [1], in [0, 1].
      */
     int32_t input_policy;
+    /**
+     * `noise.log_lateral`: white noise of a dual-axis log's lateral (athwartships) reading,
+     * 1-sigma per update; used instead of noise.log for the lateral axis while log.lateral_valid
+     * [m/s], in [1e-4, 10].
+     */
+    double noise_log_lateral;
 } EmLogInsConfig;
 
 /**
@@ -830,6 +838,27 @@ enum EmLogInsStatus emlog_ins_step(struct EmLogIns *ins,
                                    const double *accel,
                                    double log_speed,
                                    bool log_valid);
+
+/**
+ * [`emlog_ins_step`] with a dual-axis log: `log_speed_lateral` is the log's lateral
+ * (athwartships, body y to starboard) speed through the water at its sensor [m/s]; while
+ * `lateral_valid`, a Kalman update falling in the step (which needs `log_valid`) uses it with
+ * the noise `noise_log_lateral` instead of the zero-lateral-speed constraint. The lateral
+ * speed is checked like `log_speed` (finite, within `log_max_speed`) whether valid or not.
+ * With `lateral_valid` false this is `emlog_ins_step`, bit for bit. Errors as for
+ * `emlog_ins_step`; a rejected step leaves the filter exactly as before.
+ *
+ * # Safety
+ * As for [`emlog_ins_step`].
+ */
+enum EmLogInsStatus emlog_ins_step_dual(struct EmLogIns *ins,
+                                        double dt,
+                                        const double *gyro,
+                                        const double *accel,
+                                        double log_speed,
+                                        bool log_valid,
+                                        double log_speed_lateral,
+                                        bool lateral_valid);
 
 /**
  * Applies a position fix (surface GNSS, USBL) now: geodetic `latitude` and `longitude`

@@ -20,6 +20,7 @@
 
 use emlog_ins_core::aiding::PositionFix;
 use emlog_ins_core::config::Config;
+use emlog_ins_core::filter::LateralLog;
 use emlog_ins_core::Filter;
 use std::cell::RefCell;
 use std::ffi::{c_char, c_int, CStr, CString};
@@ -52,7 +53,9 @@ use EmLogInsStatus::*;
 /// Version 6: `input_policy` (an `int32_t`, the FMU's handling of an implausible input; this
 /// library is always strict) appended to the configuration, `bad_inputs` appended to the
 /// Kalman part of the solution, `kf.status` 8.
-pub const EMLOG_INS_API_VERSION: u32 = 6;
+/// Version 7: the dual-axis log, `noise_log_lateral` appended to the configuration and
+/// `emlog_ins_step_dual` (`emlog_ins_step` is unchanged: a single-axis log).
+pub const EMLOG_INS_API_VERSION: u32 = 7;
 
 /// `kf.status`: normal operation, the last scheduled update was applied.
 pub const EMLOG_INS_KF_STATUS_NORMAL: i32 = 0;
@@ -535,6 +538,63 @@ pub unsafe extern "C" fn emlog_ins_step(
     log_speed: f64,
     log_valid: bool,
 ) -> EmLogInsStatus {
+    // SAFETY: forwarded contract.
+    unsafe {
+        step_with(
+            ins,
+            dt,
+            gyro,
+            accel,
+            log_speed,
+            log_valid,
+            &LateralLog::default(),
+        )
+    }
+}
+
+/// [`emlog_ins_step`] with a dual-axis log: `log_speed_lateral` is the log's lateral
+/// (athwartships, body y to starboard) speed through the water at its sensor [m/s]; while
+/// `lateral_valid`, a Kalman update falling in the step (which needs `log_valid`) uses it with
+/// the noise `noise_log_lateral` instead of the zero-lateral-speed constraint. The lateral
+/// speed is checked like `log_speed` (finite, within `log_max_speed`) whether valid or not.
+/// With `lateral_valid` false this is `emlog_ins_step`, bit for bit. Errors as for
+/// `emlog_ins_step`; a rejected step leaves the filter exactly as before.
+///
+/// # Safety
+/// As for [`emlog_ins_step`].
+#[no_mangle]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn emlog_ins_step_dual(
+    ins: *mut EmLogIns,
+    dt: f64,
+    gyro: *const f64,
+    accel: *const f64,
+    log_speed: f64,
+    log_valid: bool,
+    log_speed_lateral: f64,
+    lateral_valid: bool,
+) -> EmLogInsStatus {
+    let lateral = LateralLog {
+        speed: log_speed_lateral,
+        valid: lateral_valid,
+    };
+    // SAFETY: forwarded contract.
+    unsafe { step_with(ins, dt, gyro, accel, log_speed, log_valid, &lateral) }
+}
+
+/// The step of [`emlog_ins_step`] and [`emlog_ins_step_dual`].
+///
+/// # Safety
+/// As for [`emlog_ins_step`].
+unsafe fn step_with(
+    ins: *mut EmLogIns,
+    dt: f64,
+    gyro: *const f64,
+    accel: *const f64,
+    log_speed: f64,
+    log_valid: bool,
+    lateral: &LateralLog,
+) -> EmLogInsStatus {
     let call = |h: &mut EmLogIns| {
         if gyro.is_null() {
             return Err(Failure::null("gyro"));
@@ -553,7 +613,8 @@ pub unsafe extern "C" fn emlog_ins_step(
         let (g, a) = (read3(gyro), read3(accel));
         // In place: the core's step is a transaction (a rejected step, or a panic inside it,
         // leaves the filter as it was), so the handle is unchanged by any failure.
-        h.filter.step(dt, &g, &a, log_speed, log_valid)?;
+        h.filter
+            .step_with_lateral(dt, &g, &a, log_speed, log_valid, lateral)?;
         Ok(())
     };
     // SAFETY: forwarded contract.

@@ -854,3 +854,68 @@ fn a_nan_log_speed_is_no_reading_when_log_valid_is_false() {
     assert_eq!(step(ins, &s), EMLOG_INS_ERROR_NOT_FINITE);
     unsafe { emlog_ins_free(ins) };
 }
+
+#[test]
+fn a_dual_axis_step_runs_like_the_core_and_its_lateral_reading_is_checked() {
+    use emlog_ins_core::filter::LateralLog;
+    let (cfg, samples) = scenario(3, 60.0);
+    let (dual, single) = (new_handle(&cfg), new_handle(&cfg));
+    let mut reference = Filter::new(&cfg).unwrap();
+    let step_dual = |ins, s: &Sample, lateral: f64, valid: bool| unsafe {
+        emlog_ins_step_dual(
+            ins,
+            s.dt,
+            s.gyro.as_ptr(),
+            s.accel.as_ptr(),
+            s.log_speed,
+            s.log_valid,
+            lateral,
+            valid,
+        )
+    };
+    for (i, s) in samples.iter().enumerate() {
+        let lateral = 0.1 * (0.003 * i as f64).cos();
+        assert_eq!(step_dual(dual, s, lateral, true), EMLOG_INS_OK);
+        // Not valid: the single-axis step, bit for bit.
+        assert_eq!(step_dual(single, s, lateral, false), EMLOG_INS_OK);
+        let l = LateralLog {
+            speed: lateral,
+            valid: true,
+        };
+        reference
+            .step_with_lateral(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid, &l)
+            .unwrap();
+    }
+    assert_eq!(
+        solution(dual),
+        EmLogInsSolution::from_core(&reference.solution())
+    );
+    let mut core_single = Filter::new(&cfg).unwrap();
+    for s in &samples {
+        core_single
+            .step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
+            .unwrap();
+    }
+    assert_eq!(
+        solution(single),
+        EmLogInsSolution::from_core(&core_single.solution())
+    );
+    assert_ne!(solution(dual), solution(single));
+    // A bad lateral reading, valid or not, is refused and changes nothing.
+    let before = solution(dual);
+    let s = &samples[0];
+    for (v, want) in [
+        (f64::NAN, EMLOG_INS_ERROR_NOT_FINITE),
+        (1e3, EMLOG_INS_ERROR_OUT_OF_RANGE),
+    ] {
+        for valid in [true, false] {
+            assert_eq!(step_dual(dual, s, v, valid), want);
+            assert!(text(unsafe { emlog_ins_last_error(dual) }).contains("log.speed_lateral"));
+        }
+    }
+    assert_eq!(solution(dual), before);
+    unsafe {
+        emlog_ins_free(dual);
+        emlog_ins_free(single);
+    }
+}

@@ -34,14 +34,12 @@
 //! - Messages go to the host's logger only, with format `"%s"`.
 //! - Outputs are computed when read, per group, at most once per filter state.
 //!
-//! ## Serialized state (format version 1, little-endian)
+//! ## Serialized state (format version 3, little-endian)
 //!
-//! magic `EMLIFMU\0` · u32 format version · u32 GUID length + GUID · u32 FMI state ·
-//! f64 time · f64 start time · u8 + f64 stop time · u8 + f64 tolerance · 7 × f64 held inputs ·
-//! u8 `log.valid` · u32 parameter count + f64 per parameter (`PARAMETERS` order) · u8 filter
-//! present [+ u64 length + the core's `Filter::to_bytes()`] · u64 FNV-1a checksum of all
-//! preceding bytes ([`fmi::blob::checksum`]). Decoding checks every part and refuses the
-//! string otherwise.
+//! magic `EMLIFMU\0` · u32 format version · u32 GUID length + GUID · u32 FMI state · times ·
+//! the model's part (held inputs, parameters, the core's `Filter::to_bytes()`) · u64 FNV-1a
+//! checksum of all preceding bytes; the layout field by field is in [`fmi::blob`]. Decoding
+//! checks every part and refuses the string otherwise.
 
 #![allow(non_snake_case)]
 

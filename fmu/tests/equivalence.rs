@@ -52,6 +52,66 @@ fn do_step_equals_the_core_filter_at_50_hz() {
 }
 
 #[test]
+fn do_step_with_a_dual_axis_log_equals_the_core_filter() {
+    use emlog_ins_core::filter::LateralLog;
+    let (params, mut samples) = scenario(120.0, 50.0, 37);
+    // A lateral reading valid for most of the run, invalid for a while in the middle.
+    for (k, s) in samples.iter_mut().enumerate() {
+        s.log_speed_lateral = 0.2 * (0.01 * k as f64).sin();
+        s.log_lateral_valid = !(2000..3000).contains(&k);
+    }
+    let f = Fmu::new("dual");
+    f.initialize(None, &params);
+    assert!(
+        !f.get_bool(&[vr("log.lateral_valid")]).unwrap()[0],
+        "start false"
+    );
+    let got: Vec<_> = samples
+        .iter()
+        .map(|s| {
+            f.set_lateral(s);
+            f.feed(s);
+            f.outputs()
+        })
+        .collect();
+    let mut core = Filter::new(&config_of(&params)).unwrap();
+    let want: Vec<_> = samples
+        .iter()
+        .map(|s| {
+            let lateral = LateralLog {
+                speed: s.log_speed_lateral,
+                valid: s.log_lateral_valid,
+            };
+            core.step_with_lateral(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid, &lateral)
+                .unwrap();
+            solution_values(&core.solution())
+        })
+        .collect();
+    assert_same(&got, &want);
+    // And the lateral reading changed the filter.
+    assert_ne!(
+        bits(&got.last().unwrap().0),
+        bits(&core_run(&params, &samples).last().unwrap().0)
+    );
+    // A non-finite lateral reading is refused, naming it; the held value is unchanged.
+    assert_eq!(
+        f.set_real(&[vr("log.speed_lateral")], &[f64::NAN]),
+        fmi2Error
+    );
+    f.assert_error(&["log.speed_lateral"]);
+    assert_eq!(
+        f.real("log.speed_lateral"),
+        samples.last().unwrap().log_speed_lateral
+    );
+    // The held lateral input is part of the FMU state.
+    let g = Fmu::new("dual-restored");
+    g.initialize(None, &params);
+    assert_eq!(g.restore_bytes(&f.state_bytes()), fmi2OK);
+    assert_eq!(g.real("log.speed_lateral"), f.real("log.speed_lateral"));
+    assert!(g.get_bool(&[vr("log.lateral_valid")]).unwrap()[0]);
+}
+
+#[test]
 fn do_step_equals_the_core_filter_at_10_hz() {
     let (params, samples) = scenario(120.0, 10.0, 41);
     assert!((samples[0].dt - 0.1).abs() < 1e-15);

@@ -334,13 +334,18 @@ fn the_fix_inputs_come_after_the_existing_inputs() {
         .map(|v| (v.name, v.value_reference))
         .collect();
     assert_eq!(
-        inputs[8..],
+        inputs[8..12],
         [
             ("fix.latitude", 8),
             ("fix.longitude", 9),
             ("fix.sigma", 10),
             ("fix.valid", 11)
         ]
+    );
+    // Then the dual-axis log's, after the fix's.
+    assert_eq!(
+        inputs[12..],
+        [("log.speed_lateral", 12), ("log.lateral_valid", 13)]
     );
     assert_eq!(inputs[7], ("log.valid", 7));
 }

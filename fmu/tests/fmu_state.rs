@@ -87,7 +87,7 @@ fn serialized_states_round_trip_across_instances() {
     }
     let bytes = a.state_bytes();
     assert_eq!(&bytes[..8], b"EMLIFMU\0");
-    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 2);
+    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 3);
     let n = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
     assert_eq!(&bytes[16..16 + n], guid().as_bytes());
     // Serializing is deterministic.
@@ -216,8 +216,13 @@ fn bad_byte_strings_are_rejected_and_the_instance_stays_usable() {
     b[0] = b'X';
     reject(&b, "bad magic");
     let mut b = good.clone();
-    b[8] = 3;
-    reject(&b, "format version 3");
+    b[8] = 4;
+    reject(&b, "format version 4");
+    // A state of the FMU before the lateral log input (version 2) is refused, saying so.
+    let mut b = good.clone();
+    b[8] = 2;
+    reseal(&mut b);
+    reject(&b, "without the lateral log input");
     // A state of the FMU before the position fixes (version 1) is refused, saying so.
     let mut b = good.clone();
     b[8] = 1;

@@ -30,11 +30,12 @@
 //! | `log.valid` (Boolean) | 7 |
 //! | `fix.latitude`, `fix.longitude`, `fix.sigma` (Real) | 8 … 10, in [`FIX_INPUT_NAMES`] order |
 //! | `fix.valid` (Boolean) | 11 |
+//! | `log.speed_lateral` (Real), `log.lateral_valid` (Boolean) | 12, 13 |
 //! | parameters (Real) | 1000 + index in [`PARAMETERS`] |
 //! | outputs (Real or Integer) | 2000 + index in [`OUTPUTS`] |
 //!
 //! The order in `<ModelVariables>` is the same: inputs, `log.valid`, the fix's inputs,
-//! `fix.valid`, parameters, outputs.
+//! `fix.valid`, the lateral log's input and Boolean, parameters, outputs.
 
 mod html;
 mod table;
@@ -46,14 +47,16 @@ pub use html::{documentation_html, documentation_html_for};
 pub use table::{
     display_unit_factor, lookup, roles, unit_definitions, variables, Causality, DisplayUnit,
     Initial, LookupError, Role, Start, UnitDefinition, VarType, Variability, Variable,
-    FIX_VALID_VR, FIX_VR_BASE, INDEPENDENT_NAME, INDEPENDENT_VR, LOG_VALID_VR, OUTPUT_VR_BASE,
-    PARAMETER_VR_BASE,
+    FIX_VALID_VR, FIX_VR_BASE, INDEPENDENT_NAME, INDEPENDENT_VR, LATERAL_SPEED_VR,
+    LATERAL_VALID_VR, LOG_VALID_VR, OUTPUT_VR_BASE, PARAMETER_VR_BASE,
 };
 pub use xml::{guid_for, model_description_xml, model_description_xml_for};
 pub use xml3::{fmi3_type_name, model_description_xml3, model_description_xml3_for};
 
 pub use emlog_ins_core::config::PARAMETERS;
-pub use emlog_ins_core::filter::{FIX_INPUT_NAMES, FIX_VALID_NAME, INPUT_NAMES};
+pub use emlog_ins_core::filter::{
+    FIX_INPUT_NAMES, FIX_VALID_NAME, INPUT_NAMES, LATERAL_SPEED_NAME, LATERAL_VALID_NAME,
+};
 pub use emlog_ins_core::solution::OUTPUTS;
 
 use std::sync::OnceLock;

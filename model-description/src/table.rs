@@ -2,7 +2,8 @@
 
 use emlog_ins_core::config::{ParamType, Quantity, PARAMETERS};
 use emlog_ins_core::filter::{
-    FIX_INPUT_NAMES, FIX_VALID_NAME, INPUT_NAMES, MAX_FIX_SIGMA, MAX_LATITUDE,
+    FIX_INPUT_NAMES, FIX_VALID_NAME, INPUT_NAMES, LATERAL_SPEED_NAME, LATERAL_VALID_NAME,
+    MAX_FIX_SIGMA, MAX_LATITUDE,
 };
 use emlog_ins_core::fix_input::FIX_START;
 use emlog_ins_core::solution::{QuantityKind, OUTPUTS};
@@ -18,6 +19,11 @@ pub const LOG_VALID_VR: u32 = INPUT_NAMES.len() as u32;
 pub const FIX_VR_BASE: u32 = LOG_VALID_VR + 1;
 /// Value reference of the Boolean input `fix.valid`.
 pub const FIX_VALID_VR: u32 = FIX_VR_BASE + FIX_INPUT_NAMES.len() as u32;
+/// Value reference of the Real input `log.speed_lateral` (a dual-axis log's lateral
+/// reading; after the existing inputs, so that none of them is renumbered).
+pub const LATERAL_SPEED_VR: u32 = FIX_VALID_VR + 1;
+/// Value reference of the Boolean input `log.lateral_valid`.
+pub const LATERAL_VALID_VR: u32 = LATERAL_SPEED_VR + 1;
 /// Value reference of the first parameter; parameter `i` of `PARAMETERS` is this + `i`.
 pub const PARAMETER_VR_BASE: u32 = 1000;
 /// Value reference of the first output; output `i` of `OUTPUTS` is this + `i`.
@@ -163,6 +169,10 @@ pub enum Role {
     Fix(usize),
     /// The Boolean input `fix.valid`.
     FixValid,
+    /// The Real input `log.speed_lateral`.
+    LateralSpeed,
+    /// The Boolean input `log.lateral_valid`.
+    LateralValid,
     /// Parameter `i` of `PARAMETERS` (read and written through its accessors on `Config`).
     Parameter(usize),
     /// Output `i` of `OUTPUTS` (read through its accessor on `Solution`).
@@ -380,7 +390,7 @@ const FIX_VALID_DESCRIPTION: &str = "true while fix.latitude, fix.longitude and 
 fn build() -> Vec<Variable> {
     assert!(PARAMETERS.len() < (OUTPUT_VR_BASE - PARAMETER_VR_BASE) as usize);
     assert!(OUTPUTS.len() < (INDEPENDENT_VR - OUTPUT_VR_BASE) as usize);
-    assert!((FIX_VALID_VR as usize) < PARAMETER_VR_BASE as usize);
+    assert!((LATERAL_VALID_VR as usize) < PARAMETER_VR_BASE as usize);
     let mut vars = Vec::with_capacity(
         INPUT_NAMES.len() + 1 + FIX_INPUT_NAMES.len() + 1 + PARAMETERS.len() + OUTPUTS.len(),
     );
@@ -469,6 +479,36 @@ fn build() -> Vec<Variable> {
         max: None,
         description: FIX_VALID_DESCRIPTION,
         role: Role::FixValid,
+    });
+    vars.push(Variable {
+        name: LATERAL_SPEED_NAME,
+        value_reference: LATERAL_SPEED_VR,
+        var_type: VarType::Real,
+        causality: Causality::Input,
+        variability: Variability::Continuous,
+        initial: None,
+        start: Some(Start::Real(0.0)),
+        unit: Some("m/s"),
+        display_unit: None,
+        min: None,
+        max: None,
+        description: "dual-axis E.M. log: lateral (athwartships, body y to starboard) speed through the water at the log's sensor, held over the step; |value| <= log.max_speed; used only while log.lateral_valid",
+        role: Role::LateralSpeed,
+    });
+    vars.push(Variable {
+        name: LATERAL_VALID_NAME,
+        value_reference: LATERAL_VALID_VR,
+        var_type: VarType::Boolean,
+        causality: Causality::Input,
+        variability: Variability::Discrete,
+        initial: None,
+        start: Some(Start::Boolean(false)),
+        unit: None,
+        display_unit: None,
+        min: None,
+        max: None,
+        description: "true while log.speed_lateral is a valid reading of a dual-axis log: the log update (which needs log.valid) then uses it, with the noise noise.log_lateral, instead of the zero-lateral-speed constraint; false: a single-axis log",
+        role: Role::LateralValid,
     });
     for (i, p) in PARAMETERS.iter().enumerate() {
         let (var_type, start, unit, display_unit) = match p.ty {

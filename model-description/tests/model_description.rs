@@ -137,6 +137,7 @@ fn the_interface_is_the_issues_and_derived_from_the_core_tables() {
     inputs.push("log.valid");
     inputs.extend(FIX_INPUT_NAMES);
     inputs.push(FIX_VALID_NAME);
+    inputs.extend(["log.speed_lateral", "log.lateral_valid"]);
     assert_eq!(names(Causality::Input), inputs);
     assert_eq!(
         (FIX_INPUT_NAMES, FIX_VALID_NAME),
@@ -232,7 +233,7 @@ fn the_interface_is_the_issues_and_derived_from_the_core_tables() {
     }
     for v in vars {
         let expected = match v.role {
-            Role::LogValid | Role::FixValid => VarType::Boolean,
+            Role::LogValid | Role::FixValid | Role::LateralValid => VarType::Boolean,
             Role::Output(i) if OUTPUTS[i].kind == QuantityKind::Integer => VarType::Integer,
             Role::Parameter(i) if PARAMETERS[i].ty == ParamType::Integer => VarType::Integer,
             _ => VarType::Real,

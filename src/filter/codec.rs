@@ -12,13 +12,14 @@ use std::fmt;
 // State serialisation.
 
 const MAGIC: &[u8; 4] = b"EMLI";
-/// The format version: 6 since the input policy (`kf.bad_inputs` and the last accepted IMU
+/// The format version: 7 since the dual-axis log's `noise.log_lateral` (one more
+/// configuration word); 6 since the input policy (`kf.bad_inputs` and the last accepted IMU
 /// sample, the last seven words); 5 since the aiding history of the recovery and
 /// re-acquisition rules (five words, and their three parameters); 4 since the IMU's
 /// increments (`imu.input` and the previous step's means, seven words); 3 since the IMU's
 /// mounting and the log's lever arm (`imu.mount_*`, `log.lever_arm_*`, six more configuration
 /// words); 2 since the position states and fixes (version 1 had 15 states).
-pub const FORMAT_VERSION: u32 = 6;
+pub const FORMAT_VERSION: u32 = 7;
 
 /// A byte string that is not a filter state.
 #[derive(Clone, Debug, PartialEq, Eq)]

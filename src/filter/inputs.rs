@@ -90,6 +90,37 @@ pub const INPUT_NAMES: [&str; 7] = [
     "log.speed",
 ];
 
+/// The name of a dual-axis log's lateral reading (the FMU input, [`LateralLog::speed`]).
+pub const LATERAL_SPEED_NAME: &str = "log.speed_lateral";
+
+/// The name of the Boolean that says the lateral reading is valid ([`LateralLog::valid`]).
+pub const LATERAL_VALID_NAME: &str = "log.lateral_valid";
+
+/// The lateral (athwartships) reading of a dual-axis log, given with a step
+/// ([`crate::Filter::step_with_lateral`]).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct LateralLog {
+    /// Lateral speed through the water at the log's sensor, body y (starboard) [m/s];
+    /// checked like `log.speed` (finite, |value| ≤ `log.max_speed`) whether valid or not.
+    pub speed: f64,
+    /// While true, the log update's lateral row uses `speed` with the noise
+    /// `noise.log_lateral` instead of the zero-lateral-speed constraint; false: a single-axis
+    /// log (the default).
+    pub valid: bool,
+}
+
+/// Checks a lateral log reading without touching any state.
+pub fn check_lateral(lateral: &LateralLog, cfg: &Config) -> Result<(), InputError> {
+    let (name, value, limit) = (LATERAL_SPEED_NAME, lateral.speed, cfg.log_max_speed);
+    if !value.is_finite() {
+        return Err(InputError::NotFinite { name, value });
+    }
+    if value.abs() > limit {
+        return Err(InputError::OutOfRange { name, value, limit });
+    }
+    Ok(())
+}
+
 /// `input.policy`: an implausible or non-finite input is substituted ([`crate::Filter::step_with_policy`]).
 pub const INPUT_POLICY_SUBSTITUTE: i32 = 0;
 /// `input.policy`: an implausible or non-finite input is refused (today's [`crate::Filter::step`]).

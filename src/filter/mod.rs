@@ -37,7 +37,8 @@ mod update;
 
 pub use codec::DecodeError;
 pub use inputs::{
-    check_inputs, InputError, IMU_START, INPUT_NAMES, INPUT_POLICY_STRICT, INPUT_POLICY_SUBSTITUTE,
+    check_inputs, check_lateral, InputError, LateralLog, IMU_START, INPUT_NAMES,
+    INPUT_POLICY_STRICT, INPUT_POLICY_SUBSTITUTE, LATERAL_SPEED_NAME, LATERAL_VALID_NAME,
     MAX_CALL_STEP, MAX_LATITUDE,
 };
 pub use update::{

@@ -3,7 +3,8 @@
 
 use super::health::project_norm_direction;
 use super::inputs::{
-    check_inputs, inputs_plausible, nav_in_domain, InputError, INPUT_POLICY_STRICT,
+    check_inputs, check_lateral, inputs_plausible, nav_in_domain, InputError, LateralLog,
+    INPUT_POLICY_STRICT,
 };
 #[cfg(doc)]
 use super::inputs::{IMU_START, INPUT_POLICY_SUBSTITUTE};
@@ -57,6 +58,8 @@ struct StepInput<'a> {
     accel: &'a [f64; 3],
     log_speed: f64,
     log_valid: bool,
+    /// A dual-axis log's lateral reading (not valid: a single-axis log).
+    lateral: LateralLog,
 }
 
 impl<'a> StepInput<'a> {
@@ -95,12 +98,38 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         log_speed: f64,
         log_valid: bool,
     ) -> Result<(), InputError> {
+        self.step_with_lateral(
+            dt,
+            gyro,
+            accel,
+            log_speed,
+            log_valid,
+            &LateralLog::default(),
+        )
+    }
+
+    /// [`Filter::step`] with a dual-axis log: `lateral` is the log's lateral reading, which a
+    /// Kalman update falling in the step uses (when `log_valid` and `lateral.valid`) in
+    /// place of the zero-lateral-speed constraint, with the noise `noise.log_lateral`
+    /// ([`crate::aiding::installed_log_measurement`]). Its speed is checked like `log_speed`
+    /// ([`check_lateral`]) whether valid or not. With `lateral.valid` false this is
+    /// [`Filter::step`], bit for bit.
+    pub fn step_with_lateral(
+        &mut self,
+        dt: f64,
+        gyro: &[f64; 3],
+        accel: &[f64; 3],
+        log_speed: f64,
+        log_valid: bool,
+        lateral: &LateralLog,
+    ) -> Result<(), InputError> {
         let x = StepInput {
             dt,
             gyro,
             accel,
             log_speed,
             log_valid,
+            lateral: *lateral,
         };
         #[cfg(target_arch = "x86_64")]
         let r = if std::arch::is_x86_feature_detected!("avx2") {
@@ -137,8 +166,34 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         log_speed: f64,
         log_valid: bool,
     ) -> Result<u8, InputError> {
+        self.step_with_policy_lateral(
+            dt,
+            gyro,
+            accel,
+            log_speed,
+            log_valid,
+            &LateralLog::default(),
+        )
+    }
+
+    /// [`Filter::step_with_policy`] with a dual-axis log's lateral reading
+    /// ([`Filter::step_with_lateral`]): strict, it is [`Filter::step_with_lateral`];
+    /// substitute, an implausible or non-finite lateral reading is no reading (the lateral row
+    /// falls back to the zero-lateral-speed constraint), counted as a substitution (bit 7 of
+    /// the result) when it was flagged valid.
+    pub fn step_with_policy_lateral(
+        &mut self,
+        dt: f64,
+        gyro: &[f64; 3],
+        accel: &[f64; 3],
+        log_speed: f64,
+        log_valid: bool,
+        lateral: &LateralLog,
+    ) -> Result<u8, InputError> {
         if self.cfg.input_policy == INPUT_POLICY_STRICT {
-            return self.step(dt, gyro, accel, log_speed, log_valid).map(|()| 0);
+            return self
+                .step_with_lateral(dt, gyro, accel, log_speed, log_valid, lateral)
+                .map(|()| 0);
         }
         let mut s = [gyro[0], gyro[1], gyro[2], accel[0], accel[1], accel[2]];
         let mut replaced = 0u8;
@@ -159,12 +214,20 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             valid = false;
             replaced |= 1 << 6;
         }
-        self.step(
+        let mut lateral = *lateral;
+        if lateral.speed.is_nan() || lateral.speed.abs() > self.cfg.log_max_speed {
+            if lateral.valid {
+                replaced |= 1 << 7;
+            }
+            lateral = LateralLog::default();
+        }
+        self.step_with_lateral(
             dt,
             &[s[0], s[1], s[2]],
             &[s[3], s[4], s[5]],
             log_speed,
             valid,
+            &lateral,
         )?;
         if replaced != 0 {
             self.kf.bad_inputs += 1;
@@ -202,6 +265,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             accel,
             log_speed,
             log_valid,
+            lateral: LateralLog::default(),
         });
         if r.is_ok() {
             self.last_imu = [gyro[0], gyro[1], gyro[2], accel[0], accel[1], accel[2]];
@@ -213,8 +277,12 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
     #[inline(always)]
     fn step_portable(&mut self, x: StepInput<'_>) -> Result<(), InputError> {
         let (dt, gyro, accel, log_speed, log_valid) = x.parts();
-        if !inputs_plausible(dt, gyro, accel, log_speed, log_valid, &self.cfg) {
+        // (NaN fails the comparison.)
+        let lateral_plausible = x.lateral.speed.abs() <= self.cfg.log_max_speed;
+        if !inputs_plausible(dt, gyro, accel, log_speed, log_valid, &self.cfg) || !lateral_plausible
+        {
             check_inputs(dt, gyro, accel, log_speed, log_valid, &self.cfg)?;
+            check_lateral(&x.lateral, &self.cfg)?;
         }
         let reaches_grid = self.acc_dt + dt >= self.grid_dt * (1.0 - 1e-9);
         // The common case, with only the navigation state to commit: the conditions under which
@@ -430,7 +498,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             self.accumulate(h, &w, &f, log_speed, log_valid);
             remaining -= h;
             if reach {
-                self.grid_point(log_speed, log_valid, &w);
+                self.grid_point(log_speed, log_valid, &x.lateral, &w);
             }
         }
     }
@@ -471,9 +539,16 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
     }
 
     /// Covariance propagation over the grid interval just completed, then the log update if
-    /// one is due (`omega_ib_b`: the compensated body rate of the sub-step that reached the
-    /// grid point, for the log's lever arm).
-    fn grid_point(&mut self, log_speed: f64, log_valid: bool, omega_ib_b: &Vector3<f64>) {
+    /// one is due (`lateral`: a dual-axis log's lateral reading; `omega_ib_b`: the
+    /// compensated body rate of the sub-step that reached the grid point, for the log's lever
+    /// arm).
+    fn grid_point(
+        &mut self,
+        log_speed: f64,
+        log_valid: bool,
+        lateral: &LateralLog,
+        omega_ib_b: &Vector3<f64>,
+    ) {
         self.propagate_covariance();
         self.grid_index += 1;
         self.acc_dt = 0.0;
@@ -489,7 +564,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         if update_due {
             let repaired = self.kf.status == KF_STATUS_REPAIRED;
             let status = if log_valid {
-                self.log_update(log_speed, omega_ib_b)
+                self.log_update(log_speed, lateral, omega_ib_b)
             } else {
                 KF_STATUS_COASTING
             };

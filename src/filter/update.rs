@@ -2,11 +2,11 @@
 //! rule) and the position fix's — and the feedback and reset of the estimated errors.
 
 use super::health::project_norm_direction;
-use super::inputs::{nav_in_domain, InputError, MAX_LATITUDE};
+use super::inputs::{nav_in_domain, InputError, LateralLog, MAX_LATITUDE};
 use super::Filter;
 use crate::aiding::{
-    installed_log_measurement, position_fix_measurement, LeverArm, LogEstimates, Measurement,
-    PositionFix,
+    installed_log_measurement, position_fix_measurement, LateralReading, LeverArm, LogEstimates,
+    Measurement, PositionFix,
 };
 use crate::earth;
 use crate::kalman::{self, Gain, VecN};
@@ -104,9 +104,10 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         )
     }
 
-    /// The gated log update with the compensated body rate `omega_ib_b` [rad/s] of the
-    /// sub-step that reached the update (for the lever arm, [`installed_log_measurement`]);
-    /// returns the `KF_STATUS_*` outcome.
+    /// The gated log update with a dual-axis log's lateral reading `lateral` (used when
+    /// valid) and the compensated body rate `omega_ib_b` [rad/s] of the sub-step that reached
+    /// the update (for the lever arm, [`installed_log_measurement`]); returns the
+    /// `KF_STATUS_*` outcome.
     ///
     /// An innovation inside the gate is applied. A run of rejections is classified at its
     /// first rejection: **INS drift** when it starts after a free-inertial gap of at least
@@ -118,7 +119,12 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
     /// plausibility, and again after every further `kf.max_rejections`; once it has failed,
     /// the log is refused as inconsistent ([`KF_STATUS_LOG_INCONSISTENT`]) until an update is
     /// accepted.
-    pub(super) fn log_update(&mut self, log_speed: f64, omega_ib_b: &Vector3<f64>) -> i32 {
+    pub(super) fn log_update(
+        &mut self,
+        log_speed: f64,
+        lateral: &LateralLog,
+        omega_ib_b: &Vector3<f64>,
+    ) -> i32 {
         let est = LogEstimates {
             scale_factor: self.est.log_scale_factor,
             bias: self.est.log_bias,
@@ -138,7 +144,13 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             &est,
             self.cfg.noise_log,
             &lever,
-            None,
+            lateral
+                .valid
+                .then_some(LateralReading {
+                    speed: lateral.speed,
+                    sigma: self.cfg.noise_log_lateral,
+                })
+                .as_ref(),
         );
         let now = self.time();
         // The gain first: the posterior covariance is formed only for an accepted innovation.

@@ -28,10 +28,11 @@ FMI2_ERROR = 3
 N_BEFORE = 300  # steps run before the bad call (6 s: two log updates)
 N_AFTER = 300  # steps run after it, compared with the core's run
 
-#: The FMU's Real inputs but the position fix's (model-description order: the columns of a
-#: log-only inputs.csv after time, dt); the fix's refusals: test_fixes.py.
-REAL_INPUTS = list(emlog_fmu.without_fix(model().names("input", "Real")))
-INPUTS = list(emlog_fmu.without_fix(model().names("input")))
+#: The FMU's Real inputs but the position fix's and the lateral log's (model-description
+#: order: the columns of a log-only inputs.csv after time, dt); the fix's refusals:
+#: test_fixes.py; the lateral reading's: test_a_bad_lateral_reading_is_refused.
+REAL_INPUTS = list(emlog_fmu.table_inputs(emlog_fmu.without_fix(model().names("input", "Real"))))
+INPUTS = list(emlog_fmu.table_inputs(emlog_fmu.without_fix(model().names("input"))))
 #: The Real inputs whose description bounds them by a parameter ("|value| <= imu.max_gyro"),
 #: with that parameter.
 BOUNDED = [
@@ -86,6 +87,18 @@ def test_non_finite_input_is_refused(running, package, short_scenario, name, val
 
     expect_refused(running, step, (name,))
     continue_and_compare(running, sc, package.outputs)
+
+
+@pytest.mark.parametrize("value", [math.nan, math.inf, -math.inf, "beyond"])
+def test_a_bad_lateral_reading_is_refused(running, package, short_scenario, value):
+    """log.speed_lateral is checked like log.speed (finite, |value| <= log.max_speed) when it
+    is set, valid or not: refused, the instance unchanged, the run continues exactly."""
+    assert re.search(r"<=\s*log\.max_speed", package.var("log.speed_lateral").description)
+    if value == "beyond":
+        value = -2.0 * _limit(package, "log.max_speed")
+    vr = package.vr("log.speed_lateral")
+    expect_refused(running, lambda: running.slave.setReal([vr], [value]), ("log.speed_lateral",))
+    continue_and_compare(running, short_scenario, package.outputs)
 
 
 def test_the_imu_inputs_state_their_bounds():

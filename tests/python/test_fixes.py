@@ -71,8 +71,8 @@ def test_the_fix_inputs_are_in_both_model_descriptions(package, package3, versio
         for sv in ET.parse(Path(p.unzipdir) / "modelDescription.xml").getroot().find("ModelVariables")
     }
     # After the existing inputs, which keep their value references.
-    assert p.inputs[:8] == list(emlog_fmu.without_fix(p.inputs))
-    assert p.inputs[8:] == list(FIX_INPUTS)
+    assert p.inputs[:8] == list(emlog_fmu.without_fix(p.table_inputs))
+    assert p.inputs[8:12] == list(FIX_INPUTS)
     assert p.vr("log.valid") == 7
     for name, (vr, t2, t3, unit, start_value) in FIX_INPUTS.items():
         v = p.var(name)
@@ -242,7 +242,7 @@ def test_simulate_fmu_holds_the_fixes_and_applies_each_once(fmu_path, package, f
     sc = fix_scenario
     n = 4000  # 80 s
     rows = sc.inputs[:n]
-    signals = input_signals(package, rows, package.inputs)
+    signals = input_signals(package, rows, package.table_inputs)
     messages = []
     result = simulate_rows(fmu_path, sc, rows, signals, package.outputs, lambda *a, m=messages: m.append(a))
     assert not [m for m in messages if m[2] >= FMI2_ERROR], messages

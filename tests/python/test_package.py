@@ -43,6 +43,8 @@ INPUTS = {
     "fix.longitude": ("Real", "rad", 0.0),
     "fix.sigma": ("Real", "m", 5.0),
     "fix.valid": ("Boolean", None, False),
+    "log.speed_lateral": ("Real", "m/s", 0.0),
+    "log.lateral_valid": ("Boolean", None, False),
 }
 #: Integer outputs that must be there (counters and the status; others may be added: every
 #: Integer output is a unitless kf.* quantity, every other output a Real with a unit).

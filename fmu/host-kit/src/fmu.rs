@@ -305,6 +305,21 @@ impl Fmu {
         );
     }
 
+    /// Sets a dual-axis log's lateral reading of a sample, `log.speed_lateral` and
+    /// `log.lateral_valid` (asserting success).
+    pub fn set_lateral(&self, s: &Sample) {
+        assert_eq!(
+            self.set_real(&[vr(md::LATERAL_SPEED_NAME)], &[s.log_speed_lateral]),
+            fmi2Status::fmi2OK,
+            "{:?}",
+            self.log.all()
+        );
+        assert_eq!(
+            self.set_bool(&[vr(md::LATERAL_VALID_NAME)], &[s.log_lateral_valid]),
+            fmi2Status::fmi2OK
+        );
+    }
+
     /// Sets the held position fix (`fix.latitude`, `fix.longitude`, `fix.sigma`) and
     /// `fix.valid` (asserting success).
     pub fn set_fix(&self, fix: &PositionFix, valid: bool) {

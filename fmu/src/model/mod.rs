@@ -11,7 +11,8 @@ use crate::fmi::{
 use emlog_ins_core::aiding::PositionFix;
 use emlog_ins_core::config::{Config, PARAMETERS};
 use emlog_ins_core::filter::{
-    check_fix, check_inputs, FIX_INPUT_NAMES, INPUT_NAMES, INPUT_POLICY_STRICT, KF_STATUS_BAD_INPUT,
+    check_fix, check_inputs, check_lateral, LateralLog, FIX_INPUT_NAMES, INPUT_NAMES,
+    INPUT_POLICY_STRICT, KF_STATUS_BAD_INPUT,
 };
 use emlog_ins_core::fix_input::{fix_from_values, HeldFix};
 use emlog_ins_core::Filter;
@@ -45,6 +46,17 @@ fn fix_starts() -> [f64; N_FIX] {
     s
 }
 
+/// The start value of `log.speed_lateral` (from the variable table).
+fn lateral_start() -> f64 {
+    md::variables()
+        .iter()
+        .find_map(|v| match (v.role, v.start) {
+            (Role::LateralSpeed, Some(md::Start::Real(x))) => Some(x),
+            _ => None,
+        })
+        .unwrap_or(0.0)
+}
+
 /// The start value of the Boolean input with `role` (from the variable table).
 fn boolean_start(role: Role) -> bool {
     md::variables()
@@ -70,6 +82,9 @@ pub(crate) struct EmLogIns {
     fix: [f64; N_FIX],
     /// Held `fix.valid`.
     fix_valid: bool,
+    /// Held `log.speed_lateral` and `log.lateral_valid` (a dual-axis log's lateral reading;
+    /// the speed always checked when set).
+    lateral: LateralLog,
     /// The apply-once rule's memory: the last fix given to the filter.
     held_fix: HeldFix,
     /// The filter, built at `fmi2ExitInitializationMode`, with its outputs cached.
@@ -111,10 +126,17 @@ fn check_held(i: &[f64; N_INPUTS], config: &Config) -> Result<(), String> {
 impl EmLogIns {
     /// The step of [`Model::do_step`] with the held inputs and the held fix when it is due.
     fn step_with_fix(&mut self, h: f64) -> Outcome {
-        let (i, log_valid) = (self.inputs, self.log_valid);
+        let (i, log_valid, lateral) = (self.inputs, self.log_valid, self.lateral);
         let step = |f: &mut Filter| {
-            f.step_with_policy(h, &[i[0], i[1], i[2]], &[i[3], i[4], i[5]], i[6], log_valid)
-                .map_err(|e| Refusal::error(format!("{e}; the step was not done")))
+            f.step_with_policy_lateral(
+                h,
+                &[i[0], i[1], i[2]],
+                &[i[3], i[4], i[5]],
+                i[6],
+                log_valid,
+                &lateral,
+            )
+            .map_err(|e| Refusal::error(format!("{e}; the step was not done")))
         };
         let fix = fix_from_values(self.fix);
         if !self.held_fix.due(self.fix_valid, &fix) {
@@ -187,6 +209,10 @@ impl Model for EmLogIns {
             log_valid: boolean_start(Role::LogValid),
             fix: fix_starts(),
             fix_valid: boolean_start(Role::FixValid),
+            lateral: LateralLog {
+                speed: lateral_start(),
+                valid: boolean_start(Role::LateralValid),
+            },
             held_fix: HeldFix::new(),
             filter: FilterSlot::default(),
             imu_changed: false,
@@ -240,6 +266,8 @@ impl Model for EmLogIns {
             Filter::new(&self.config).map_err(|e| Refusal::error(format!("{e}; {stays}")))?;
         check_held(&self.inputs, &self.config)
             .map_err(|e| Refusal::error(format!("held {e}; {stays}")))?;
+        check_lateral(&self.lateral, &self.config)
+            .map_err(|e| Refusal::error(format!("held {e}; {stays}")))?;
         self.filter = FilterSlot::new(Some(filter));
         Ok("filter built")
     }
@@ -270,7 +298,8 @@ impl Model for EmLogIns {
 
     /// 7 × f64 held inputs ([`INPUT_NAMES`] order) · u8 `log.valid` · 3 × f64 held fix
     /// ([`FIX_INPUT_NAMES`] order) · u8 `fix.valid` · u8 a fix given [+ 3 × f64 the last fix
-    /// given to the filter, [`FIX_INPUT_NAMES`] order] · u32 parameter count +
+    /// given to the filter, [`FIX_INPUT_NAMES`] order] · f64 `log.speed_lateral` · u8
+    /// `log.lateral_valid` · u32 parameter count +
     /// f64 per parameter ([`PARAMETERS`] order) · u8 filter present [+ u64 length + the
     /// core's `Filter::to_bytes()`].
     fn write_state(&self, w: &mut Writer) {
@@ -291,6 +320,8 @@ impl Model for EmLogIns {
                 }
             }
         }
+        w.f64(self.lateral.speed);
+        w.flag(self.lateral.valid);
         w.u32(PARAMETERS.len() as u32);
         for p in PARAMETERS {
             w.f64((p.get)(&self.config));
@@ -329,6 +360,10 @@ impl Model for EmLogIns {
         } else {
             None
         };
+        let lateral = LateralLog {
+            speed: r.f64("held input log.speed_lateral")?,
+            valid: r.flag("log.lateral_valid")?,
+        };
         let m = r.u32("parameter count")? as usize;
         if m != PARAMETERS.len() {
             return Err(format!(
@@ -356,6 +391,7 @@ impl Model for EmLogIns {
             log_valid,
             fix,
             fix_valid,
+            lateral,
             held_fix: HeldFix::with_last(last),
             filter: FilterSlot::new(filter),
             imu_changed: false,

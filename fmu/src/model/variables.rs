@@ -7,7 +7,7 @@ use super::outputs::output;
 use super::{check_held, EmLogIns, N_FIX, N_INPUTS};
 use crate::fmi::{FmiBool, FmiState, Outcome, Phase, Refusal, ValueReference};
 use emlog_ins_core::config::{Config, PARAMETERS};
-use emlog_ins_core::filter::check_fix;
+use emlog_ins_core::filter::{check_fix, check_lateral};
 use emlog_ins_core::fix_input::fix_from_values;
 use emlog_ins_model_description::{
     self as md, lookup, Causality, FmiVersion, Role, VarType, Variable,
@@ -40,6 +40,7 @@ impl EmLogIns {
             *o = match (role_in(roles, vr), &values) {
                 (Some(Role::Input(k)), _) => self.inputs[k],
                 (Some(Role::Fix(k)), _) => self.fix[k],
+                (Some(Role::LateralSpeed), _) => self.lateral.speed,
                 (Some(Role::Parameter(i)), _) => (PARAMETERS[i].get)(&self.config),
                 (Some(Role::Output(i)), Some(values)) => output(values, i),
                 // Not reached: every reference was resolved as Real above.
@@ -100,6 +101,7 @@ impl EmLogIns {
             // The Boolean variables are the inputs log.valid and fix.valid.
             *o = B::from_bool(match role_in(roles, vr) {
                 Some(Role::FixValid) => self.fix_valid,
+                Some(Role::LateralValid) => self.lateral.valid,
                 _ => self.log_valid,
             });
         }
@@ -131,6 +133,8 @@ impl EmLogIns {
         let mut fix = self.fix;
         let mut set_fix = false;
         let mut imu_changed = false;
+        let mut lateral = self.lateral;
+        let mut set_lateral = false;
         for (&vr, &x) in vrs.iter().zip(values) {
             match role_in(roles, vr) {
                 Some(Role::Input(k)) => {
@@ -141,6 +145,10 @@ impl EmLogIns {
                 Some(Role::Fix(k)) => {
                     fix[k] = x;
                     set_fix = true;
+                }
+                Some(Role::LateralSpeed) => {
+                    lateral.speed = x;
+                    set_lateral = true;
                 }
                 Some(Role::Parameter(i)) => {
                     let p = var(VarType::Real, vr, v)?;
@@ -166,11 +174,16 @@ impl EmLogIns {
         if set_fix {
             check_set_fix(&fix)?;
         }
+        if set_lateral {
+            check_lateral(&lateral, &config)
+                .map_err(|e| Refusal::error(format!("{e}; the held value is unchanged")))?;
+        }
         self.retune(at, &config)?;
         self.config = config;
         self.imu_changed |= imu_changed;
         self.inputs = inputs;
         self.fix = fix;
+        self.lateral = lateral;
         Ok(())
     }
 
@@ -231,15 +244,18 @@ impl EmLogIns {
             }
         }
         let (mut log_valid, mut fix_valid) = (self.log_valid, self.fix_valid);
+        let mut lateral_valid = self.lateral.valid;
         for (&vr, &b) in vrs.iter().zip(values) {
             match role_in(roles, vr) {
                 Some(Role::LogValid) => log_valid = b.is_true(),
                 Some(Role::FixValid) => fix_valid = b.is_true(),
+                Some(Role::LateralValid) => lateral_valid = b.is_true(),
                 _ => return Err(not_settable(var(VarType::Boolean, vr, at.version)?)),
             }
         }
         self.log_valid = log_valid;
         self.fix_valid = fix_valid;
+        self.lateral.valid = lateral_valid;
         Ok(())
     }
 }

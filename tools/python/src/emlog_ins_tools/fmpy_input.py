@@ -31,7 +31,7 @@ from numpy.typing import ArrayLike
 
 #: The FMU's Boolean inputs: a column of one of these names becomes a Boolean field (true
 #: where the value is not 0); every other column a float64 field.
-BOOLEAN_INPUTS = ("log.valid", "fix.valid")
+BOOLEAN_INPUTS = ("log.valid", "fix.valid", "log.lateral_valid")
 
 
 def input_table(time: ArrayLike, columns: Mapping[str, ArrayLike], booleans=BOOLEAN_INPUTS) -> np.ndarray:

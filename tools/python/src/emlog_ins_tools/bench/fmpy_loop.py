@@ -53,13 +53,17 @@ def main():
     max_samples = int(sys.argv[5]) if len(sys.argv) > 5 else 0
     md = model_description.read(fmu_dir)
     guid, ident = md.guid, md.model_identifier
-    # The bench's scenario has no position fixes: the fix inputs keep their start values.
-    inputs = emlog_fmu.without_fix(md.names("input"))
+    # The bench's scenario has no position fixes and a single-axis log: the fix inputs and the
+    # lateral log inputs keep their start values.
+    def table(names):
+        return emlog_fmu.table_inputs(emlog_fmu.without_fix(names))
+
+    inputs = table(md.names("input"))
     columns = emlog_fmu.TIME_COLUMNS + tuple(inputs)
     data = read_inputs(inputs_path, columns, max_samples)
     params = read_params(params_path)
-    real_in = emlog_fmu.without_fix(md.names("input", "Real"))
-    bool_in = emlog_fmu.without_fix(md.names("input", "Boolean"))
+    real_in = table(md.names("input", "Real"))
+    bool_in = table(md.names("input", "Boolean"))
     in_vr = [md[n].value_reference for n in real_in]
     valid_vr = [md[n].value_reference for n in bool_in]
     if len(valid_vr) != 1:
