@@ -198,9 +198,10 @@ fn truncated_corrupted_and_foreign_states_are_rejected() {
     let n = emlog_ins_core::state::N;
     let grid_counter = 1 + emlog_ins_core::config::PARAMETERS.len() + 19 + n * n;
     // The integer words (a NaN's bits are some count) and the smoothed log (NaN: none yet).
-    // The last nineteen words are the previous IMU step (seven), the aiding history (five),
-    // kf.bad_inputs (an integer) and the last accepted IMU sample (six).
-    let tail = words - 7 - 5 - 7;
+    // The last twenty words are the previous IMU step (seven), the aiding history (five),
+    // kf.bad_inputs (an integer), the last accepted IMU sample (six) and the first refused
+    // innovation of the aiding history (one).
+    let tail = words - 7 - 5 - 7 - 1;
     let skip = [
         0,
         grid_counter,

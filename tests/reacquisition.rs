@@ -116,8 +116,10 @@ fn the_log_is_reacquired_after_an_outage_that_ends_with_a_heading_error_at_4_sig
 
 #[test]
 fn without_reacquisition_the_same_run_is_locked_out_and_says_so() {
+    // Re-acquisition off: never after a gap, and not after a growing run of refusals either.
     let cfg = Config {
         kf_reacquire_gap: 1e6,
+        kf_reacquire_rejections: 1_000_000,
         ..Config::default()
     };
     let mut coasting = 0;
@@ -392,4 +394,47 @@ fn with_the_initial_heading_error_forced_to_10_to_15_degrees_the_heading_sigma_h
 #[ignore]
 fn forced_heading_campaigns_of_50_runs() {
     forced_heading_campaigns(50);
+}
+
+/// Run 237 of the paper's scenario with seed 2026 (the first 100,000-run campaign's): its
+/// update at 12 s is refused (NIS 15.5, a tilt beyond its σ), and the INS, coasting from an
+/// error already outside its covariance, then drifts with the refused innovation growing from
+/// 1.9 m/s. Classified a wrong log (no free-inertial gap before it), it was refused with NIS
+/// 9–12 until the recovery rule let the log in at 192 s, with 33 m/s of velocity error by
+/// then. The innovation's growth makes it INS drift: re-acquired at the sixth refusal (30 s),
+/// never refused as inconsistent, and from the first turn on (200 s) the velocity error is
+/// within 3σ (between, the current has taken part of the drift: the velocity error stays
+/// near 0.7 m/s against a σ of 0.25 m/s until the turn separates the two).
+#[test]
+fn a_run_refused_early_in_the_alignment_is_reacquired_when_its_innovation_grows() {
+    let cfg = Config::default();
+    let seed = emlog_ins_core::analysis::run_seed(2026, 237);
+    let sc = draw_scenario_with(&cfg, seed, 1500.0, &ScenarioOptions::default());
+    let mut f = Filter::new(&sc.filter_cfg).unwrap();
+    let rate = 1.0 / sc.filter_cfg.imu_max_step;
+    let (mut most_refusals, mut reacquired, mut worst) = (0, 0, 0.0f64);
+    for s in sc.samples(rate).take((300.0 * rate) as usize) {
+        f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
+            .unwrap();
+        let sol = f.solution();
+        most_refusals = most_refusals.max(sol.kf.consecutive_rejections);
+        reacquired += (sol.kf.status == KF_STATUS_REACQUIRED) as u32;
+        assert_ne!(
+            sol.kf.status,
+            KF_STATUS_LOG_INCONSISTENT,
+            "at {} s",
+            f.time()
+        );
+        if f.time() >= 200.0 {
+            let truth = sc.truth.state(f.time());
+            worst = worst.max((sol.nav.v_north - truth.v_n[0]).abs() / sol.sigma.v_north);
+        }
+    }
+    assert!(reacquired > 0);
+    assert!(most_refusals <= 10, "{most_refusals} refusals in a row");
+    assert!(
+        worst <= 3.0,
+        "max |v_N error / sigma| {worst:.2} after re-acquisition"
+    );
+    println!("most refusals in a row {most_refusals}, max |v_N error/sigma| {worst:.2} from 200 s");
 }

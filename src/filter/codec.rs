@@ -12,14 +12,15 @@ use std::fmt;
 // State serialisation.
 
 const MAGIC: &[u8; 4] = b"EMLI";
-/// The format version: 7 since the dual-axis log's `noise.log_lateral` (one more
+/// The format version: 8 since the drift test of a run of refusals (the first refused
+/// innovation's norm, the last word); 7 since the dual-axis log's `noise.log_lateral` (one more
 /// configuration word); 6 since the input policy (`kf.bad_inputs` and the last accepted IMU
 /// sample, the last seven words); 5 since the aiding history of the recovery and
 /// re-acquisition rules (five words, and their three parameters); 4 since the IMU's
 /// increments (`imu.input` and the previous step's means, seven words); 3 since the IMU's
 /// mounting and the log's lever arm (`imu.mount_*`, `log.lever_arm_*`, six more configuration
 /// words); 2 since the position states and fixes (version 1 had 15 states).
-pub const FORMAT_VERSION: u32 = 7;
+pub const FORMAT_VERSION: u32 = 8;
 
 /// A byte string that is not a filter state.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -103,7 +104,8 @@ const WORDS: usize = 1
     + 7
     + 5
     + 1
-    + 6;
+    + 6
+    + 1;
 
 impl<const REFERENCE: bool> Filter<REFERENCE> {
     /// Serialises the whole filter (configuration and state) into a self-describing byte
@@ -181,6 +183,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         for &x in &self.last_imu {
             w.f(x);
         }
+        w.f(a.first_rejected_innovation);
         debug_assert_eq!(w.0.len(), 8 + 8 * WORDS);
         w.0
     }
@@ -289,6 +292,7 @@ impl Filter {
         for x in &mut filter.last_imu {
             *x = r.f();
         }
+        filter.aiding.first_rejected_innovation = r.f();
         // The last accepted sample is a plausible one (or the start values).
         let c = &filter.cfg;
         if !filter.last_imu.iter().enumerate().all(|(k, x)| {
@@ -365,7 +369,8 @@ impl Filter {
             .iter()
             .all(|v| (0.0..=t * (1.0 + 1e-12)).contains(v))
             && (0.0..=t * (1.0 + 1e-12)).contains(&a.gap_before_streak);
-        if !times_ok {
+        let innovation = a.first_rejected_innovation;
+        if !times_ok || !(innovation.is_finite() && innovation >= 0.0) {
             return Err(DecodeError::Invalid("aiding history"));
         }
         if !finite(&[

@@ -42,10 +42,10 @@ pub use inputs::{
     MAX_CALL_STEP, MAX_LATITUDE,
 };
 pub use update::{
-    check_fix, FixOutcome, FIX_INPUT_NAMES, FIX_SIGMA_START, FIX_VALID_NAME, KF_STATUS_BAD_INPUT,
-    KF_STATUS_COASTING, KF_STATUS_FIX_REJECTED, KF_STATUS_INFLATED, KF_STATUS_LOG_INCONSISTENT,
-    KF_STATUS_NORMAL, KF_STATUS_REACQUIRED, KF_STATUS_REJECTED, KF_STATUS_REPAIRED,
-    KF_STATUS_VALUES, MAX_FIX_SIGMA,
+    check_fix, FixOutcome, DRIFT_GROWTH, FIX_INPUT_NAMES, FIX_SIGMA_START, FIX_VALID_NAME,
+    KF_STATUS_BAD_INPUT, KF_STATUS_COASTING, KF_STATUS_FIX_REJECTED, KF_STATUS_INFLATED,
+    KF_STATUS_LOG_INCONSISTENT, KF_STATUS_NORMAL, KF_STATUS_REACQUIRED, KF_STATUS_REJECTED,
+    KF_STATUS_REPAIRED, KF_STATUS_VALUES, MAX_FIX_SIGMA,
 };
 
 use crate::attitude::{quat_from_euler, quat_from_euler_jacobian};
@@ -151,6 +151,10 @@ pub(crate) struct AidingHistory {
     /// Whether the recovery rule found the log inconsistent (no plausible log bias and
     /// current explain it) since the last accepted update.
     pub log_inconsistent: bool,
+    /// The norm of the innovation at the first refusal of the current (or last) run of
+    /// refusals [m/s]; a run whose innovation grows to [`DRIFT_GROWTH`] times it is
+    /// taken for INS drift.
+    pub first_rejected_innovation: f64,
 }
 
 /// The filter with the reference computations (see [`Filter`]); not serialisable back into

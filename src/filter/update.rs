@@ -33,6 +33,14 @@ pub enum FixOutcome {
     },
 }
 
+/// The growth of the innovation's norm, from the first refusal of a run of refusals, from
+/// which the run is taken for INS drift (re-acquisition) although it did not start after a
+/// free-inertial gap: a wrong log shows its error at the first refusal, and it stays (plus the
+/// INS's own slow drift); a free-running INS whose error was already beyond its covariance
+/// (a gross tilt or heading error in the alignment) makes an innovation that grows with the
+/// velocity error, from the size that was last refused.
+pub const DRIFT_GROWTH: f64 = 2.0;
+
 /// `kf.status`: normal operation (aligning, or aligned), last update applied.
 pub const KF_STATUS_NORMAL: i32 = 0;
 /// `kf.status`: coasting: the log was invalid at the last scheduled update.
@@ -172,6 +180,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             return KF_STATUS_NORMAL;
         }
         let c = self.kf.consecutive_rejections as f64;
+        let innovation = m.z.norm();
         if c == 0.0 {
             // A new run of rejections: INS drift after a free-inertial gap, or a wrong log?
             let h = &self.aiding;
@@ -179,6 +188,11 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             self.aiding.drift_run = now - h.last_aided >= self.cfg.kf_reacquire_gap
                 || (h.gap_before_streak >= self.cfg.kf_reacquire_gap
                     && now - h.streak_start < window);
+            self.aiding.first_rejected_innovation = innovation;
+        } else if innovation >= DRIFT_GROWTH * self.aiding.first_rejected_innovation {
+            // The innovation grew while the log was refused: a wrong log is a step (its
+            // innovation is there at the first refusal), the free-running INS's error grows.
+            self.aiding.drift_run = true;
         }
         if self.aiding.drift_run && c + 1.0 >= f64::from(self.cfg.kf_reacquire_rejections) {
             if let Some(v) = self.reacquire(&m) {
