@@ -370,7 +370,7 @@ impl Filter {
             .all(|v| (0.0..=t * (1.0 + 1e-12)).contains(v))
             && (0.0..=t * (1.0 + 1e-12)).contains(&a.gap_before_streak);
         let innovation = a.first_rejected_innovation;
-        if !times_ok || !(innovation.is_finite() && innovation >= 0.0) {
+        if !(times_ok && innovation.is_finite() && innovation >= 0.0) {
             return Err(DecodeError::Invalid("aiding history"));
         }
         if !finite(&[
