@@ -321,11 +321,86 @@ fn a_log_reading_zero_is_refused_as_inconsistent_not_absorbed() {
     );
 }
 
-/// The heading of every second from 300 s to 1200 s of `runs` runs of the paper's scenario
-/// with the initial heading error forced to `psi` (the other errors drawn): per second, the
-/// rms over the runs of heading error/σ and the mean of it; and the number of runs whose
-/// |heading error/σ| exceeds 3 at some second.
-fn forced_heading_campaign(psi: f64, runs: usize) -> (Vec<(f64, f64)>, usize) {
+/// A trajectory of the forced-heading campaigns: the filter's configuration (latitude,
+/// initial heading) and the scenario's turns and speed.
+struct Trajectory {
+    name: &'static str,
+    cfg: Config,
+    options: ScenarioOptions,
+}
+
+/// The paper's trajectory, and three others at other latitudes, headings, speeds and turn
+/// patterns (the defaults of the filter otherwise: σ0 = 5° for the heading).
+fn forced_heading_trajectories() -> Vec<Trajectory> {
+    let turns = |list: &[(f64, f64, f64)]| {
+        Some(
+            list.iter()
+                .map(|&(start, duration, rate)| Turn {
+                    start,
+                    duration,
+                    rate: rate * DEG,
+                })
+                .collect(),
+        )
+    };
+    let other = |name, lat: f64, heading: f64, speed, list: &[(f64, f64, f64)]| Trajectory {
+        name,
+        cfg: Config {
+            init_latitude: lat * DEG,
+            init_heading: heading * DEG,
+            ..Config::default()
+        },
+        options: ScenarioOptions {
+            turns: turns(list),
+            speed: Some(speed),
+            ..Default::default()
+        },
+    };
+    vec![
+        Trajectory {
+            name: "the paper's (37.5° N, north, 4.57 m/s, S-turn from 180 s)",
+            cfg: Config::default(),
+            options: ScenarioOptions::default(),
+        },
+        other(
+            "10° N, heading 45°, 3 m/s, 90° turns from 150 s",
+            10.0,
+            45.0,
+            3.0,
+            &[
+                (150.0, 90.0, 1.0),
+                (320.0, 90.0, -1.0),
+                (510.0, 90.0, 2.0),
+                (1000.0, 90.0, -1.0),
+            ],
+        ),
+        other(
+            "60° N, heading 90°, 2 m/s, 90° turns from 100 s",
+            60.0,
+            90.0,
+            2.0,
+            &[(100.0, 45.0, 2.0), (250.0, 45.0, -2.0), (700.0, 45.0, 2.0)],
+        ),
+        other(
+            "35° S, heading −160°, 6 m/s, 90° turns from 60 s",
+            -35.0,
+            -160.0,
+            6.0,
+            &[
+                (60.0, 30.0, 3.0),
+                (200.0, 30.0, -3.0),
+                (400.0, 30.0, 3.0),
+                (600.0, 30.0, -3.0),
+            ],
+        ),
+    ]
+}
+
+/// The heading errors (estimate − truth) and σ of every second to 1200 s of `runs` runs on
+/// `trajectory` with the initial heading error forced to `psi` (the other errors drawn; the
+/// random streams are those of the unforced runs, so every `psi` sees the same sensor errors
+/// and noise).
+fn forced_heading_runs(trajectory: &Trajectory, psi: f64, runs: usize) -> Vec<Vec<(f64, f64)>> {
     let settings = McSettings {
         runs,
         seed: 77,
@@ -333,67 +408,162 @@ fn forced_heading_campaign(psi: f64, runs: usize) -> (Vec<(f64, f64)>, usize) {
         record_every: 1.0,
         options: ScenarioOptions {
             heading_error: Some(psi),
-            ..Default::default()
+            ..trajectory.options.clone()
         },
     };
     let k = emlog_ins_core::analysis::mc_components()
         .iter()
         .position(|c| *c == "heading")
         .unwrap();
-    let all: Vec<Vec<McRecord>> = (0..runs)
-        .map(|i| monte_carlo_run(&Config::default(), &settings, i).unwrap())
-        .collect();
-    let z = |r: &McRecord| r.error[k] / r.sigma[k];
-    let per_second = (300..=1200)
-        .map(|t| {
-            let zs: Vec<f64> = all.iter().map(|run| z(&run[t])).collect();
-            let n = zs.len() as f64;
-            let rms = (zs.iter().map(|v| v * v).sum::<f64>() / n).sqrt();
-            (rms, zs.iter().sum::<f64>() / n)
+    (0..runs)
+        .map(|i| {
+            monte_carlo_run(&trajectory.cfg, &settings, i)
+                .unwrap()
+                .iter()
+                .map(|r| (r.error[k], r.sigma[k]))
+                .collect()
         })
-        .collect();
-    let beyond = all
-        .iter()
-        .filter(|run| run[300..].iter().any(|r| z(r).abs() > 3.0))
-        .count();
-    (per_second, beyond)
+        .collect()
 }
 
-/// Checks the forced-heading campaigns: at every second after 300 s the rms over the runs of
-/// heading error/σ is at most 3, and its mean stays within the initial |error|/σ0 (what a
-/// consistent linear filter gives: the part of the initial error not yet removed is at most
-/// that many of its σ); prints the table of the docs.
-fn forced_heading_campaigns(runs: usize) {
-    println!("| initial heading error | runs | worst rms(error/σ) | worst |mean error/σ| | runs beyond 3σ at some second |");
-    let sigma0 = Config::default().sigma0_heading;
-    for psi_deg in [-15.0, -12.5, -10.0, 10.0, 12.5, 15.0] {
-        let psi = psi_deg * DEG;
-        let (per_second, beyond) = forced_heading_campaign(psi, runs);
-        let worst_rms = per_second.iter().map(|p| p.0).fold(0.0, f64::max);
-        let worst_mean = per_second.iter().map(|p| p.1.abs()).fold(0.0, f64::max);
-        println!("| {psi_deg}° | {runs} | {worst_rms:.2} | {worst_mean:.2} | {beyond} |");
-        assert!(
-            worst_rms <= 3.0,
-            "{psi_deg}°: rms(heading error/sigma) {worst_rms:.2}"
-        );
-        assert!(
-            worst_mean <= psi.abs() / sigma0,
-            "{psi_deg}°: mean heading error/sigma {worst_mean:.2}"
-        );
+/// What the forced-heading campaigns of one trajectory and initial error found.
+struct ForcedHeading {
+    /// The largest rms over the runs of heading error/σ at a second from 300 s to 1200 s.
+    worst_rms: f64,
+    /// The same for the linear filter's error (below), divided by the same σ.
+    worst_rms_linear: f64,
+    /// The largest excess of the first rms over the second at a second from 300 s.
+    worst_excess: f64,
+    /// Runs whose |heading error/σ| exceeds 3 at some second from 300 s.
+    beyond: usize,
+    /// The same for the linear filter's error.
+    beyond_linear: usize,
+}
+
+/// The linear filter's response on one trajectory, run by run: `e(0)` and `a(t)` of
+/// [`forced_heading_campaign`].
+struct LinearResponse {
+    zero: Vec<Vec<(f64, f64)>>,
+    gain: Vec<Vec<f64>>,
+}
+
+impl LinearResponse {
+    fn of(trajectory: &Trajectory, runs: usize) -> Self {
+        let delta = 0.5 * DEG;
+        let plus = forced_heading_runs(trajectory, delta, runs);
+        let minus = forced_heading_runs(trajectory, -delta, runs);
+        let gain = plus
+            .iter()
+            .zip(&minus)
+            .map(|(p, m)| {
+                p.iter()
+                    .zip(m)
+                    .map(|(p, m)| (p.0 - m.0) / (2.0 * delta))
+                    .collect()
+            })
+            .collect();
+        LinearResponse {
+            zero: forced_heading_runs(trajectory, 0.0, runs),
+            gain,
+        }
+    }
+}
+
+/// The forced-heading campaign of `psi` on `trajectory`, against the linear theory: for the
+/// linear filter the error is linear in the initial heading error, `e(ψ₀) = e(0) + a(t) ψ₀`
+/// with the same sensor errors and noise, and `a(t)` is measured run by run from the same
+/// runs forced to ±0.5° (`a = (e(+δ) − e(−δ)) / 2δ`, where the filter is linear). The rms of
+/// `e(0) + a ψ₀` over σ is what a consistent linear filter shows for a forced draw: the part of
+/// the initial error it has not yet removed is a mean that a σ cannot cover.
+fn forced_heading_campaign(
+    trajectory: &Trajectory,
+    linear: &LinearResponse,
+    psi: f64,
+    runs: usize,
+) -> ForcedHeading {
+    let forced = forced_heading_runs(trajectory, psi, runs);
+    let (mut worst_rms, mut worst_rms_linear, mut worst_excess) = (0.0f64, 0.0f64, 0.0f64);
+    for t in 300..=1200 {
+        let (mut sum, mut sum_linear) = (0.0, 0.0);
+        for i in 0..runs {
+            let (e, sigma) = forced[i][t];
+            let e_linear = linear.zero[i][t].0 + linear.gain[i][t] * psi;
+            sum += (e / sigma).powi(2);
+            sum_linear += (e_linear / sigma).powi(2);
+        }
+        let rms = (sum / runs as f64).sqrt();
+        let rms_linear = (sum_linear / runs as f64).sqrt();
+        worst_rms = worst_rms.max(rms);
+        worst_rms_linear = worst_rms_linear.max(rms_linear);
+        worst_excess = worst_excess.max(rms - rms_linear);
+    }
+    let beyond = forced
+        .iter()
+        .filter(|run| run[300..].iter().any(|(e, s)| (e / s).abs() > 3.0))
+        .count();
+    let beyond_linear = (0..runs)
+        .filter(|&i| {
+            (300..=1200).any(|t| {
+                let e_linear = linear.zero[i][t].0 + linear.gain[i][t] * psi;
+                (e_linear / forced[i][t].1).abs() > 3.0
+            })
+        })
+        .count();
+    ForcedHeading {
+        worst_rms,
+        worst_rms_linear,
+        worst_excess,
+        beyond,
+        beyond_linear,
+    }
+}
+
+/// Checks the forced-heading campaigns on `trajectories`: at every second from 300 s the rms
+/// over the runs of heading error/σ is at most 3, and at most 0.5 above what the linear
+/// filter shows with the same draws (the filter's σ is as honest as the linear theory's);
+/// prints the table of the docs.
+fn forced_heading_campaigns(trajectories: &[Trajectory], runs: usize) {
+    println!("| trajectory | initial heading error | runs | worst rms(error/σ) | linear filter | worst excess | runs beyond 3σ at some second (linear filter) |");
+    for trajectory in trajectories {
+        let linear = LinearResponse::of(trajectory, runs);
+        for psi_deg in [-15.0, -12.5, -10.0, 10.0, 12.5, 15.0] {
+            let r = forced_heading_campaign(trajectory, &linear, psi_deg * DEG, runs);
+            println!(
+                "| {} | {psi_deg}° | {runs} | {:.2} | {:.2} | {:.2} | {} ({}) |",
+                trajectory.name,
+                r.worst_rms,
+                r.worst_rms_linear,
+                r.worst_excess,
+                r.beyond,
+                r.beyond_linear
+            );
+            assert!(
+                r.worst_rms <= 3.0,
+                "{}, {psi_deg}°: rms(heading error/sigma) {:.2}",
+                trajectory.name,
+                r.worst_rms
+            );
+            assert!(
+                r.worst_excess <= 0.5,
+                "{}, {psi_deg}°: rms {:.2} above the linear filter's",
+                trajectory.name,
+                r.worst_excess
+            );
+        }
     }
 }
 
 #[test]
 fn with_the_initial_heading_error_forced_to_10_to_15_degrees_the_heading_sigma_holds() {
-    forced_heading_campaigns(6);
+    forced_heading_campaigns(&forced_heading_trajectories()[..1], 6);
 }
 
-/// The forced-heading campaigns with 50 runs per initial error
+/// The forced-heading campaigns with 50 runs per initial error on four trajectories
 /// (`cargo test --release --test reacquisition -- --ignored --nocapture`).
 #[test]
 #[ignore]
 fn forced_heading_campaigns_of_50_runs() {
-    forced_heading_campaigns(50);
+    forced_heading_campaigns(&forced_heading_trajectories(), 50);
 }
 
 /// Run 237 of the paper's scenario with seed 2026 (the first 100,000-run campaign's): its
