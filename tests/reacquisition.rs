@@ -475,6 +475,7 @@ impl LinearResponse {
 /// runs forced to ±0.5° (`a = (e(+δ) − e(−δ)) / 2δ`, where the filter is linear). The rms of
 /// `e(0) + a ψ₀` over σ is what a consistent linear filter shows for a forced draw: the part of
 /// the initial error it has not yet removed is a mean that a σ cannot cover.
+#[allow(clippy::needless_range_loop)] // runs × seconds over four parallel tables
 fn forced_heading_campaign(
     trajectory: &Trajectory,
     linear: &LinearResponse,
