@@ -175,6 +175,11 @@ def main():
             sqrts += n * (1 if m.endswith("sd") else lanes_of(ops))
         mnemonics[m] += n
     own = sum(by_mnemonic.values())
+    if own == 0:
+        raise SystemExit(
+            f"{profile}: no instruction of {os.path.basename(binary)} was collected: the "
+            "profile's --toggle-collect pattern matched no function that ran"
+        )
     print(
         json.dumps(
             dict(
