@@ -271,6 +271,6 @@ pub fn consistency_run(args: &ConsistencyArgs) -> Result<()> {
     doc.insert("duration_s".into(), json!(args.duration));
     doc.insert("statistics_from_s".into(), json!(STATISTICS_FROM));
     doc.extend(statistics_json(&c, Verdict::of(&c)));
-    println!("{}", serde_json::to_string_pretty(&Value::Object(doc))?);
+    outln!("{}", serde_json::to_string_pretty(&Value::Object(doc))?)?;
     Ok(())
 }

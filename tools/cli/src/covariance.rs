@@ -64,7 +64,7 @@ pub fn run(args: &CovarianceArgs) -> Result<()> {
         "trajectory": trajectory,
         "parameters": params_json(&cfg),
     });
-    println!("{}", serde_json::to_string_pretty(&doc)?);
+    outln!("{}", serde_json::to_string_pretty(&doc)?)?;
     Ok(())
 }
 

@@ -12,7 +12,24 @@
 //! ```
 //!
 //! `emlog-ins-tools COMMAND --help` describes each option. A usage error exits with status 2
-//! (clap's), and so does an error while running.
+//! (clap's), and so does an error while running. Output to a closed pipe (`… | head`) ends the
+//! command quietly with status 141, as a shell reports a process ended by `SIGPIPE`.
+
+/// `println!` to stdout that returns the `std::io::Result` instead of panicking (a closed pipe).
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout().lock(), $($arg)*)
+    }};
+}
+
+/// `print!` to stdout that returns the `std::io::Result` instead of panicking.
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        write!(std::io::stdout().lock(), $($arg)*)
+    }};
+}
 
 mod chunk;
 mod cli;
@@ -43,9 +60,19 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if closed_pipe(&e) => ExitCode::from(141),
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::from(2)
         }
     }
+}
+
+/// Whether `e` is a write to a closed pipe: the reader has gone (`emlog-ins-tools paper | head`),
+/// which is no error of the command's.
+fn closed_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
 }

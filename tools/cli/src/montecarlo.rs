@@ -74,12 +74,12 @@ pub fn run(args: &MontecarloArgs) -> Result<()> {
         &consistency_json,
         &consistency_doc(&cfg, &settings, &c, verdict, elapsed),
     )?;
-    print_report(&settings, &c, verdict, &nees_times, elapsed);
-    println!(
+    print_report(&settings, &c, verdict, &nees_times, elapsed)?;
+    outln!(
         "wrote {} and {}",
         runs_csv.display(),
         consistency_json.display()
-    );
+    )?;
     Ok(())
 }
 
@@ -206,29 +206,35 @@ fn print_report(
     verdict: Verdict,
     nees_times: &[f64],
     elapsed: f64,
-) {
-    println!(
+) -> std::io::Result<()> {
+    outln!(
         "Monte Carlo: {} runs of {} s, seed {}, {:.1} s wall",
-        settings.runs, settings.duration, settings.seed, elapsed
-    );
+        settings.runs,
+        settings.duration,
+        settings.seed,
+        elapsed
+    )?;
     for f in &settings.options.fixes {
-        println!(
+        outln!(
             "position fixes every {} s from {} s to {} s, sigma {} m",
-            f.period, f.start, f.end, f.sigma
-        );
+            f.period,
+            f.start,
+            f.end,
+            f.sigma
+        )?;
     }
-    println!("rms(error/sigma) after 600 s, per group (target 0.7..1.4):");
+    outln!("rms(error/sigma) after 600 s, per group (target 0.7..1.4):")?;
     for (k, v) in &c.rms_normalized {
-        println!("  {k:<12} {v:.3}");
+        outln!("  {k:<12} {v:.3}")?;
     }
     let times: Vec<String> = nees_times.iter().map(|t| format!("{t:>7.0} s")).collect();
-    println!(
+    outln!(
         "mean NEES per group at {} (two-sided 95 % band):",
         times.join("")
-    );
+    )?;
     for g in &c.nees {
         let means: Vec<String> = g.mean.iter().map(|(_, m)| format!("{m:>9.3}")).collect();
-        println!(
+        outln!(
             "  {:<12} {}   band {:.3}..{:.3} ({} dof){}",
             g.group,
             means.join(""),
@@ -236,13 +242,14 @@ fn print_report(
             g.band.1,
             g.dof,
             if g.within_band() { "" } else { "  outside" }
-        );
+        )?;
     }
-    println!(
+    outln!(
         "consistency: rms {} / attitude and gyro-bias NEES {}",
         if verdict.rms_ok { "ok" } else { "OUT OF RANGE" },
         if verdict.nees_ok { "ok" } else { "OUT OF BAND" }
-    );
+    )?;
+    Ok(())
 }
 
 #[cfg(test)]

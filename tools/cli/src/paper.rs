@@ -36,13 +36,13 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     write_json(&paths[0], &summary)?;
     write_sigma_csv(&paths[1], &records)?;
     write_text(&paths[2], &table)?;
-    print!("{table}");
-    println!(
+    out!("{table}")?;
+    outln!(
         "wrote {}, {} and {}",
         paths[0].display(),
         paths[1].display(),
         paths[2].display()
-    );
+    )?;
     Ok(())
 }
 

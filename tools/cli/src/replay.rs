@@ -30,10 +30,10 @@ pub fn run(args: &ReplayArgs) -> Result<()> {
         out.record([plain(s.t + s.dt)].into_iter().chain(values))?;
     }
     out.finish()?;
-    println!(
+    outln!(
         "replayed {} samples into {}",
         rows.len(),
         args.out.display()
-    );
+    )?;
     Ok(())
 }

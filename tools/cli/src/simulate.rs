@@ -136,6 +136,6 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         });
     }
     write_json(&dir.join("scenario.json"), &scenario)?;
-    println!("wrote {n} samples to {}", inputs_csv.display());
+    outln!("wrote {n} samples to {}", inputs_csv.display())?;
     Ok(())
 }

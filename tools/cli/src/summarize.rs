@@ -46,7 +46,7 @@ pub fn run(args: &SummarizeArgs) -> Result<()> {
         entries.push(("assumptions", indent(text, 1)));
     }
     write_text(&args.out, &(object(entries, 0) + "\n"))?;
-    print!("{}", summary::table(&args.title, &ours));
+    out!("{}", summary::table(&args.title, &ours))?;
     Ok(())
 }
 

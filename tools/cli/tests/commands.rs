@@ -673,3 +673,28 @@ fn covariance_reports_when_the_heading_sigma_reaches_a_target() {
     ]);
     assert!(never.contains("\"time_to_target_s\": null"), "{never}");
 }
+
+/// Output into a pipe whose reader has gone (`emlog-ins-tools paper | head -1`): the command
+/// ends quietly with status 141, no panic message on stderr.
+#[test]
+fn a_closed_output_pipe_ends_the_command_quietly() {
+    let dir = scratch("closed-pipe");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_emlog-ins-tools"))
+        .args([
+            "paper",
+            "--out",
+            dir.to_str().unwrap(),
+            "--duration",
+            "1200",
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("run emlog-ins-tools");
+    drop(child.stdout.take()); // the reader goes before the first line is written
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(141), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(stderr.is_empty(), "{stderr}");
+}
