@@ -93,16 +93,40 @@ fn do_step_with_a_dual_axis_log_equals_the_core_filter() {
         bits(&got.last().unwrap().0),
         bits(&core_run(&params, &samples).last().unwrap().0)
     );
-    // A non-finite lateral reading is refused, naming it; the held value is unchanged.
+    // Under input.policy = 1 (strict) a non-finite lateral reading is refused, naming it; the
+    // held value is unchanged.
+    let strict = Fmu::new("dual-strict");
+    strict.initialize(None, &[&params[..], &[("input.policy", 1.0)]].concat());
     assert_eq!(
-        f.set_real(&[vr("log.speed_lateral")], &[f64::NAN]),
+        strict.set_real(&[vr("log.speed_lateral")], &[f64::NAN]),
         fmi2Error
     );
-    f.assert_error(&["log.speed_lateral"]);
+    strict.assert_error(&["log.speed_lateral"]);
+    assert_eq!(strict.real("log.speed_lateral"), 0.0);
+    // Under the default (substitute) it is taken, and the step treats it as no reading: a
+    // warning, one more kf.bad_inputs, and the core's step with the lateral reading invalid.
+    let bad_inputs = |f: &Fmu| f.get_integer(&[vr("kf.bad_inputs")]).unwrap()[0];
+    let before = bad_inputs(&f);
+    let mut next = Filter::from_bytes(&core.to_bytes()).unwrap();
+    let s = samples.last().unwrap();
+    assert_eq!(f.set_real(&[vr("log.speed_lateral")], &[f64::NAN]), fmi2OK);
+    assert_eq!(f.do_step(f.time(), s.dt), fmi2Warning);
+    assert_eq!(bad_inputs(&f), before + 1);
+    next.step_with_lateral(
+        s.dt,
+        &s.gyro,
+        &s.accel,
+        s.log_speed,
+        s.log_valid,
+        &LateralLog::default(),
+    )
+    .unwrap();
     assert_eq!(
-        f.real("log.speed_lateral"),
-        samples.last().unwrap().log_speed_lateral
+        bits(&f.outputs().0)[..3],
+        bits(&solution_values(&next.solution()).0)[..3]
     );
+    let finite = [s.log_speed_lateral];
+    assert_eq!(f.set_real(&[vr("log.speed_lateral")], &finite), fmi2OK);
     // The held lateral input is part of the FMU state.
     let g = Fmu::new("dual-restored");
     g.initialize(None, &params);

@@ -123,6 +123,17 @@ fn check_held(i: &[f64; N_INPUTS], config: &Config) -> Result<(), String> {
     .map_err(|e| e.to_string())
 }
 
+/// Checks a held lateral reading as the step will use it: under `input.policy` = 1 (strict)
+/// as `check_lateral` does; under 0 (substitute) every value is accepted, and the step treats
+/// an implausible or non-finite one as no reading (counted in `kf.bad_inputs` when it was
+/// flagged valid), as it does the IMU inputs and `log.speed`.
+fn check_held_lateral(lateral: &LateralLog, config: &Config) -> Result<(), String> {
+    if config.input_policy != INPUT_POLICY_STRICT {
+        return Ok(());
+    }
+    check_lateral(lateral, config).map_err(|e| e.to_string())
+}
+
 impl EmLogIns {
     /// The step of [`Model::do_step`] with the held inputs and the held fix when it is due.
     fn step_with_fix(&mut self, h: f64) -> Outcome {
@@ -173,7 +184,7 @@ impl EmLogIns {
             return;
         }
         self.filter.forget_kf();
-        let what: Vec<String> = (0..N_INPUTS)
+        let mut what: Vec<String> = (0..N_INPUTS)
             .filter(|k| replaced & (1 << k) != 0)
             .map(|k| {
                 let (name, x) = (INPUT_NAMES[k], self.inputs[k]);
@@ -184,6 +195,13 @@ impl EmLogIns {
                 }
             })
             .collect();
+        // Bit 7 (after the seven inputs): the lateral reading of a dual-axis log.
+        if replaced & (1 << N_INPUTS) != 0 {
+            what.push(format!(
+                "log.speed_lateral = {} is not a plausible reading (|value| <= log.max_speed): the step used no lateral reading",
+                self.lateral.speed
+            ));
+        }
         self.push_warning(format!(
             "{} (input.policy = 0, substitute; counted in kf.bad_inputs, kf.status = {KF_STATUS_BAD_INPUT})",
             what.join("; ")
@@ -266,7 +284,7 @@ impl Model for EmLogIns {
             Filter::new(&self.config).map_err(|e| Refusal::error(format!("{e}; {stays}")))?;
         check_held(&self.inputs, &self.config)
             .map_err(|e| Refusal::error(format!("held {e}; {stays}")))?;
-        check_lateral(&self.lateral, &self.config)
+        check_held_lateral(&self.lateral, &self.config)
             .map_err(|e| Refusal::error(format!("held {e}; {stays}")))?;
         self.filter = FilterSlot::new(Some(filter));
         Ok("filter built")
