@@ -4,10 +4,10 @@
 //! written.
 
 use super::outputs::output;
-use super::{check_held, EmLogIns, N_FIX, N_INPUTS};
+use super::{check_held, check_held_lateral, EmLogIns, N_FIX, N_INPUTS};
 use crate::fmi::{FmiBool, FmiState, Outcome, Phase, Refusal, ValueReference};
 use emlog_ins_core::config::{Config, PARAMETERS};
-use emlog_ins_core::filter::{check_fix, check_lateral};
+use emlog_ins_core::filter::check_fix;
 use emlog_ins_core::fix_input::fix_from_values;
 use emlog_ins_model_description::{
     self as md, lookup, Causality, FmiVersion, Role, VarType, Variable,
@@ -127,7 +127,9 @@ impl EmLogIns {
                 return Err(why_not(VarType::Real, vr, v));
             }
         }
-        let mut config = self.config;
+        // The configuration is copied only when a parameter is set (the common call sets
+        // inputs only, every step).
+        let mut config: Option<Config> = None;
         let mut inputs = self.inputs;
         let mut set_inputs = [false; N_INPUTS];
         let mut fix = self.fix;
@@ -159,15 +161,16 @@ impl EmLogIns {
                             p.name
                         )));
                     }
-                    (PARAMETERS[i].set)(&mut config, x);
+                    (PARAMETERS[i].set)(config.get_or_insert(self.config), x);
                 }
                 _ => return Err(not_settable(var(VarType::Real, vr, v)?)),
             }
         }
         // Check the inputs set by this call against the parameters as they will be (the ones
         // not set are replaced by 0, which is always within range).
+        let checked = config.as_ref().unwrap_or(&self.config);
         if set_inputs.contains(&true) {
-            check_set_inputs(&inputs, &set_inputs, &config)?;
+            check_set_inputs(&inputs, &set_inputs, checked)?;
         }
         // The fix's values not set by this call are held ones, which are valid: an error names
         // a value of this call.
@@ -175,11 +178,13 @@ impl EmLogIns {
             check_set_fix(&fix)?;
         }
         if set_lateral {
-            check_lateral(&lateral, &config)
+            check_held_lateral(&lateral, checked)
                 .map_err(|e| Refusal::error(format!("{e}; the held value is unchanged")))?;
         }
-        self.retune(at, &config)?;
-        self.config = config;
+        if let Some(config) = config {
+            self.retune(at, &config)?;
+            self.config = config;
+        }
         self.imu_changed |= imu_changed;
         self.inputs = inputs;
         self.fix = fix;
