@@ -460,6 +460,26 @@ mod tests {
         }
     }
 
+    /// docs/parameters.md has a row for every parameter, in the table's order (its rows are
+    /// written by hand, with display units and links; this keeps them complete).
+    #[test]
+    fn the_parameters_page_lists_every_parameter_in_order() {
+        let page = include_str!("../docs/parameters.md");
+        let table = &page[..page
+            .find("## Trajectory parameters")
+            .expect("the trajectory section")];
+        let mut last = 0;
+        for p in PARAMETERS {
+            let row = format!("`{}`", p.name);
+            let at = table
+                .find(&format!("| {row}"))
+                .or_else(|| table.find(&format!(", {row}")))
+                .unwrap_or_else(|| panic!("docs/parameters.md has no row for {}", p.name));
+            assert!(at >= last, "{} is out of the table's order", p.name);
+            last = at;
+        }
+    }
+
     #[test]
     fn validation_names_the_bad_field() {
         let mut c = Config::default();
