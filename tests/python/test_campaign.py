@@ -135,6 +135,56 @@ def test_an_interrupted_campaign_resumes_from_the_chunks_written(tmp_path):
     assert (out / "figures" / "heatmap_heading_p99.9_600s.png").is_file()
 
 
+def test_a_resume_with_another_build_is_refused(tmp_path):
+    """A resume first runs the first written run again: records that this build does not
+    reproduce bit for bit (here: a value of run 0 changed in its file, as another build of
+    the same version would write) are refused, naming the run; unchanged ones resume."""
+    import pyarrow as pa
+
+    campaign = small(3, runs=6, grid=[])
+    out = tmp_path / "c"
+    engine.execute(campaign, out, serial=True, quiet=True)
+    assert engine.check_build_reproduces(campaign, out) == 0
+    path = chunk_path(out, 0, 0)
+    table = pq.read_table(path)
+    heading = table.column("err_heading").to_numpy().copy()
+    heading[0] = np.nextafter(heading[0], np.inf)
+    changed = table.set_column(table.column_names.index("err_heading"), "err_heading", pa.array(heading))
+    pq.write_table(changed.replace_schema_metadata(table.schema.metadata), path)
+    with pytest.raises(ValueError, match="does not reproduce run 0"):
+        engine.check_build_reproduces(campaign, out)
+
+
+def test_an_interrupt_stops_the_campaign_at_once_and_it_resumes(tmp_path, tools_bin):
+    """SIGINT (Ctrl-C) to a campaign on a 2-worker LocalCluster: it ends within 15 s with
+    status 130 and says how to resume, the chunks written are whole, and the same command
+    completes it with the serial run's numbers."""
+    campaign = small(1, runs=120, grid=[], duration=3000.0)
+    out = tmp_path / "c"
+    cmd = [
+        sys.executable, "-m", "emlog_ins_tools.campaign", "montecarlo", "--runs", "120", "--seed", "5",
+        "--duration", "3000", "--record-every", "60", "--chunk-size", "1", "--sideslip", "0.02",
+        "--workers", "2", "--quiet", "--no-report", "--out", str(out),
+    ]  # fmt: skip
+    proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while not list(out.glob("records/cell-0000/chunk-*.parquet")):
+        assert proc.poll() is None and time.monotonic() < deadline, proc.stderr.read()
+        time.sleep(0.1)
+    proc.send_signal(signal.SIGINT)
+    sent = time.monotonic()
+    _, stderr = proc.communicate(timeout=60)
+    assert time.monotonic() - sent < 15, f"took {time.monotonic() - sent:.1f} s"
+    assert proc.returncode == 130, stderr
+    assert "the same command resumes" in stderr
+    written = list(out.glob("records/cell-0000/chunk-*.parquet"))
+    assert 0 < len(written) < 120
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    engine.execute(campaign, tmp_path / "serial", serial=True, quiet=True)
+    assert np.array_equal(records(campaign, tmp_path / "serial")[0], records(campaign, out)[0])
+
+
 def test_an_existing_cluster_by_its_address(tmp_path):
     from distributed import LocalCluster
 

@@ -67,6 +67,15 @@ def main(argv: list[str] | None = None) -> int:
     except (native.NativeError, ValueError, FileNotFoundError) as e:
         print(f"tools/campaign: {e}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        out = getattr(args, "out", None)
+        print(
+            f"tools/campaign: interrupted; the chunks written are kept in {out}: the same command resumes"
+            if args.command == "montecarlo"
+            else "tools/campaign: interrupted",
+            file=sys.stderr,
+        )
+        return 130
 
 
 def montecarlo(args) -> int:
@@ -88,6 +97,8 @@ def montecarlo(args) -> int:
     version = native.cli_version()
     if earlier is not None and earlier.get("cli_version") != version:
         raise ValueError(f"{out} was started with {earlier.get('cli_version')}, this is {version}")
+    if earlier is not None:
+        engine.check_build_reproduces(campaign, out)
     write_spec(out, campaign, {"cli_version": version})
     engine.clean_temporaries(out)
     outcome = engine.execute(campaign, out, scheduler=args.scheduler, workers=args.workers, serial=args.serial, quiet=args.quiet)

@@ -218,16 +218,24 @@ def execute(
                 )
                 client = Client(cluster)
                 client.wait_for_workers(n)
+            interrupted = False
             try:
                 n_workers = len(client.nthreads())
                 ready = time.perf_counter()
                 if cluster_hook is not None:
                     cluster_hook(client)
                 run_dask(todo, client, on_done)
+            except KeyboardInterrupt:
+                interrupted = True
+                raise
             finally:
-                client.close()
+                # Interrupted: do not wait for the chunks in flight (their files are not
+                # written; a resume runs them again) — the workers are stopped, and each
+                # one's emlog-ins-tools ends at its next run, when its output pipe is gone.
+                timeout = 5 if interrupted else None
+                client.close(timeout=timeout or 30)
                 if cluster is not None:
-                    cluster.close()
+                    cluster.close(timeout=timeout)
     finally:
         bar.close()
     return Outcome(
@@ -239,6 +247,41 @@ def execute(
         compute_s=time.perf_counter() - ready,
         workers=n_workers,
     )
+
+
+def check_build_reproduces(campaign: Campaign, out: Path) -> int | None:
+    """Before a resume: whether this build of the native code gives, bit for bit, the records
+    that the chunks already written hold — one run (the first of the first complete chunk) is
+    run again and compared with its rows. The version string alone cannot tell two builds of
+    the same version apart, and a campaign of two builds would be two campaigns. Returns the
+    run checked (``None``: nothing written yet); raises :class:`ValueError` on a difference."""
+    import numpy as np
+    import pyarrow.parquet as pq
+
+    for c, cell in enumerate(campaign.cells()):
+        for first, count in campaign.chunks():
+            path = chunk_path(out, c, first)
+            if not chunk_complete(path, first, count):
+                continue
+            written = pq.read_table(path)
+            runs = written.column("run").to_numpy()
+            if not (runs == first).any():  # the chunk's first run failed: no rows to compare
+                continue
+            again = pq.read_table(io.BytesIO(run_chunk(campaign.cli_options(cell), first, 1)["parquet"]))
+            same = again.column_names == written.column_names and again.num_rows == int((runs == first).sum())
+            for name in written.column_names if same else []:
+                a = again.column(name).to_numpy()
+                b = written.column(name).to_numpy()[runs == first]
+                same = np.array_equal(a.view(np.uint64), b.view(np.uint64)) if a.dtype == np.float64 else np.array_equal(a, b)
+                if not same:
+                    break
+            if not same:
+                raise ValueError(
+                    f"{out}: this build of emlog-ins-tools does not reproduce run {first} of cell {c} as written "
+                    "(the campaign was started with another build): resume it with that build, or use another --out"
+                )
+            return first
+    return None
 
 
 def clean_temporaries(out: Path) -> None:
