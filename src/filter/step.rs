@@ -132,18 +132,11 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             lateral: *lateral,
         };
         #[cfg(target_arch = "x86_64")]
-        let r = if std::arch::is_x86_feature_detected!("avx2") {
+        if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2 (checked just above).
-            unsafe { self.step_avx2(x) }
-        } else {
-            self.step_portable(x)
-        };
-        #[cfg(not(target_arch = "x86_64"))]
-        let r = self.step_portable(x);
-        if r.is_ok() {
-            self.last_imu = [gyro[0], gyro[1], gyro[2], accel[0], accel[1], accel[2]];
+            return unsafe { self.step_avx2(x) };
         }
-        r
+        self.step_portable(x)
     }
 
     /// [`Filter::step`] under `input.policy` ([`Config::input_policy`]): strict
@@ -259,23 +252,31 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         log_speed: f64,
         log_valid: bool,
     ) -> Result<(), InputError> {
-        let r = self.step_portable(StepInput {
+        self.step_portable(StepInput {
             dt,
             gyro,
             accel,
             log_speed,
             log_valid,
             lateral: LateralLog::default(),
-        });
+        })
+    }
+
+    /// The step, for any instruction set (inlined into [`Filter::step`] and its AVX2 build);
+    /// an accepted sample becomes the last accepted one (what `input.policy` substitutes from).
+    #[inline(always)]
+    fn step_portable(&mut self, x: StepInput<'_>) -> Result<(), InputError> {
+        let r = self.step_transaction(x);
         if r.is_ok() {
-            self.last_imu = [gyro[0], gyro[1], gyro[2], accel[0], accel[1], accel[2]];
+            let (g, a) = (x.gyro, x.accel);
+            self.last_imu = [g[0], g[1], g[2], a[0], a[1], a[2]];
         }
         r
     }
 
-    /// The step, for any instruction set (inlined into [`Filter::step`] and its AVX2 build).
+    /// The step's transaction ([`Filter::step_portable`] without the last accepted sample).
     #[inline(always)]
-    fn step_portable(&mut self, x: StepInput<'_>) -> Result<(), InputError> {
+    fn step_transaction(&mut self, x: StepInput<'_>) -> Result<(), InputError> {
         let (dt, gyro, accel, log_speed, log_valid) = x.parts();
         // (NaN fails the comparison.)
         let lateral_plausible = x.lateral.speed.abs() <= self.cfg.log_max_speed;
