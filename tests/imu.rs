@@ -3,9 +3,11 @@
 use emlog_ins_core::analysis::draw_scenario;
 use emlog_ins_core::config::Config;
 use emlog_ins_core::sim::SensorSim;
-use emlog_ins_core::solution::OUTPUTS;
 use emlog_ins_core::units::DEG;
 use emlog_ins_core::Filter;
+
+mod support;
+use support::OutputDifference;
 
 /// The paper's scenario simulated in the axes of an IMU mounted at roll 1°, pitch −2°, yaw 90°
 /// relative to the body, run by a filter told that mounting, gives the solution of the
@@ -23,8 +25,7 @@ fn a_mounted_imu_gives_the_solution_of_the_unrotated_scenario() {
     assert!(sc.filter_cfg.imu_mounting().is_none());
     let mut body = Filter::new(&sc.filter_cfg).unwrap();
     let mut case = Filter::new(&mounted_cfg).unwrap();
-    let mut max_diff = vec![0.0f64; OUTPUTS.len()];
-    let mut max_abs = vec![0.0f64; OUTPUTS.len()];
+    let mut d = OutputDifference::new();
     for (n, s) in SensorSim::new(&sc.truth, sc.errors, 50.0, sc.noise_seed)
         .take(75_000)
         .enumerate()
@@ -43,26 +44,13 @@ fn a_mounted_imu_gives_the_solution_of_the_unrotated_scenario() {
         case.step(c.dt, &c.gyro, &c.accel, c.log_speed, c.log_valid)
             .unwrap();
         if n % 10 == 9 {
-            let (a, b) = (body.solution(), case.solution());
-            for (k, o) in OUTPUTS.iter().enumerate() {
-                let (x, y) = ((o.get)(&a), (o.get)(&b));
-                max_diff[k] = max_diff[k].max((x - y).abs());
-                max_abs[k] = max_abs[k].max(x.abs()).max(y.abs());
-            }
+            d.observe(&body.solution(), &case.solution());
         }
     }
-    let mut worst = (0.0f64, "");
-    for (k, o) in OUTPUTS.iter().enumerate() {
-        let rel = if max_abs[k] > 0.0 {
-            max_diff[k] / max_abs[k]
-        } else {
-            0.0
-        };
-        if rel > worst.0 {
-            worst = (rel, o.name);
-        }
-        assert!(rel <= 1e-12, "{}: relative difference {rel:e}", o.name);
+    for (name, rel, _) in d.per_output() {
+        assert!(rel <= 1e-12, "{name}: relative difference {rel:e}");
     }
+    let worst = d.worst();
     eprintln!(
         "mounted (1°, −2°, 90°) against unrotated: largest relative difference {:.2e} ({}), bound 1e-12",
         worst.0, worst.1
@@ -269,8 +257,7 @@ fn increments_leave_the_paper_scenario_unchanged() {
     incr_cfg.imu_input = 1;
     let mut held = Filter::new(&sc.filter_cfg).unwrap();
     let mut incr = Filter::new(&incr_cfg).unwrap();
-    let mut max_diff = vec![0.0f64; OUTPUTS.len()];
-    let mut max_abs = vec![0.0f64; OUTPUTS.len()];
+    let mut d = OutputDifference::new();
     for (n, s) in SensorSim::new(&sc.truth, sc.errors, 50.0, sc.noise_seed)
         .take(75_000)
         .enumerate()
@@ -280,26 +267,13 @@ fn increments_leave_the_paper_scenario_unchanged() {
         incr.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
             .unwrap();
         if n % 10 == 9 {
-            let (a, b) = (held.solution(), incr.solution());
-            for (k, o) in OUTPUTS.iter().enumerate() {
-                let (x, y) = ((o.get)(&a), (o.get)(&b));
-                max_diff[k] = max_diff[k].max((x - y).abs());
-                max_abs[k] = max_abs[k].max(x.abs()).max(y.abs());
-            }
+            d.observe(&held.solution(), &incr.solution());
         }
     }
-    let mut worst = (0.0f64, "");
-    for (k, o) in OUTPUTS.iter().enumerate() {
-        let rel = if max_abs[k] > 0.0 {
-            max_diff[k] / max_abs[k]
-        } else {
-            0.0
-        };
-        if rel > worst.0 {
-            worst = (rel, o.name);
-        }
-        assert!(rel <= 1e-6, "{}: relative difference {rel:e}", o.name);
+    for (name, rel, _) in d.per_output() {
+        assert!(rel <= 1e-6, "{name}: relative difference {rel:e}");
     }
+    let worst = d.worst();
     eprintln!(
         "paper scenario, imu.input = 1 against 0: largest relative difference {:.2e} ({}), bound 1e-6",
         worst.0, worst.1

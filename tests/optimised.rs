@@ -10,13 +10,15 @@ use emlog_ins_core::sim::SensorSim;
 use emlog_ins_core::solution::OUTPUTS;
 use emlog_ins_core::Filter;
 
+mod support;
+use support::OutputDifference;
+
 #[test]
 fn optimised_path_matches_the_reference_on_the_paper_scenario() {
     let sc = draw_scenario(&Config::default(), 8, 1510.0);
     let mut fast = Filter::new(&sc.filter_cfg).unwrap();
     let mut slow = ReferenceFilter::new_reference(&sc.filter_cfg).unwrap();
-    let mut max_diff = vec![0.0f64; OUTPUTS.len()];
-    let mut max_abs = vec![0.0f64; OUTPUTS.len()];
+    let mut d = OutputDifference::new();
     for (n, s) in SensorSim::new(&sc.truth, sc.errors, 50.0, sc.noise_seed)
         .take(75_000)
         .enumerate()
@@ -26,31 +28,16 @@ fn optimised_path_matches_the_reference_on_the_paper_scenario() {
         slow.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
             .unwrap();
         if n % 10 == 9 {
-            let (a, b) = (fast.solution(), slow.solution());
-            for (k, o) in OUTPUTS.iter().enumerate() {
-                let (x, y) = ((o.get)(&a), (o.get)(&b));
-                max_diff[k] = max_diff[k].max((x - y).abs());
-                max_abs[k] = max_abs[k].max(x.abs()).max(y.abs());
-            }
+            d.observe(&fast.solution(), &slow.solution());
         }
     }
-    let mut worst = (0.0f64, "");
-    for (k, o) in OUTPUTS.iter().enumerate() {
-        let rel = if max_abs[k] > 0.0 {
-            max_diff[k] / max_abs[k]
-        } else {
-            0.0
-        };
-        if rel > worst.0 {
-            worst = (rel, o.name);
-        }
+    for (name, rel, diff) in d.per_output() {
         assert!(
             rel <= 1e-12,
-            "{}: largest difference {:e}, relative {rel:e}",
-            o.name,
-            max_diff[k]
+            "{name}: largest difference {diff:e}, relative {rel:e}"
         );
     }
+    let worst = d.worst();
     // Shown with --nocapture (the margin to the bound).
     eprintln!(
         "largest relative difference: {:.2e} ({}), bound 1e-12",
