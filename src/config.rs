@@ -66,9 +66,10 @@ pub enum ParamVariability {
     Tunable,
 }
 
-/// One parameter: name, unit, description, range and accessors into [`Config`].
-#[derive(Clone, Copy)]
-pub struct ParamSpec {
+/// One parameter: name, unit, description, range and accessors into its target — the
+/// filter's [`Config`] (the default, the table [`PARAMETERS`]), or another table's, such as
+/// the simulator's trajectory ([`crate::sim::manoeuvre::TRAJECTORY_PARAMETERS`]).
+pub struct ParamSpec<T: 'static = Config> {
     /// Dotted name (`init.latitude`), shared by the CLI, the FMU and (with `_`) the C ABI.
     pub name: &'static str,
     /// Value type.
@@ -84,13 +85,21 @@ pub struct ParamSpec {
     /// Largest valid value (inclusive).
     pub max: f64,
     /// Reads the field (an Integer exactly, as `f64`).
-    pub get: fn(&Config) -> f64,
+    pub get: fn(&T) -> f64,
     /// Writes the field, unchecked (an Integer parameter takes `value as i32`, saturating;
     /// [`ParamSpec::assign`] refuses a value that is not an integer).
-    pub set: fn(&mut Config, f64),
+    pub set: fn(&mut T, f64),
 }
 
-impl fmt::Debug for ParamSpec {
+// (Not derived: a derive would ask `T: Clone`; the spec holds only plain data and fn pointers.)
+impl<T> Clone for ParamSpec<T> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<T> Copy for ParamSpec<T> {}
+
+impl<T> fmt::Debug for ParamSpec<T> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("ParamSpec")
             .field("name", &self.name)
@@ -98,14 +107,17 @@ impl fmt::Debug for ParamSpec {
     }
 }
 
-impl ParamSpec {
+impl<T: Default> ParamSpec<T> {
+    /// The default value (of `T::default()`).
+    pub fn default_value(&self) -> f64 {
+        (self.get)(&T::default())
+    }
+}
+
+impl<T> ParamSpec<T> {
     /// The SI unit string of this parameter.
     pub fn unit(&self) -> &'static str {
         self.quantity.unit()
-    }
-    /// The default value.
-    pub fn default_value(&self) -> f64 {
-        (self.get)(&Config::default())
     }
 
     /// Whether the parameter may change between steps of a running filter.
@@ -115,7 +127,7 @@ impl ParamSpec {
 
     /// Writes the field, refusing for an Integer parameter a value that is not an integer
     /// representable as `i32` (no range check: [`Config::validate`] does that).
-    pub fn assign(&self, c: &mut Config, value: f64) -> Result<(), ConfigError> {
+    pub fn assign(&self, c: &mut T, value: f64) -> Result<(), ConfigError> {
         if self.ty == ParamType::Integer
             && !(value.fract() == 0.0
                 && value >= f64::from(i32::MIN)

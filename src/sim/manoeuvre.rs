@@ -10,9 +10,8 @@
 //! m/s; straight 180 s; +1 °/s for 80 s; straight 120 s; −1 °/s for 80 s; straight on.
 
 use super::Turn;
-use crate::config::{ConfigError, Quantity};
+use crate::config::{ConfigError, ParamSpec, ParamType, ParamVariability, Quantity};
 use crate::units::{DEG, FOOT};
-use std::fmt;
 
 /// The parameters of the simulated trajectory's manoeuvre (SI).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -45,43 +44,16 @@ impl Default for Manoeuvre {
     }
 }
 
-/// One trajectory parameter: name, unit, description, range and accessors into [`Manoeuvre`].
-#[derive(Clone, Copy)]
-pub struct TrajectoryParamSpec {
-    /// Dotted name (`turn.rate`).
-    pub name: &'static str,
-    /// Physical quantity (SI unit).
-    pub quantity: Quantity,
-    /// One-line description.
-    pub description: &'static str,
-    /// Smallest valid value (inclusive).
-    pub min: f64,
-    /// Largest valid value (inclusive).
-    pub max: f64,
-    /// Reads the field.
-    pub get: fn(&Manoeuvre) -> f64,
-    /// Writes the field.
-    pub set: fn(&mut Manoeuvre, f64),
-}
-
-impl fmt::Debug for TrajectoryParamSpec {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_struct("TrajectoryParamSpec")
-            .field("name", &self.name)
-            .finish()
-    }
-}
-
-impl TrajectoryParamSpec {
-    /// The default value (the paper's trajectory).
-    pub fn default_value(&self) -> f64 {
-        (self.get)(&Manoeuvre::default())
-    }
-}
+/// One trajectory parameter: name, unit, description, range and accessors into
+/// [`Manoeuvre`] (the filter's parameter spec over another target; every trajectory parameter
+/// is a fixed Real).
+pub type TrajectoryParamSpec = ParamSpec<Manoeuvre>;
 
 /// Every trajectory parameter, in a fixed order.
 pub const TRAJECTORY_PARAMETERS: &[TrajectoryParamSpec] = &[
     TrajectoryParamSpec {
+        ty: ParamType::Real,
+        variability: ParamVariability::Fixed,
         name: "trajectory.speed",
         quantity: Quantity::Velocity,
         description: "forward speed of the vehicle through the water",
@@ -91,6 +63,8 @@ pub const TRAJECTORY_PARAMETERS: &[TrajectoryParamSpec] = &[
         set: |m, v| m.speed = v,
     },
     TrajectoryParamSpec {
+        ty: ParamType::Real,
+        variability: ParamVariability::Fixed,
         name: "turn.start",
         quantity: Quantity::Time,
         description: "start of the first turn",
@@ -100,6 +74,8 @@ pub const TRAJECTORY_PARAMETERS: &[TrajectoryParamSpec] = &[
         set: |m, v| m.turn_start = v,
     },
     TrajectoryParamSpec {
+        ty: ParamType::Real,
+        variability: ParamVariability::Fixed,
         name: "turn.rate",
         quantity: Quantity::AngularRate,
         description:
@@ -110,6 +86,8 @@ pub const TRAJECTORY_PARAMETERS: &[TrajectoryParamSpec] = &[
         set: |m, v| m.turn_rate = v,
     },
     TrajectoryParamSpec {
+        ty: ParamType::Real,
+        variability: ParamVariability::Fixed,
         name: "turn.duration",
         quantity: Quantity::Time,
         description: "duration of each turn",
@@ -119,6 +97,8 @@ pub const TRAJECTORY_PARAMETERS: &[TrajectoryParamSpec] = &[
         set: |m, v| m.turn_duration = v,
     },
     TrajectoryParamSpec {
+        ty: ParamType::Real,
+        variability: ParamVariability::Fixed,
         name: "turn.gap",
         quantity: Quantity::Time,
         description: "straight run between the end of a turn and the start of the next",
@@ -128,6 +108,8 @@ pub const TRAJECTORY_PARAMETERS: &[TrajectoryParamSpec] = &[
         set: |m, v| m.turn_gap = v,
     },
     TrajectoryParamSpec {
+        ty: ParamType::Real,
+        variability: ParamVariability::Fixed,
         name: "turn.count",
         quantity: Quantity::Ratio,
         description: "number of turns (a whole number; 0 for a straight run)",
