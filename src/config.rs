@@ -59,7 +59,7 @@ pub enum ParamType {
 pub enum ParamVariability {
     /// Fixed once the filter is built.
     Fixed,
-    /// May change between steps of a running filter ([`crate::Filter::set_tunable`]; the
+    /// May change between steps of a running filter ([`crate::Filter::retune`]; the
     /// FMU's `variability="tunable"`): the new value is used from the next time the filter
     /// reads it (the next covariance propagation for the noise densities, the next update for
     /// the log noise and the gate).

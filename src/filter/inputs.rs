@@ -70,7 +70,7 @@ impl fmt::Display for InputError {
 
 impl std::error::Error for InputError {}
 
-/// The longest step one call of [`Filter::step`] accepts \[s\]: one hour (180,000 sub-steps at
+/// The longest step one call of [`crate::Filter::step`] accepts \[s\]: one hour (180,000 sub-steps at
 /// 50 Hz). A longer `dt` is almost surely a unit or time-base error, and would keep the caller
 /// busy for a long time.
 pub const MAX_CALL_STEP: f64 = 3600.0;
@@ -79,7 +79,7 @@ pub const MAX_CALL_STEP: f64 = 3600.0;
 /// transport rate's tan L and 1/cos L blow up.
 pub const MAX_LATITUDE: f64 = 89.5 * std::f64::consts::PI / 180.0;
 
-/// The input names, in the order of [`Filter::step`]'s arguments.
+/// The input names, in the order of [`crate::Filter::step`]'s arguments.
 pub const INPUT_NAMES: [&str; 7] = [
     "imu.gyro_x",
     "imu.gyro_y",

@@ -85,7 +85,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
     /// `log_speed` [m/s] (forward speed through water), used by a Kalman update that falls in
     /// the step when `log_valid`.
     ///
-    /// A step is a transaction: a `dt` outside (0, [`MAX_CALL_STEP`]], a non-finite or
+    /// A step is a transaction: a `dt` outside (0, [`MAX_CALL_STEP`](super::MAX_CALL_STEP)], a non-finite or
     /// implausible sample ([`check_inputs`]), or a result outside the valid domain
     /// ([`InputError::Diverged`]) is rejected and leaves the filter exactly as it was; so does
     /// a panic inside the step (restored, then resumed), so a caller that catches it keeps
