@@ -232,10 +232,14 @@ def execute(
                 # Interrupted: do not wait for the chunks in flight (their files are not
                 # written; a resume runs them again) — the workers are stopped, and each
                 # one's emlog-ins-tools ends at its next run, when its output pipe is gone.
-                timeout = 5 if interrupted else None
-                client.close(timeout=timeout or 30)
-                if cluster is not None:
-                    cluster.close(timeout=timeout)
+                if interrupted:
+                    client.close(timeout=5)
+                    if cluster is not None:
+                        cluster.close(timeout=5)
+                else:
+                    client.close()
+                    if cluster is not None:
+                        cluster.close()
     finally:
         bar.close()
     return Outcome(
