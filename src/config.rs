@@ -115,6 +115,28 @@ impl<T: Default> ParamSpec<T> {
 }
 
 impl<T> ParamSpec<T> {
+    /// Checks the value of this parameter in `target`: finite and within `[min, max]`.
+    pub fn check(&self, target: &T) -> Result<(), ConfigError> {
+        let v = (self.get)(target);
+        if !v.is_finite() {
+            return Err(ConfigError::NotFinite { name: self.name });
+        }
+        if v < self.min || v > self.max {
+            return Err(self.out_of_range(v));
+        }
+        Ok(())
+    }
+
+    /// The error of a value `v` outside this parameter's valid values.
+    pub fn out_of_range(&self, v: f64) -> ConfigError {
+        ConfigError::OutOfRange {
+            name: self.name,
+            value: v,
+            min: self.min,
+            max: self.max,
+        }
+    }
+
     /// The SI unit string of this parameter.
     pub fn unit(&self) -> &'static str {
         self.quantity.unit()
@@ -394,21 +416,7 @@ pub fn find_parameter(name: &str) -> Option<&'static ParamSpec> {
 impl Config {
     /// Checks every parameter against its range; the first failure names the field.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        for p in PARAMETERS {
-            let v = (p.get)(self);
-            if !v.is_finite() {
-                return Err(ConfigError::NotFinite { name: p.name });
-            }
-            if v < p.min || v > p.max {
-                return Err(ConfigError::OutOfRange {
-                    name: p.name,
-                    value: v,
-                    min: p.min,
-                    max: p.max,
-                });
-            }
-        }
-        Ok(())
+        PARAMETERS.iter().try_for_each(|p| p.check(self))
     }
 
     /// Sets a parameter by name (no range check: [`Config::validate`] does that; an Integer

@@ -142,17 +142,10 @@ impl Manoeuvre {
     /// Checks every parameter against its range, and `turn.count` for a whole number.
     pub fn validate(&self) -> Result<(), ConfigError> {
         for p in TRAJECTORY_PARAMETERS {
+            p.check(self)?;
             let v = (p.get)(self);
-            if !v.is_finite() {
-                return Err(ConfigError::NotFinite { name: p.name });
-            }
-            if v < p.min || v > p.max || (p.name == "turn.count" && v.fract() != 0.0) {
-                return Err(ConfigError::OutOfRange {
-                    name: p.name,
-                    value: v,
-                    min: p.min,
-                    max: p.max,
-                });
+            if p.name == "turn.count" && v.fract() != 0.0 {
+                return Err(p.out_of_range(v));
             }
         }
         Ok(())
