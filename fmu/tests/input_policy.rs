@@ -13,25 +13,6 @@ use emlog_ins_fmu::fmi2::fmi2Status::{fmi2OK, fmi2Warning};
 
 const WARNING: i32 = 1;
 
-/// Sets the inputs of `s` (the IMU, log.speed and log.valid), whatever their values.
-fn set(f: &Fmu, s: &Sample) {
-    let vrs: Vec<_> = emlog_ins_model_description::INPUT_NAMES
-        .iter()
-        .map(|n| vr(n))
-        .collect();
-    let v = [
-        s.gyro[0],
-        s.gyro[1],
-        s.gyro[2],
-        s.accel[0],
-        s.accel[1],
-        s.accel[2],
-        s.log_speed,
-    ];
-    assert_eq!(f.set_real(&vrs, &v), fmi2OK, "{:?}", f.log.all());
-    assert_eq!(f.set_bool(&[vr("log.valid")], &[s.log_valid]), fmi2OK);
-}
-
 fn warnings(f: &Fmu) -> Vec<String> {
     let w = f.log.take();
     w.into_iter()
@@ -80,7 +61,7 @@ fn bad_imu_samples_are_substituted_by_the_last_accepted_and_counted() {
     // Before any sample was accepted: the start value (IMU_START) stands in.
     let mut first = samples[0];
     first.gyro[1] = f64::NAN;
-    set(&f, &first);
+    f.set_sample(&first);
     assert_eq!(f.do_step(f.time(), first.dt), fmi2Warning);
     let w = warnings(&f);
     assert!(w.len() == 1 && w[0].contains("imu.gyro_y = NaN"), "{w:?}");
@@ -106,7 +87,7 @@ fn bad_imu_samples_are_substituted_by_the_last_accepted_and_counted() {
             }
             _ => {}
         }
-        set(&f, &s);
+        f.set_sample(&s);
         let expect = if s == used { fmi2OK } else { fmi2Warning };
         assert_eq!(f.do_step(f.time(), s.dt), expect, "sample {k}");
         twins(&mut policy, &mut core, &s, &used);
@@ -146,7 +127,7 @@ fn an_implausible_log_reading_is_treated_as_invalid_and_nan_without_log_is_no_re
             used = s;
             used.log_speed = 0.0;
         }
-        set(&f, &s);
+        f.set_sample(&s);
         let expect = if (50..=60).contains(&k) {
             fmi2Warning
         } else {
