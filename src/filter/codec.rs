@@ -383,3 +383,87 @@ impl Filter {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::state::N;
+
+    /// FNV-1a, 64 bits: a fingerprint of a byte string.
+    fn fnv1a(bytes: &[u8]) -> u64 {
+        bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+        })
+    }
+
+    /// A filter whose every saved field holds a distinct, plausible value (no stepping: the
+    /// bytes depend on the codec only).
+    fn known_filter() -> Filter {
+        let cfg = Config {
+            quaternion_block: QuaternionBlock::AsPrinted,
+            ..Config::default()
+        };
+        let mut f = Filter::new(&cfg).unwrap();
+        let dt = f.grid_dt;
+        f.nav.lat = 0.61;
+        f.nav.lon = -2.07;
+        f.nav.h = 3.5;
+        f.nav.v_n = nalgebra::Vector3::new(4.25, -1.5, 0.125);
+        f.nav.q_bn = nalgebra::Vector4::new(0.9, 0.1, -0.2, 0.3).normalize();
+        f.est.accel_bias = nalgebra::Vector2::new(1e-3, -2e-3);
+        f.est.gyro_bias = nalgebra::Vector3::new(1e-6, -2e-6, 3e-6);
+        f.est.log_scale_factor = 0.02;
+        f.est.log_bias = -0.03;
+        f.est.current = nalgebra::Vector2::new(0.4, -0.6);
+        for i in 0..N {
+            for j in 0..N {
+                f.p[(i, j)] = 1e-3 * ((i + 1) * (j + 1)) as f64 + if i == j { 0.5 } else { 0.0 };
+            }
+        }
+        f.grid_index = 7;
+        f.acc_dt = 0.25 * dt;
+        f.prop_dt = 0.125 * dt;
+        f.acc_f = nalgebra::Vector3::new(0.01, 0.02, -0.98);
+        f.acc_w = nalgebra::Vector3::new(1e-4, -2e-4, 3e-4);
+        f.log_smoothed = 2.5;
+        f.log_sum = 1.25;
+        f.log_time = 0.5 * dt;
+        f.kf.updates = 11;
+        f.kf.rejected = 3;
+        f.kf.consecutive_rejections = 2;
+        f.kf.repairs = 1;
+        f.kf.status = KF_STATUS_VALUES[6];
+        f.kf.innovation_north = 0.1;
+        f.kf.innovation_east = -0.2;
+        f.kf.nis = 1.5;
+        f.kf.fix_updates = 4;
+        f.kf.fix_rejected = 5;
+        f.kf.bad_inputs = 6;
+        f.prev_w = nalgebra::Vector3::new(2e-3, -1e-3, 5e-4);
+        f.prev_f = nalgebra::Vector3::new(0.3, -0.1, -9.7);
+        f.prev_dt = 0.0; // imu.input = 0
+        f.last_imu = [0.01, -0.02, 0.03, 0.1, -0.2, -9.7];
+        let t = f.time();
+        f.aiding.last_aided = 0.9 * t;
+        f.aiding.streak_start = 0.5 * t;
+        f.aiding.gap_before_streak = 0.25 * t;
+        f.aiding.drift_run = true;
+        f.aiding.log_inconsistent = false;
+        f.aiding.first_rejected_innovation = 0.75;
+        f
+    }
+
+    /// The format-8 bytes of [`known_filter`], recorded from the codec before it was
+    /// restructured around its field table: the byte format must not move.
+    #[test]
+    fn format_8_bytes_are_unchanged() {
+        let f = known_filter();
+        let bytes = f.to_bytes();
+        assert_eq!(
+            (bytes.len(), fnv1a(&bytes)),
+            (3176, 10_694_945_830_617_177_550),
+            "the format-8 byte string changed"
+        );
+        assert_eq!(Filter::from_bytes(&bytes).unwrap(), f);
+    }
+}
