@@ -1,11 +1,43 @@
 //! State serialisation: the whole filter (configuration and state) as a versioned,
 //! self-describing, checked byte string.
+//!
+//! # Format
+//!
+//! The magic `EMLI`, the format version ([`FORMAT_VERSION`], a little-endian `u32`), then
+//! little-endian 8-byte words: the saved fields, in the order of the one field table of this
+//! module (the `saved_fields!` invocation). Each row of the table names one field once — its
+//! label, its encoding and its accessor:
+//!
+//! ```text
+//! "velocity": Vector3<f64> = |s| s.nav.v_n;
+//! ```
+//!
+//! and the byte length, [`Filter::to_bytes`] and [`Filter::from_bytes`] all follow from the
+//! table. The encoding (a private `Codec` type: `f64`, `u64`, a fixed-size `f64` array or
+//! matrix, a `Flag`, the Kalman status, the error-model variant, the configuration's
+//! parameters) gives the number of words and how they are written and read back; a word that
+//! is not a value of its encoding (a flag other than 0 or 1, an unknown status) is refused with
+//! [`DecodeError::Invalid`] naming the row's label. The `config` rows are read into a
+//! [`Config`], from which the filter is built; the `state` rows are then read into it, and the
+//! physical bounds of the whole state are checked (each failure names its group of fields,
+//! the same names as the labels).
+//!
+//! # Adding a field
+//!
+//! Append a row at the end of the `state` table (an existing encoding, or a new `Codec`
+//! impl — a record such as a per-aiding-source status is simplest as one row per member:
+//! `"fix source": u64 = |s| s.fix_status.updates;` …), bump [`FORMAT_VERSION`] and say why in
+//! its history, add the field's physical bounds to `check_consistent`, and re-record the
+//! golden bytes of the `format_…_bytes_are_unchanged` test (and the word map of
+//! `tests/filter.rs`'s NaN test, if the new words are integers).
 
 use super::inputs::MAX_LATITUDE;
 use super::update::KF_STATUS_VALUES;
 use super::Filter;
 use crate::config::{Config, QuaternionBlock, PARAMETERS};
+use crate::error_model::MatN;
 use crate::state::N;
+use nalgebra::{SMatrix, Vector2, Vector3};
 use std::fmt;
 
 // ---------------------------------------------------------------------------------------
@@ -82,109 +114,301 @@ impl Reader<'_> {
     }
 }
 
-/// Number of 8-byte words after the 8-byte header.
-const WORDS: usize = 1
-    + PARAMETERS.len()
-    + 3
-    + 3
-    + 4
-    + 2
-    + 3
-    + 2
-    + 2
-    + N * N
-    + 1
-    + 2
-    + 3
-    + 3
-    + 3
-    + 5
-    + 3
-    + 2
-    + 7
-    + 5
-    + 1
-    + 6
-    + 1;
+// ---------------------------------------------------------------------------------------
+// Encodings.
+
+/// The words are not a value of the encoding (the caller names the field).
+struct NotAValue;
+
+/// How one saved field is encoded: its size in words, how it is written and read back.
+trait Codec {
+    /// The field's Rust type.
+    type Value;
+    /// Its size in 8-byte words.
+    const WORDS: usize;
+    /// Writes exactly [`Codec::WORDS`] words.
+    fn put(v: &Self::Value, w: &mut Writer);
+    /// Reads exactly [`Codec::WORDS`] words into `v`.
+    fn take(v: &mut Self::Value, r: &mut Reader) -> Result<(), NotAValue>;
+}
+
+/// A floating-point word, bit for bit (NaN included).
+impl Codec for f64 {
+    type Value = f64;
+    const WORDS: usize = 1;
+    fn put(v: &f64, w: &mut Writer) {
+        w.f(*v);
+    }
+    fn take(v: &mut f64, r: &mut Reader) -> Result<(), NotAValue> {
+        *v = r.f();
+        Ok(())
+    }
+}
+
+/// A counter.
+impl Codec for u64 {
+    type Value = u64;
+    const WORDS: usize = 1;
+    fn put(v: &u64, w: &mut Writer) {
+        w.u(*v);
+    }
+    fn take(v: &mut u64, r: &mut Reader) -> Result<(), NotAValue> {
+        *v = r.u();
+        Ok(())
+    }
+}
+
+/// A fixed-size array of floating-point words, in index order.
+impl<const K: usize> Codec for [f64; K] {
+    type Value = [f64; K];
+    const WORDS: usize = K;
+    fn put(v: &[f64; K], w: &mut Writer) {
+        for &x in v {
+            w.f(x);
+        }
+    }
+    fn take(v: &mut [f64; K], r: &mut Reader) -> Result<(), NotAValue> {
+        for x in v {
+            *x = r.f();
+        }
+        Ok(())
+    }
+}
+
+/// A fixed-size vector or matrix of floating-point words, in nalgebra's (column-major)
+/// storage order.
+impl<const R: usize, const C: usize> Codec for SMatrix<f64, R, C> {
+    type Value = SMatrix<f64, R, C>;
+    const WORDS: usize = R * C;
+    fn put(v: &Self::Value, w: &mut Writer) {
+        for &x in v.iter() {
+            w.f(x);
+        }
+    }
+    fn take(v: &mut Self::Value, r: &mut Reader) -> Result<(), NotAValue> {
+        for x in v.iter_mut() {
+            *x = r.f();
+        }
+        Ok(())
+    }
+}
+
+/// A boolean: the word 0 or 1.
+struct Flag;
+impl Codec for Flag {
+    type Value = bool;
+    const WORDS: usize = 1;
+    fn put(v: &bool, w: &mut Writer) {
+        w.u(u64::from(*v));
+    }
+    fn take(v: &mut bool, r: &mut Reader) -> Result<(), NotAValue> {
+        *v = match r.u() {
+            0 => false,
+            1 => true,
+            _ => return Err(NotAValue),
+        };
+        Ok(())
+    }
+}
+
+/// The Kalman status (`kf.status`): one of [`KF_STATUS_VALUES`], as `status as u64`.
+struct KfStatus;
+impl Codec for KfStatus {
+    type Value = i32;
+    const WORDS: usize = 1;
+    fn put(v: &i32, w: &mut Writer) {
+        w.u(*v as u64);
+    }
+    fn take(v: &mut i32, r: &mut Reader) -> Result<(), NotAValue> {
+        let word = r.u();
+        *v = *KF_STATUS_VALUES
+            .iter()
+            .find(|&&s| s as u64 == word)
+            .ok_or(NotAValue)?;
+        Ok(())
+    }
+}
+
+/// The error-model variant: 0 derived, 1 as printed.
+impl Codec for QuaternionBlock {
+    type Value = QuaternionBlock;
+    const WORDS: usize = 1;
+    fn put(v: &QuaternionBlock, w: &mut Writer) {
+        w.u(match v {
+            QuaternionBlock::Derived => 0,
+            QuaternionBlock::AsPrinted => 1,
+        });
+    }
+    fn take(v: &mut QuaternionBlock, r: &mut Reader) -> Result<(), NotAValue> {
+        *v = match r.u() {
+            0 => QuaternionBlock::Derived,
+            1 => QuaternionBlock::AsPrinted,
+            _ => return Err(NotAValue),
+        };
+        Ok(())
+    }
+}
+
+/// The configuration's numeric parameters, one word each in the order of [`PARAMETERS`], each
+/// checked by [`crate::config::ParamSpec::assign`].
+struct Parameters;
+impl Codec for Parameters {
+    type Value = Config;
+    const WORDS: usize = PARAMETERS.len();
+    fn put(v: &Config, w: &mut Writer) {
+        for p in PARAMETERS {
+            w.f((p.get)(v));
+        }
+    }
+    fn take(v: &mut Config, r: &mut Reader) -> Result<(), NotAValue> {
+        for p in PARAMETERS {
+            p.assign(v, r.f()).map_err(|_| NotAValue)?;
+        }
+        Ok(())
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// The field table.
+
+/// One row of the field table, as data (for the size and the tests).
+#[derive(Clone, Copy, Debug)]
+#[cfg_attr(not(test), allow(dead_code))] // the label and the accessor: read by the tests
+struct FieldInfo {
+    /// What the field is part of: the name a decoding error gives.
+    label: &'static str,
+    /// The accessor, as written in the table (`s.nav.v_n`).
+    access: &'static str,
+    /// Size in words.
+    words: usize,
+}
+
+/// Reads the field table: `config` rows (accessors on a [`Config`]) then `state` rows
+/// (accessors on the [`Filter`]), each `label: Codec = |binding| place;`. Writes
+/// [`FIELDS`], `put_config`/`take_config` and `Filter::put_state`/`Filter::take_state`.
+macro_rules! saved_fields {
+    (
+        config { $($cl:literal: $ct:ty = |$c:ident| $ce:expr;)+ }
+        state { $($sl:literal: $st:ty = |$s:ident| $se:expr;)+ }
+    ) => {
+        /// Every saved field, in byte order.
+        const FIELDS: &[FieldInfo] = &[
+            $(FieldInfo { label: $cl, access: stringify!($ce), words: <$ct as Codec>::WORDS },)+
+            $(FieldInfo { label: $sl, access: stringify!($se), words: <$st as Codec>::WORDS },)+
+        ];
+
+        fn put_config(cfg: &Config, w: &mut Writer) {
+            $({
+                let $c = cfg;
+                <$ct as Codec>::put(&$ce, w);
+            })+
+        }
+
+        fn take_config(cfg: &mut Config, r: &mut Reader) -> Result<(), DecodeError> {
+            $({
+                let $c = &mut *cfg;
+                <$ct as Codec>::take(&mut $ce, r).map_err(|_| DecodeError::Invalid($cl))?;
+            })+
+            Ok(())
+        }
+
+        impl<const REFERENCE: bool> Filter<REFERENCE> {
+            fn put_state(&self, w: &mut Writer) {
+                $({
+                    let $s = self;
+                    <$st as Codec>::put(&$se, w);
+                })+
+            }
+        }
+
+        impl Filter {
+            fn take_state(&mut self, r: &mut Reader) -> Result<(), DecodeError> {
+                $({
+                    let $s = &mut *self;
+                    <$st as Codec>::take(&mut $se, r).map_err(|_| DecodeError::Invalid($sl))?;
+                })+
+                Ok(())
+            }
+        }
+    };
+}
+
+saved_fields! {
+    config {
+        "error-model variant": QuaternionBlock = |c| c.quaternion_block;
+        "configuration": Parameters = |c| *c;
+    }
+    state {
+        "position": f64 = |s| s.nav.lat;
+        "position": f64 = |s| s.nav.lon;
+        "position": f64 = |s| s.nav.h;
+        "velocity": Vector3<f64> = |s| s.nav.v_n;
+        "attitude quaternion": crate::attitude::Quat = |s| s.nav.q_bn;
+        "estimates": Vector2<f64> = |s| s.est.accel_bias;
+        "estimates": Vector3<f64> = |s| s.est.gyro_bias;
+        "estimates": f64 = |s| s.est.log_scale_factor;
+        "estimates": f64 = |s| s.est.log_bias;
+        "estimates": Vector2<f64> = |s| s.est.current;
+        "covariance": MatN = |s| s.p;
+        "schedule": u64 = |s| s.grid_index;
+        "schedule": f64 = |s| s.acc_dt;
+        "schedule": f64 = |s| s.prop_dt;
+        "schedule": Vector3<f64> = |s| s.acc_f;
+        "schedule": Vector3<f64> = |s| s.acc_w;
+        "schedule": f64 = |s| s.log_smoothed;
+        "schedule": f64 = |s| s.log_sum;
+        "schedule": f64 = |s| s.log_time;
+        "Kalman counters": u64 = |s| s.kf.updates;
+        "Kalman counters": u64 = |s| s.kf.rejected;
+        "Kalman counters": u64 = |s| s.kf.consecutive_rejections;
+        "Kalman counters": u64 = |s| s.kf.repairs;
+        "Kalman status": KfStatus = |s| s.kf.status;
+        "Kalman counters": f64 = |s| s.kf.innovation_north;
+        "Kalman counters": f64 = |s| s.kf.innovation_east;
+        "Kalman counters": f64 = |s| s.kf.nis;
+        "Kalman counters": u64 = |s| s.kf.fix_updates;
+        "Kalman counters": u64 = |s| s.kf.fix_rejected;
+        "previous IMU step": Vector3<f64> = |s| s.prev_w;
+        "previous IMU step": Vector3<f64> = |s| s.prev_f;
+        "previous IMU step": f64 = |s| s.prev_dt;
+        "aiding history": f64 = |s| s.aiding.last_aided;
+        "aiding history": f64 = |s| s.aiding.streak_start;
+        "aiding history": f64 = |s| s.aiding.gap_before_streak;
+        "aiding history": Flag = |s| s.aiding.drift_run;
+        "aiding history": Flag = |s| s.aiding.log_inconsistent;
+        "Kalman counters": u64 = |s| s.kf.bad_inputs;
+        "last accepted IMU sample": [f64; 6] = |s| s.last_imu;
+        "aiding history": f64 = |s| s.aiding.first_rejected_innovation;
+    }
+}
+
+/// The header: the magic and the format version.
+const HEADER: usize = 8;
+
+/// Number of 8-byte words after the header: the sum over [`FIELDS`].
+const WORDS: usize = {
+    let mut words = 0;
+    let mut k = 0;
+    while k < FIELDS.len() {
+        words += FIELDS[k].words;
+        k += 1;
+    }
+    words
+};
+
+/// The byte length of a filter state.
+const LENGTH: usize = HEADER + 8 * WORDS;
 
 impl<const REFERENCE: bool> Filter<REFERENCE> {
     /// Serialises the whole filter (configuration and state) into a self-describing byte
     /// string: magic `EMLI`, a format version, then little-endian words.
     pub fn to_bytes(&self) -> Vec<u8> {
-        let mut w = Writer(Vec::with_capacity(8 + 8 * WORDS));
+        let mut w = Writer(Vec::with_capacity(LENGTH));
         w.0.extend_from_slice(MAGIC);
         w.0.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-        w.u(match self.cfg.quaternion_block {
-            QuaternionBlock::Derived => 0,
-            QuaternionBlock::AsPrinted => 1,
-        });
-        for p in PARAMETERS {
-            w.f((p.get)(&self.cfg));
-        }
-        w.f(self.nav.lat);
-        w.f(self.nav.lon);
-        w.f(self.nav.h);
-        for k in 0..3 {
-            w.f(self.nav.v_n[k]);
-        }
-        for k in 0..4 {
-            w.f(self.nav.q_bn[k]);
-        }
-        for k in 0..2 {
-            w.f(self.est.accel_bias[k]);
-        }
-        for k in 0..3 {
-            w.f(self.est.gyro_bias[k]);
-        }
-        w.f(self.est.log_scale_factor);
-        w.f(self.est.log_bias);
-        for k in 0..2 {
-            w.f(self.est.current[k]);
-        }
-        for v in self.p.iter() {
-            w.f(*v);
-        }
-        w.u(self.grid_index);
-        w.f(self.acc_dt);
-        w.f(self.prop_dt);
-        for k in 0..3 {
-            w.f(self.acc_f[k]);
-        }
-        for k in 0..3 {
-            w.f(self.acc_w[k]);
-        }
-        w.f(self.log_smoothed);
-        w.f(self.log_sum);
-        w.f(self.log_time);
-        w.u(self.kf.updates);
-        w.u(self.kf.rejected);
-        w.u(self.kf.consecutive_rejections);
-        w.u(self.kf.repairs);
-        w.u(self.kf.status as u64);
-        w.f(self.kf.innovation_north);
-        w.f(self.kf.innovation_east);
-        w.f(self.kf.nis);
-        w.u(self.kf.fix_updates);
-        w.u(self.kf.fix_rejected);
-        for k in 0..3 {
-            w.f(self.prev_w[k]);
-        }
-        for k in 0..3 {
-            w.f(self.prev_f[k]);
-        }
-        w.f(self.prev_dt);
-        let a = &self.aiding;
-        w.f(a.last_aided);
-        w.f(a.streak_start);
-        w.f(a.gap_before_streak);
-        w.u(a.drift_run as u64);
-        w.u(a.log_inconsistent as u64);
-        w.u(self.kf.bad_inputs);
-        for &x in &self.last_imu {
-            w.f(x);
-        }
-        w.f(a.first_rejected_innovation);
-        debug_assert_eq!(w.0.len(), 8 + 8 * WORDS);
+        put_config(&self.cfg, &mut w);
+        self.put_state(&mut w);
+        debug_assert_eq!(w.0.len(), LENGTH);
         w.0
     }
 }
@@ -193,106 +417,25 @@ impl Filter {
     /// Rebuilds a filter from [`Filter::to_bytes`]; a truncated, corrupted or foreign byte
     /// string is rejected.
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, DecodeError> {
-        let expected = 8 + 8 * WORDS;
-        if bytes.len() < 8 || &bytes[..4] != MAGIC {
+        if bytes.len() < HEADER || &bytes[..4] != MAGIC {
             return Err(DecodeError::Magic);
         }
-        let version = u32::from_le_bytes(bytes[4..8].try_into().expect("4 bytes"));
+        let version = u32::from_le_bytes(bytes[4..HEADER].try_into().expect("4 bytes"));
         if version != FORMAT_VERSION {
             return Err(DecodeError::Version(version));
         }
-        if bytes.len() != expected {
+        if bytes.len() != LENGTH {
             return Err(DecodeError::Length {
-                expected,
+                expected: LENGTH,
                 got: bytes.len(),
             });
         }
-        let mut r = Reader(&bytes[8..]);
-        let block = match r.u() {
-            0 => QuaternionBlock::Derived,
-            1 => QuaternionBlock::AsPrinted,
-            _ => return Err(DecodeError::Invalid("error-model variant")),
-        };
-        let mut cfg = Config {
-            quaternion_block: block,
-            ..Config::default()
-        };
-        for p in PARAMETERS {
-            p.assign(&mut cfg, r.f())
-                .map_err(|_| DecodeError::Invalid("configuration"))?;
-        }
+        let mut r = Reader(&bytes[HEADER..]);
+        let mut cfg = Config::default();
+        take_config(&mut cfg, &mut r)?;
         let mut filter = Filter::new(&cfg).map_err(|_| DecodeError::Invalid("configuration"))?;
-        filter.nav.lat = r.f();
-        filter.nav.lon = r.f();
-        filter.nav.h = r.f();
-        for k in 0..3 {
-            filter.nav.v_n[k] = r.f();
-        }
-        for k in 0..4 {
-            filter.nav.q_bn[k] = r.f();
-        }
-        for k in 0..2 {
-            filter.est.accel_bias[k] = r.f();
-        }
-        for k in 0..3 {
-            filter.est.gyro_bias[k] = r.f();
-        }
-        filter.est.log_scale_factor = r.f();
-        filter.est.log_bias = r.f();
-        for k in 0..2 {
-            filter.est.current[k] = r.f();
-        }
-        for v in filter.p.iter_mut() {
-            *v = r.f();
-        }
-        filter.grid_index = r.u();
-        filter.acc_dt = r.f();
-        filter.prop_dt = r.f();
-        for k in 0..3 {
-            filter.acc_f[k] = r.f();
-        }
-        for k in 0..3 {
-            filter.acc_w[k] = r.f();
-        }
-        filter.log_smoothed = r.f();
-        filter.log_sum = r.f();
-        filter.log_time = r.f();
-        filter.kf.updates = r.u();
-        filter.kf.rejected = r.u();
-        filter.kf.consecutive_rejections = r.u();
-        filter.kf.repairs = r.u();
-        let status = r.u();
-        filter.kf.status = match KF_STATUS_VALUES.iter().find(|&&v| v as u64 == status) {
-            Some(&v) => v,
-            None => return Err(DecodeError::Invalid("Kalman status")),
-        };
-        filter.kf.innovation_north = r.f();
-        filter.kf.innovation_east = r.f();
-        filter.kf.nis = r.f();
-        filter.kf.fix_updates = r.u();
-        filter.kf.fix_rejected = r.u();
-        for k in 0..3 {
-            filter.prev_w[k] = r.f();
-        }
-        for k in 0..3 {
-            filter.prev_f[k] = r.f();
-        }
-        filter.prev_dt = r.f();
-        let flag = |v: u64| match v {
-            0 => Ok(false),
-            1 => Ok(true),
-            _ => Err(DecodeError::Invalid("aiding history")),
-        };
-        filter.aiding.last_aided = r.f();
-        filter.aiding.streak_start = r.f();
-        filter.aiding.gap_before_streak = r.f();
-        filter.aiding.drift_run = flag(r.u())?;
-        filter.aiding.log_inconsistent = flag(r.u())?;
-        filter.kf.bad_inputs = r.u();
-        for x in &mut filter.last_imu {
-            *x = r.f();
-        }
-        filter.aiding.first_rejected_innovation = r.f();
+        filter.take_state(&mut r)?;
+        debug_assert!(r.0.is_empty());
         // The last accepted sample is a plausible one (or the start values).
         let c = &filter.cfg;
         if !filter.last_imu.iter().enumerate().all(|(k, x)| {
@@ -465,5 +608,104 @@ mod tests {
             "the format-8 byte string changed"
         );
         assert_eq!(Filter::from_bytes(&bytes).unwrap(), f);
+    }
+
+    /// The word index (after the header) of the field with the accessor `access`.
+    fn word_of(access: &str) -> usize {
+        let k = FIELDS
+            .iter()
+            .position(|f| f.access == access)
+            .unwrap_or_else(|| panic!("no field {access}"));
+        FIELDS[..k].iter().map(|f| f.words).sum()
+    }
+
+    fn words_written<C: Codec>(v: &C::Value) -> usize {
+        let mut w = Writer(Vec::new());
+        C::put(v, &mut w);
+        w.0.len() / 8
+    }
+
+    #[test]
+    fn every_encoding_writes_its_size() {
+        let f = known_filter();
+        assert_eq!(words_written::<f64>(&1.0), 1);
+        assert_eq!(words_written::<u64>(&1), 1);
+        assert_eq!(words_written::<Flag>(&true), 1);
+        assert_eq!(words_written::<KfStatus>(&f.kf.status), 1);
+        assert_eq!(words_written::<QuaternionBlock>(&f.cfg.quaternion_block), 1);
+        assert_eq!(words_written::<Parameters>(&f.cfg), Parameters::WORDS);
+        assert_eq!(words_written::<[f64; 6]>(&f.last_imu), 6);
+        assert_eq!(words_written::<Vector2<f64>>(&f.est.current), 2);
+        assert_eq!(words_written::<Vector3<f64>>(&f.nav.v_n), 3);
+        assert_eq!(words_written::<crate::attitude::Quat>(&f.nav.q_bn), 4);
+        assert_eq!(words_written::<MatN>(&f.p), N * N);
+    }
+
+    #[test]
+    fn the_length_is_the_sum_of_the_listed_fields() {
+        let listed: usize = FIELDS.iter().map(|f| f.words).sum();
+        assert_eq!(listed, WORDS);
+        // The count of format 8 spelled out: the variant and the parameters, 19 words of
+        // navigation state and estimates, P, then 42 words of schedule, counters, previous
+        // IMU step, aiding history and last accepted sample.
+        assert_eq!(WORDS, 1 + PARAMETERS.len() + 19 + N * N + 42);
+        for f in [known_filter(), Filter::new(&Config::default()).unwrap()] {
+            assert_eq!(f.to_bytes().len(), HEADER + 8 * listed);
+        }
+        // Each field is listed once.
+        for (k, f) in FIELDS.iter().enumerate() {
+            assert!(!f.label.is_empty());
+            assert!(
+                FIELDS[..k].iter().all(|g| g.access != f.access),
+                "{}",
+                f.access
+            );
+        }
+    }
+
+    #[test]
+    fn states_round_trip() {
+        let known = known_filter();
+        assert_eq!(Filter::from_bytes(&known.to_bytes()).unwrap(), known);
+        // (A new filter's smoothed log is NaN, so it is compared by its bytes.)
+        for f in [known, Filter::new(&Config::default()).unwrap()] {
+            let bytes = f.to_bytes();
+            assert_eq!(Filter::from_bytes(&bytes).unwrap().to_bytes(), bytes);
+        }
+    }
+
+    #[test]
+    fn an_impossible_word_is_refused_with_the_label_of_its_field() {
+        let bytes = known_filter().to_bytes();
+        let set = |access: &str, word: u64| {
+            let mut v = bytes.clone();
+            let at = HEADER + 8 * word_of(access);
+            v[at..at + 8].copy_from_slice(&word.to_le_bytes());
+            Filter::from_bytes(&v)
+        };
+        let invalid = |what| Err(DecodeError::Invalid(what));
+        assert_eq!(set("c.quaternion_block", 2), invalid("error-model variant"));
+        assert_eq!(set("*c", f64::NAN.to_bits()), invalid("configuration"));
+        assert_eq!(set("s.kf.status", 99), invalid("Kalman status"));
+        assert_eq!(set("s.aiding.drift_run", 2), invalid("aiding history"));
+        assert_eq!(
+            set("s.aiding.log_inconsistent", 2),
+            invalid("aiding history")
+        );
+        // The physical bounds, checked after decoding.
+        assert_eq!(set("s.nav.lat", 4f64.to_bits()), invalid("position"));
+        assert_eq!(set("s.nav.v_n", 1e4f64.to_bits()), invalid("velocity"));
+        assert_eq!(
+            set("s.p", (-1f64).to_bits()),
+            invalid("covariance diagonal")
+        );
+        assert_eq!(
+            set("s.last_imu", 1e3f64.to_bits()),
+            invalid("last accepted IMU sample")
+        );
+        assert_eq!(
+            set("s.aiding.first_rejected_innovation", (-1f64).to_bits()),
+            invalid("aiding history")
+        );
     }
 }
