@@ -43,7 +43,10 @@ use crate::attitude::{
 };
 use crate::config::QuaternionBlock;
 use crate::earth;
-use crate::state::{BAX, BGX, CE, CN, N, PE, PN, Q0, VE, VN};
+use crate::state::{
+    BAX, BGX, CE, CN, N, N_ACCEL_BIAS, N_ATTITUDE, N_DRIVING, N_DYNAMIC, N_GYRO_BIAS, N_VELOCITY,
+    PE, PN, Q0, VE, VN,
+};
 use nalgebra::{Matrix4, SMatrix, Vector3};
 
 /// An N×N matrix of the error state (N = 17).
@@ -79,7 +82,7 @@ pub fn system_matrix(nom: &Nominal, block: QuaternionBlock) -> MatN {
     let w = 2.0 * omega_ie_n + omega_en_n;
 
     // δV rows.
-    for j in 0..2 {
+    for j in 0..N_VELOCITY {
         let dw = d_rho.column(j).into_owned();
         let e_j = Vector3::ith(j, 1.0);
         let da = -dw.cross(&nom.v_n) - w.cross(&e_j);
@@ -87,11 +90,11 @@ pub fn system_matrix(nom: &Nominal, block: QuaternionBlock) -> MatN {
         f[(VE, VN + j)] = da[1];
     }
     let a_vq = dcm_times_vector_jacobian(&nom.q_bn, &nom.f_b);
-    for i in 0..2 {
-        for k in 0..4 {
+    for i in 0..N_VELOCITY {
+        for k in 0..N_ATTITUDE {
             f[(VN + i, Q0 + k)] = a_vq[(i, k)];
         }
-        for k in 0..2 {
+        for k in 0..N_ACCEL_BIAS {
             f[(VN + i, BAX + k)] = c[(i, k)];
         }
     }
@@ -105,14 +108,14 @@ pub fn system_matrix(nom: &Nominal, block: QuaternionBlock) -> MatN {
     };
     let a_qv = -0.5 * pure_times_quat_matrix(&nom.q_bn) * d_rho;
     let a_qg = 0.5 * quat_times_pure_matrix(&nom.q_bn);
-    for i in 0..4 {
-        for k in 0..4 {
+    for i in 0..N_ATTITUDE {
+        for k in 0..N_ATTITUDE {
             f[(Q0 + i, Q0 + k)] = a_qq[(i, k)];
         }
-        for k in 0..2 {
+        for k in 0..N_VELOCITY {
             f[(Q0 + i, VN + k)] = a_qv[(i, k)];
         }
-        for k in 0..3 {
+        for k in 0..N_GYRO_BIAS {
             f[(Q0 + i, BGX + k)] = a_qg[(i, k)];
         }
     }
@@ -133,7 +136,7 @@ pub fn system_matrix(nom: &Nominal, block: QuaternionBlock) -> MatN {
     f[(VN, PN)] = dv[0];
     f[(VE, PN)] = dv[1];
     let dq = -0.5 * pure_times_quat_matrix(&nom.q_bn) * ((dwie + dwen) / rm);
-    for i in 0..4 {
+    for i in 0..N_ATTITUDE {
         f[(Q0 + i, PN)] = dq[i];
     }
 
@@ -178,12 +181,14 @@ pub fn process_noise_density(
 ) -> MatN {
     let mut q = MatN::zeros();
     let c = dcm(&nom.q_bn);
-    let c2 = c.fixed_rows::<2>(0);
+    let c2 = c.fixed_rows::<N_VELOCITY>(0); // the north and east rows
     let qv = c2 * c2.transpose() * noise_accel.powi(2);
     let psi = quat_times_pure_matrix(&nom.q_bn);
     let qq = psi * psi.transpose() * (0.25 * noise_gyro.powi(2));
-    q.fixed_view_mut::<2, 2>(VN, VN).copy_from(&qv);
-    q.fixed_view_mut::<4, 4>(Q0, Q0).copy_from(&qq);
+    q.fixed_view_mut::<N_VELOCITY, N_VELOCITY>(VN, VN)
+        .copy_from(&qv);
+    q.fixed_view_mut::<N_ATTITUDE, N_ATTITUDE>(Q0, Q0)
+        .copy_from(&qq);
     let qc = 2.0 * sigma_current.powi(2) / nom.tau;
     q[(CN, CN)] = qc;
     q[(CE, CE)] = qc;
@@ -222,17 +227,20 @@ pub fn discretize(f: &MatN, q: &MatN, dt: f64, tau: f64, sigma_current: f64) -> 
 /// only decays. About a tenth of the dense products; `tests/optimised.rs` checks it against
 /// [`discretize`] + [`crate::kalman::propagate`].
 pub fn propagate_blocked(p: &mut MatN, f: &MatN, q: &MatN, dt: f64, tau: f64, sigma_current: f64) {
-    const D: usize = 8; // δV_N, δV_E, δq0..δq3, δp_N, δp_E
-    const K: usize = 13; // D plus the five sensor-bias states that drive them
+    // The block layout of the state table (checked at compile time in `crate::state`): the
+    // D dynamic states first, from index 0, then the B bias states that drive them.
+    const D: usize = N_DYNAMIC; // δV_N, δV_E, δq0..δq3, δp_N, δp_E
+    const B: usize = N_DRIVING; // the accelerometer and gyro bias residuals
+    const K: usize = D + B;
     let a = f.fixed_view::<D, D>(0, 0).into_owned();
-    let b = f.fixed_view::<D, 5>(0, D).into_owned();
+    let b = f.fixed_view::<D, B>(0, D).into_owned();
     let q_dd = q.fixed_view::<D, D>(0, 0).into_owned();
     let adt = a * dt;
     let mut m = SMatrix::<f64, D, K>::zeros();
     m.fixed_view_mut::<D, D>(0, 0)
         .copy_from(&(SMatrix::<f64, D, D>::identity() + adt + adt * adt * 0.5));
     let bdt = b * dt;
-    m.fixed_view_mut::<D, 5>(0, D)
+    m.fixed_view_mut::<D, B>(0, D)
         .copy_from(&(bdt + adt * bdt * 0.5));
     let aq = a * q_dd;
     let qd_dd = q_dd * dt

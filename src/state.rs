@@ -59,6 +59,29 @@ impl StateGroup {
     pub fn states(self) -> impl Iterator<Item = usize> {
         (0..N).filter(move |&k| STATES[k].group == self)
     }
+
+    /// Index of the group's first state, read from [`STATES`] (`N` for a group without
+    /// states, which there is not: the groups are contiguous and cover every state).
+    pub const fn first(self) -> usize {
+        let mut k = 0;
+        while k < N && STATES[k].group as u8 != self as u8 {
+            k += 1;
+        }
+        k
+    }
+
+    /// Number of the group's states, read from [`STATES`].
+    pub const fn size(self) -> usize {
+        let mut count = 0;
+        let mut k = 0;
+        while k < N {
+            if STATES[k].group as u8 == self as u8 {
+                count += 1;
+            }
+            k += 1;
+        }
+        count
+    }
 }
 
 /// One row of the state table.
@@ -135,6 +158,45 @@ states! {
     CE = "current_east", "m/s", Current, "sea current residual, east";
 }
 
+// ---------------------------------------------------------------------------------------
+// Block sizes, read from the table (the error model's blocks, `crate::error_model`).
+
+/// Number of velocity error states ([`VN`], [`VE`]: north, east).
+pub const N_VELOCITY: usize = StateGroup::Velocity.size();
+/// Number of attitude (quaternion) error states ([`Q0`] … [`Q3`]).
+pub const N_ATTITUDE: usize = StateGroup::Attitude.size();
+/// Number of position error states ([`PN`], [`PE`]).
+pub const N_POSITION: usize = StateGroup::Position.size();
+/// Number of accelerometer bias residuals ([`BAX`], [`BAY`]: body x, y).
+pub const N_ACCEL_BIAS: usize = StateGroup::AccelBias.size();
+/// Number of gyro bias residuals ([`BGX`] … [`BGZ`]: body x, y, z).
+pub const N_GYRO_BIAS: usize = StateGroup::GyroBias.size();
+/// Number of log residuals ([`SF`], [`LB`]).
+pub const N_LOG: usize = StateGroup::Log.size();
+/// Number of sea-current residuals ([`CN`], [`CE`]).
+pub const N_CURRENT: usize = StateGroup::Current.size();
+/// The states with dynamics of their own — velocity, attitude, position — are the first
+/// `N_DYNAMIC` of the error vector.
+pub const N_DYNAMIC: usize = N_VELOCITY + N_ATTITUDE + N_POSITION;
+/// The sensor-bias states that drive them — accelerometer, then gyro — are the next
+/// `N_DRIVING`; then come the log states (constant) and the current (decaying), last.
+pub const N_DRIVING: usize = N_ACCEL_BIAS + N_GYRO_BIAS;
+
+// The layout the error model's blocks rely on, checked at compile time.
+const _: () = {
+    assert!(VN == StateGroup::Velocity.first() && VE == VN + 1 && N_VELOCITY == 2);
+    assert!(Q0 == StateGroup::Attitude.first() && Q3 == Q0 + N_ATTITUDE - 1);
+    assert!(PN == StateGroup::Position.first() && PE == PN + 1 && N_POSITION == 2);
+    assert!(BAX == StateGroup::AccelBias.first() && BAY == BAX + N_ACCEL_BIAS - 1);
+    assert!(BGX == StateGroup::GyroBias.first() && BGZ == BGX + N_GYRO_BIAS - 1);
+    assert!(SF == StateGroup::Log.first() && LB == SF + N_LOG - 1);
+    assert!(CN == StateGroup::Current.first() && CE == CN + 1 && N_CURRENT == 2);
+    // Velocity, attitude, position, then the drivers, the log and the current, last.
+    assert!(VN == 0 && Q0 == VN + N_VELOCITY && PN == Q0 + N_ATTITUDE);
+    assert!(BAX == N_DYNAMIC && BGX == BAX + N_ACCEL_BIAS && SF == N_DYNAMIC + N_DRIVING);
+    assert!(CN == SF + N_LOG && CN + N_CURRENT == N);
+};
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -158,5 +220,14 @@ mod tests {
             covered += s.len();
         }
         assert_eq!(covered, N);
+    }
+
+    #[test]
+    fn first_and_size_are_those_of_the_table() {
+        for g in StateGroup::ALL {
+            let s: Vec<usize> = g.states().collect();
+            assert_eq!((g.first(), g.size()), (s[0], s.len()), "{g:?}");
+        }
+        assert_eq!((N_DYNAMIC, N_DRIVING), (8, 5));
     }
 }
