@@ -131,8 +131,7 @@ fn benches(c: &mut Criterion) {
     let warm = {
         let mut f = Filter::new(&cfg100).unwrap();
         for s in &s100[..60_000] {
-            f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-                .unwrap();
+            f.step_strict(&s.step_input()).unwrap();
         }
         f
     };
@@ -141,8 +140,7 @@ fn benches(c: &mut Criterion) {
             || warm.clone(),
             |f| {
                 for s in &s100[60_000..60_300] {
-                    f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-                        .unwrap();
+                    f.step_strict(&s.step_input()).unwrap();
                 }
             },
             BatchSize::SmallInput,
@@ -155,8 +153,7 @@ fn benches(c: &mut Criterion) {
         b.iter(|| {
             let mut f = Filter::new(&cfg100).unwrap();
             for s in &s100 {
-                f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-                    .unwrap();
+                f.step_strict(&s.step_input()).unwrap();
             }
             f.solution()
         })
@@ -171,8 +168,7 @@ fn benches(c: &mut Criterion) {
 fn run_all(cfg: &Config, s: &[Sample]) -> emlog_ins_core::Solution {
     let mut f = Filter::new(cfg).unwrap();
     for s in s {
-        f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        f.step_strict(&s.step_input()).unwrap();
     }
     f.solution()
 }

@@ -6,7 +6,7 @@ use crate::attitude::{euler_from_quat, euler_jacobian};
 use crate::config::{Config, ConfigError};
 use crate::earth;
 use crate::earth::wrap_pi;
-use crate::filter::{Filter, LateralLog};
+use crate::filter::Filter;
 use crate::sim::manoeuvre::Manoeuvre;
 use crate::sim::rng::Rng;
 use crate::sim::{
@@ -127,7 +127,7 @@ pub fn covariance_analysis_with(
     }];
     for (k, s) in samples.take(total as usize).enumerate() {
         filter
-            .step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
+            .step_strict(&s.step_input())
             .expect("simulated samples are finite");
         if (k as u64 + 1) % every == 0 {
             out.push(SigmaRecord {
@@ -411,12 +411,12 @@ pub fn run_scenario(
     out.push(mc_record(&filter, sc, 0.0));
     let mut fixes = sc.fixes.iter().peekable();
     for (k, s) in sim.take(total as usize).enumerate() {
-        let lateral = LateralLog {
-            speed: s.log_speed_lateral,
-            valid: s.log_lateral_valid && sc.use_lateral_log,
-        };
+        let x = s.step_input().with_lateral(
+            s.log_speed_lateral,
+            s.log_lateral_valid && sc.use_lateral_log,
+        );
         filter
-            .step_with_lateral(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid, &lateral)
+            .step_strict(&x)
             .expect("simulated samples are finite");
         // A fix is applied at the end of the step that reaches its time.
         while let Some((_, fix)) = fixes.next_if(|(t, _)| *t <= s.t + s.dt + 1e-9) {

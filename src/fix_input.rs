@@ -1,6 +1,6 @@
 //! The apply-once rule of a *held* position fix, shared by the interfaces that hold a fix
 //! over several steps: the FMU's inputs `fix.latitude`, `fix.longitude`, `fix.sigma`,
-//! `fix.valid` ([`FIX_INPUT_NAMES`], [`FIX_VALID_NAME`]) and the fix columns of the command
+//! `fix.valid` ([`crate::inputs::FIX_INPUTS`], [`Input::FixValid`]) and the fix columns of the command
 //! line's inputs CSV.
 //!
 //! A held fix is given to the filter **once**: at the end of the first step in which it is
@@ -16,18 +16,14 @@
 //! never repeats a noisy position to the last bit).
 
 use crate::aiding::PositionFix;
-use crate::filter::{FixOutcome, InputError, FIX_INPUT_NAMES, FIX_SIGMA_START, FIX_VALID_NAME};
+use crate::filter::{FixOutcome, InputError};
+#[cfg(doc)]
+use crate::inputs::Input;
+use crate::inputs::InputValues;
 use crate::Filter;
 
-/// The held fix values at start: latitude 0, longitude 0, σ [`FIX_SIGMA_START`] (invalid
-/// until the host says otherwise).
-pub const FIX_START: PositionFix = PositionFix {
-    latitude: 0.0,
-    longitude: 0.0,
-    sigma: FIX_SIGMA_START,
-};
-
-/// A fix from its values in [`FIX_INPUT_NAMES`] order (latitude, longitude \[rad\], σ \[m\]).
+/// A fix from its values in [`crate::inputs::FIX_INPUTS`] order (latitude, longitude \[rad\],
+/// σ \[m\]).
 pub fn fix_from_values(v: [f64; 3]) -> PositionFix {
     PositionFix {
         latitude: v[0],
@@ -36,21 +32,12 @@ pub fn fix_from_values(v: [f64; 3]) -> PositionFix {
     }
 }
 
-/// A fix's values in [`FIX_INPUT_NAMES`] order.
+/// A fix's values in [`crate::inputs::FIX_INPUTS`] order.
 pub fn fix_values(fix: &PositionFix) -> [f64; 3] {
     [fix.latitude, fix.longitude, fix.sigma]
 }
 
-/// The names of the held fix's values and its Boolean, in the order of the interfaces
-/// ([`FIX_INPUT_NAMES`], then [`FIX_VALID_NAME`]).
-pub const HELD_FIX_NAMES: [&str; 4] = [
-    FIX_INPUT_NAMES[0],
-    FIX_INPUT_NAMES[1],
-    FIX_INPUT_NAMES[2],
-    FIX_VALID_NAME,
-];
-
-/// The memory of the apply-once rule: the last fix given to the filter.
+/// The apply-once rule's memory: the last fix given to the filter.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct HeldFix {
     last: Option<PositionFix>,
@@ -62,26 +49,38 @@ impl HeldFix {
         HeldFix { last: None }
     }
 
-    /// The rule's memory restored from a saved state: `last` is the last fix given.
+    /// The memory of a filter that was last given `last` (a restored state).
     pub fn with_last(last: Option<PositionFix>) -> Self {
         HeldFix { last }
     }
 
-    /// The last fix given to the filter (applied or refused by the gate).
+    /// The last fix given to the filter.
     pub fn last(&self) -> Option<PositionFix> {
         self.last
     }
 
-    /// Whether the fix held as `fix` with `valid` is due at the end of this step: valid and
-    /// different from the last fix given.
+    /// Whether the held fix (`valid`, `fix`) is due: valid, and not the last one given.
     pub fn due(&self, valid: bool, fix: &PositionFix) -> bool {
         valid && self.last.as_ref() != Some(fix)
     }
 
-    /// At the end of a step: gives the held fix to `filter` when it is [due](Self::due) and
-    /// remembers it (`Ok(Some(outcome))`); `Ok(None)` when it is not due. An [`InputError`]
-    /// (bad values, a correction that would leave the valid domain) changes neither the
-    /// filter nor the memory.
+    /// The fix the next step is to apply at its end: the held one of `inputs` when it is due.
+    pub fn step_fix(&self, inputs: &InputValues) -> Option<PositionFix> {
+        let fix = inputs.fix();
+        self.due(inputs.flag(crate::inputs::Input::FixValid), &fix)
+            .then_some(fix)
+    }
+
+    /// Records that a step given `fix` ([`HeldFix::step_fix`]) was done.
+    pub fn given(&mut self, fix: Option<PositionFix>) {
+        if fix.is_some() {
+            self.last = fix;
+        }
+    }
+
+    /// Gives the held fix (`valid`, `fix`) to `filter` now if it is due; returns what became
+    /// of it (`None`: not due). An error (a bad fix, a correction out of the valid domain)
+    /// changes neither the filter nor the memory.
     pub fn apply<const REFERENCE: bool>(
         &mut self,
         filter: &mut Filter<REFERENCE>,
@@ -116,7 +115,8 @@ mod tests {
         let mut held = HeldFix::new();
         assert!(!held.due(false, &fix) && held.due(true, &fix));
         for k in 0..5 {
-            f.step(0.02, &gyro, &accel, 0.0, true).unwrap();
+            f.step(&crate::StepInput::imu(0.02, gyro, accel).with_log(0.0, true))
+                .unwrap();
             let r = held.apply(&mut f, true, &fix).unwrap();
             assert_eq!(r.is_some(), k == 0);
         }
@@ -133,6 +133,5 @@ mod tests {
         assert!(held.apply(&mut f, true, &bad).is_err());
         assert_eq!((f.to_bytes(), held.last()), (before, Some(moved)));
         assert_eq!(fix_from_values(fix_values(&fix)), fix);
-        assert_eq!(HELD_FIX_NAMES[3], "fix.valid");
     }
 }

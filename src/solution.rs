@@ -27,11 +27,19 @@ pub enum Group {
     Sigma,
     /// The Kalman filter's counters, status and last innovation (`kf.*`).
     Kf,
+    /// The status of each aiding source (`aid.*`: [`AidSolution`]).
+    Aid,
 }
 
 impl Group {
     /// Every group, in the order of [`Solution`]'s fields.
-    pub const ALL: [Group; 4] = [Group::Nav, Group::Estimates, Group::Sigma, Group::Kf];
+    pub const ALL: [Group; 5] = [
+        Group::Nav,
+        Group::Estimates,
+        Group::Sigma,
+        Group::Kf,
+        Group::Aid,
+    ];
 
     /// Position in [`Group::ALL`] (a bit index for caches of computed groups).
     pub const fn index(self) -> usize {
@@ -179,10 +187,10 @@ macro_rules! reported_quantities {
             }
         )+
 
-        /// Every reported quantity, group by group in field (memory) order. The FMU's outputs
-        /// are those with an output index, in that index's order ([`OUTPUTS`]).
+        /// The quantities of the groups of this table (the aiding sources' follow,
+        /// [`AID_QUANTITIES`]).
         #[allow(clippy::unnecessary_cast)]
-        pub const QUANTITIES: &[QuantitySpec] = &[
+        const BASE_QUANTITIES: &[QuantitySpec] = &[
             QuantitySpec {
                 name: "time",
                 group: Group::Nav,
@@ -207,8 +215,8 @@ macro_rules! reported_quantities {
             },)+)+)+
         ];
 
-        /// The group structs, for writers of other languages' declarations (the C header).
-        pub const GROUPS: &[GroupSpec] = &[$(GroupSpec {
+        /// The group structs of this table (the aiding sources' follows, [`AID_GROUP`]).
+        const BASE_GROUPS: &[GroupSpec] = &[$(GroupSpec {
             group: Group::$group,
             rust_name: stringify!($gty),
             prefix: stringify!($prefix),
@@ -295,6 +303,305 @@ reported_quantities! {
     }
 }
 
+/// `aid.*.status`: no reading has reached the filter yet.
+pub const AID_STATUS_NONE: i32 = 0;
+/// `aid.*.status`: the last reading was fused.
+pub const AID_STATUS_FUSED: i32 = 1;
+/// `aid.*.status`: the last reading was refused (its gate, or the log's recovery rules).
+pub const AID_STATUS_REFUSED: i32 = 2;
+/// `aid.*.status`: the source had no valid reading when one was due (a log update while the
+/// log, or its lateral reading, was flagged invalid).
+pub const AID_STATUS_NO_READING: i32 = 3;
+/// `aid.*.status`: the last reading was implausible and was not used (`input.policy` = 0).
+pub const AID_STATUS_BAD_INPUT: i32 = 4;
+/// Every `aid.*.status` value, in order (0, 1, …).
+pub const AID_STATUS_VALUES: [i32; 5] = [
+    AID_STATUS_NONE,
+    AID_STATUS_FUSED,
+    AID_STATUS_REFUSED,
+    AID_STATUS_NO_READING,
+    AID_STATUS_BAD_INPUT,
+];
+
+/// The status of one aiding source: the same record for every source (the log, a dual-axis
+/// log's lateral reading, position fixes), as the `aid.<source>.*` outputs.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AidStatus {
+    /// Readings fused so far.
+    pub used: u64,
+    /// Readings refused so far.
+    pub refused: u64,
+    /// What became of the last reading (`AID_STATUS_*`).
+    pub status: i32,
+    /// The last innovation z (the INS prediction minus the reading), north [m/s for the log,
+    /// m for a fix].
+    pub innovation_north: f64,
+    /// The last innovation, east.
+    pub innovation_east: f64,
+    /// The predicted 1σ of the innovation (√ of the innovation covariance's diagonal), north.
+    pub innovation_sigma_north: f64,
+    /// The predicted 1σ of the innovation, east.
+    pub innovation_sigma_east: f64,
+    /// The last normalised innovation squared over the gate it was tested against (> 1:
+    /// refused by the gate).
+    pub test_ratio: f64,
+    /// Time since the last fused reading (since the start before any) \[s\].
+    pub time_since_used: f64,
+}
+
+/// The aiding sources' status records (`aid.*`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AidSolution {
+    /// The E.M. log's update (`aid.log.*`).
+    pub log: AidStatus,
+    /// A dual-axis log's lateral reading (`aid.log_lateral.*`).
+    pub log_lateral: AidStatus,
+    /// Position fixes (`aid.fix.*`).
+    pub fix: AidStatus,
+}
+
+/// The shape of [`AidStatus`]: per field, its name, Rust type, kind (`None`: the source's
+/// innovation quantity) and description.
+pub const AID_STATUS_FIELDS: [(&str, &str, Option<QuantityKind>, &str); 9] = [
+    ("used", "u64", Some(QuantityKind::Integer), "number of readings fused"),
+    ("refused", "u64", Some(QuantityKind::Integer), "number of readings refused (by the gate, or by the log's recovery rules)"),
+    ("status", "i32", Some(QuantityKind::Integer), "what became of the last reading: 0 none yet, 1 fused, 2 refused, 3 no valid reading when one was due, 4 an implausible reading not used (input.policy = 0)"),
+    ("innovation_north", "f64", None, "last innovation z (the INS prediction minus the source reading), north"),
+    ("innovation_east", "f64", None, "last innovation z (the INS prediction minus the source reading), east"),
+    ("innovation_sigma_north", "f64", None, "predicted 1-sigma of the last innovation, north"),
+    ("innovation_sigma_east", "f64", None, "predicted 1-sigma of the last innovation, east"),
+    ("test_ratio", "f64", Some(QuantityKind::Real(Quantity::Ratio)), "normalised innovation squared of the last reading over the gate it was tested against (> 1: refused by the gate)"),
+    ("time_since_used", "f64", Some(QuantityKind::Real(Quantity::Time)), "time since the last fused reading (since the start before any)"),
+];
+
+/// Number of fields of [`AidStatus`].
+pub const N_AID_FIELDS: usize = AID_STATUS_FIELDS.len();
+
+/// One aiding source of [`AidSolution`]: its field there (also its name in `aid.<name>.*`),
+/// the quantity of its innovation, and what its innovation is.
+#[derive(Clone, Copy, Debug)]
+pub struct AidSourceSpec {
+    /// The field of [`AidSolution`] and the middle of its quantities' names.
+    pub name: &'static str,
+    /// The quantity of its innovation and innovation σ.
+    pub innovation: Quantity,
+    /// What the source is and what its innovation measures.
+    pub description: &'static str,
+    /// Reads its record.
+    pub get: fn(&AidSolution) -> &AidStatus,
+}
+
+/// The aiding sources, in [`AidSolution`]'s field order.
+pub const AID_SOURCES: [AidSourceSpec; 3] = [
+    AidSourceSpec {
+        name: "log",
+        innovation: Quantity::Velocity,
+        description: "E.M. log update (every kf.period): innovation of the INS ground velocity against the log's (with the current)",
+        get: |a| &a.log,
+    },
+    AidSourceSpec {
+        name: "log_lateral",
+        innovation: Quantity::Velocity,
+        description: "dual-axis log's lateral reading (fused in the log update, with it): the part of the log innovation along the body's starboard axis; its test ratio is the log update's",
+        get: |a| &a.log_lateral,
+    },
+    AidSourceSpec {
+        name: "fix",
+        innovation: Quantity::Length,
+        description: "position fix: innovation of the INS position against the fix",
+        get: |a| &a.fix,
+    },
+];
+
+/// Field `k` of an [`AidStatus`] as an `f64` (integers exact).
+const fn aid_field(a: &AidStatus, k: usize) -> f64 {
+    match k {
+        0 => a.used as f64,
+        1 => a.refused as f64,
+        2 => a.status as f64,
+        3 => a.innovation_north,
+        4 => a.innovation_east,
+        5 => a.innovation_sigma_north,
+        6 => a.innovation_sigma_east,
+        7 => a.test_ratio,
+        _ => a.time_since_used,
+    }
+}
+
+/// The reported quantities of the aiding sources: `aid.<source>.<field>`, source by source
+/// in [`AidSolution`]'s field order, each in [`AidStatus`]'s field order; their FMU outputs
+/// follow those of [`BASE_QUANTITIES`].
+macro_rules! aid_quantities {
+    ($($s:ident),+; $($f:ident),+) => {
+        aid_quantities!(@sources [$($s),+] [$($f),+]);
+    };
+    (@sources [$($s:ident),+] $fields:tt) => {
+        /// Every aiding source's quantities (see [`AID_SOURCES`], [`AID_STATUS_FIELDS`]).
+        const AID_QUANTITIES: [QuantitySpec; AID_SOURCES.len() * N_AID_FIELDS] =
+            aid_rows([$(aid_quantities!(@getters $s $fields)),+]);
+        /// Every aiding source's quantity names.
+        const AID_NAMES: [[&str; N_AID_FIELDS]; AID_SOURCES.len()] =
+            [$(aid_quantities!(@names $s $fields)),+];
+        /// `<source>.<field>`: the member path of each aiding-source quantity in
+        /// [`AidSolution`].
+        const AID_FIELD_PATHS: [[&str; N_AID_FIELDS]; AID_SOURCES.len()] =
+            [$(aid_quantities!(@paths $s $fields)),+];
+    };
+    (@paths $s:ident [$($f:ident),+]) => {
+        [$(concat!(stringify!($s), ".", stringify!($f))),+]
+    };
+    (@getters $s:ident [$($f:ident),+]) => {
+        [$(|s: &Solution| aid_field(&s.aid.$s, aid_field_index(stringify!($f)))),+]
+    };
+    (@names $s:ident [$($f:ident),+]) => {
+        [$(concat!("aid.", stringify!($s), ".", stringify!($f))),+]
+    };
+}
+
+/// The index of an [`AidStatus`] field by name.
+const fn aid_field_index(name: &str) -> usize {
+    let mut k = 0;
+    while k < N_AID_FIELDS {
+        if const_str_eq(AID_STATUS_FIELDS[k].0, name) {
+            return k;
+        }
+        k += 1;
+    }
+    panic!("not a field of AidStatus");
+}
+
+const fn const_str_eq(a: &str, b: &str) -> bool {
+    let (a, b) = (a.as_bytes(), b.as_bytes());
+    if a.len() != b.len() {
+        return false;
+    }
+    let mut i = 0;
+    while i < a.len() {
+        if a[i] != b[i] {
+            return false;
+        }
+        i += 1;
+    }
+    true
+}
+
+aid_quantities!(
+    log, log_lateral, fix;
+    used, refused, status, innovation_north, innovation_east,
+    innovation_sigma_north, innovation_sigma_east, test_ratio, time_since_used
+);
+
+/// The FMU output index of the first aiding-source quantity (after the base table's).
+const AID_FIRST_OUTPUT: usize = count_base_outputs();
+
+const fn count_base_outputs() -> usize {
+    let mut n = 0;
+    let mut k = 0;
+    while k < BASE_QUANTITIES.len() {
+        if BASE_QUANTITIES[k].fmu.is_some() {
+            n += 1;
+        }
+        k += 1;
+    }
+    n
+}
+
+/// A quantity's accessor.
+type Getter = fn(&Solution) -> f64;
+
+/// The aiding sources' rows from their getters (names and kinds from [`AID_NAMES`],
+/// [`AID_SOURCES`] and [`AID_STATUS_FIELDS`]).
+const fn aid_rows(
+    getters: [[Getter; N_AID_FIELDS]; AID_SOURCES.len()],
+) -> [QuantitySpec; AID_SOURCES.len() * N_AID_FIELDS] {
+    let mut out = [BASE_QUANTITIES[0]; AID_SOURCES.len() * N_AID_FIELDS];
+    let mut s = 0;
+    while s < AID_SOURCES.len() {
+        let mut k = 0;
+        while k < N_AID_FIELDS {
+            let (field, _, kind, description) = AID_STATUS_FIELDS[k];
+            let i = s * N_AID_FIELDS + k;
+            out[i] = QuantitySpec {
+                name: AID_NAMES[s][k],
+                group: Group::Aid,
+                field: AID_FIELD_PATHS[s][k],
+                kind: match kind {
+                    Some(kind) => kind,
+                    None => QuantityKind::Real(AID_SOURCES[s].innovation),
+                },
+                description,
+                fmu: Some(AID_FIRST_OUTPUT + i),
+                not_in_fmu: "",
+                state_group: None,
+                get: getters[s][k],
+            };
+            let _ = field;
+            k += 1;
+        }
+        s += 1;
+    }
+    out
+}
+
+/// Every reported quantity, group by group in field (memory) order: the base table's, then
+/// the aiding sources'. The FMU's outputs are those with an output index, in that index's
+/// order ([`OUTPUTS`]).
+pub const QUANTITIES: &[QuantitySpec] = &concat_quantities();
+
+const fn concat_quantities() -> [QuantitySpec; BASE_QUANTITIES.len() + AID_QUANTITIES.len()] {
+    let mut out = [BASE_QUANTITIES[0]; BASE_QUANTITIES.len() + AID_QUANTITIES.len()];
+    let mut k = 0;
+    while k < BASE_QUANTITIES.len() {
+        out[k] = BASE_QUANTITIES[k];
+        k += 1;
+    }
+    while k < out.len() {
+        out[k] = AID_QUANTITIES[k - BASE_QUANTITIES.len()];
+        k += 1;
+    }
+    out
+}
+
+/// The fields of [`AidSolution`], one [`AidStatus`] per source.
+const AID_FIELDS: [FieldSpec; AID_SOURCES.len()] = {
+    let mut out = [FieldSpec {
+        name: "",
+        rust_type: "AidStatus",
+        quantities: &[],
+    }; AID_SOURCES.len()];
+    let mut s = 0;
+    while s < AID_SOURCES.len() {
+        out[s].name = AID_SOURCES[s].name;
+        out[s].quantities = &AID_NAMES[s];
+        s += 1;
+    }
+    out
+};
+
+/// The aiding-source group's struct, for writers of other languages' declarations.
+pub const AID_GROUP: GroupSpec = GroupSpec {
+    group: Group::Aid,
+    rust_name: "AidSolution",
+    prefix: "aid",
+    doc: "The status of each aiding source, one AidStatus record per source.\n",
+    fields: &AID_FIELDS,
+};
+
+/// The group structs, for writers of other languages' declarations (the C header).
+pub const GROUPS: &[GroupSpec] = &concat_groups();
+
+const fn concat_groups() -> [GroupSpec; BASE_GROUPS.len() + 1] {
+    let mut out = [AID_GROUP; BASE_GROUPS.len() + 1];
+    let mut k = 0;
+    while k < BASE_GROUPS.len() {
+        out[k] = BASE_GROUPS[k];
+        k += 1;
+    }
+    out
+}
+
 /// Everything the filter reports.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Solution {
@@ -308,6 +615,8 @@ pub struct Solution {
     pub sigma: SigmaSolution,
     /// Kalman-filter status.
     pub kf: KfSolution,
+    /// The aiding sources' status.
+    pub aid: AidSolution,
 }
 
 /// Number of FMU outputs.

@@ -14,6 +14,7 @@ use emlog_ins_core::analysis::draw_scenario;
 use emlog_ins_core::config::Config;
 use emlog_ins_core::filter::{KF_STATUS_INFLATED, KF_STATUS_LOG_INCONSISTENT, KF_STATUS_REJECTED};
 use emlog_ins_core::sim::{Sample, SensorSim};
+use emlog_ins_core::StepInput;
 use emlog_ins_core::{Filter, Solution};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -88,8 +89,7 @@ fn scenario(rate: f64, max_step: f64, seconds: f64) -> (Config, Vec<Sample>) {
 
 fn step_all(f: &mut Filter, s: &[Sample]) {
     for s in s {
-        f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        f.step_strict(&s.step_input()).unwrap();
     }
 }
 
@@ -138,7 +138,8 @@ fn steady_state_steps_do_not_allocate() {
     assert_eq!(n, 0, "solution() allocated");
     assert_eq!(sol2, sol);
     let before = f.clone();
-    let (r, n, _) = counted(|| f.step(0.01, &[f64::NAN, 0.0, 0.0], &[0.0, 0.0, -9.8], 3.0, true));
+    let bad = StepInput::imu(0.01, [f64::NAN, 0.0, 0.0], [0.0, 0.0, -9.8]).with_log(3.0, true);
+    let (r, n, _) = counted(|| f.step_strict(&bad));
     assert!(r.is_err());
     assert_eq!(n, 0, "a rejected sample allocated");
     assert_eq!(f, before);
@@ -148,11 +149,12 @@ fn steady_state_steps_do_not_allocate() {
     let mut k = warm + measured;
     let ((), n, bytes) = counted(|| {
         for s in &s[k..k + 3000] {
-            f.step(s.dt, &s.gyro, &s.accel, s.log_speed, false).unwrap();
+            f.step_strict(&StepInput::imu(s.dt, s.gyro, s.accel).with_log(s.log_speed, false))
+                .unwrap();
         }
         k += 3000;
         for s in &s[k..k + 9000] {
-            f.step(s.dt, &s.gyro, &s.accel, s.log_speed + 5.0, true)
+            f.step_strict(&StepInput::imu(s.dt, s.gyro, s.accel).with_log(s.log_speed + 5.0, true))
                 .unwrap();
         }
         k += 9000;
@@ -177,8 +179,10 @@ fn steady_state_steps_do_not_allocate() {
     let ((), n, _) = counted(|| {
         for c in s[k..k + 5000].chunks_exact(5) {
             let dt: f64 = c.iter().map(|s| s.dt).sum();
-            f.step(dt, &c[0].gyro, &c[0].accel, c[0].log_speed, true)
-                .unwrap();
+            f.step_strict(
+                &StepInput::imu(dt, c[0].gyro, c[0].accel).with_log(c[0].log_speed, true),
+            )
+            .unwrap();
         }
     });
     assert_eq!(n, 0, "steps with sub-steps allocated");

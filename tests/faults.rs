@@ -9,6 +9,7 @@ use emlog_ins_core::filter::{
 };
 use emlog_ins_core::sim::{Sample, SensorSim};
 use emlog_ins_core::Solution;
+use emlog_ins_core::StepInput;
 
 const RATE: f64 = 50.0;
 
@@ -80,8 +81,7 @@ fn ten_sigma_log_outliers_at_two_percent_of_updates_are_all_rejected() {
     let mut rejected_outliers = 0;
     for (n, s) in samples.iter().enumerate() {
         let before = f.solution().kf.rejected;
-        f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        f.step_strict(&s.step_input()).unwrap();
         if outliers.iter().any(|&k| update_sample(k) == n) {
             assert_eq!(
                 f.solution().kf.status,
@@ -119,8 +119,7 @@ fn a_300_s_log_outage_coasts_and_recovers_without_a_jump() {
     for s in &samples {
         let v_before = f.solution().nav.v_north.hypot(f.solution().nav.v_east);
         let updates_before = f.solution().kf.updates;
-        f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        f.step_strict(&s.step_input()).unwrap();
         let sol = f.solution();
         let t = s.t + s.dt;
         if (t - t0).abs() < 1e-9 {
@@ -165,8 +164,7 @@ fn outcomes(f: &mut Filter, samples: &[Sample], t0: f64, t1: f64) -> (u64, u64, 
     let mut during = (0, 0, 0);
     for s in samples {
         let (u0, r0) = (f.solution().kf.updates, f.solution().kf.rejected);
-        f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        f.step_strict(&s.step_input()).unwrap();
         let sol = f.solution();
         let t = s.t + s.dt;
         if t > t0 && t <= t1 && (sol.kf.updates > u0 || sol.kf.rejected > r0) {
@@ -272,20 +270,23 @@ fn nan_bursts_in_the_imu_are_rejected_and_the_filter_carries_on() {
             let mut g = s.gyro;
             g[n % 3] = f64::NAN;
             assert!(f
-                .step(s.dt, &g, &s.accel, s.log_speed, s.log_valid)
+                .step_strict(&StepInput::imu(s.dt, g, s.accel).with_log(s.log_speed, s.log_valid))
                 .is_err());
             let mut a = s.accel;
             a[n % 3] = f64::INFINITY;
-            assert!(f.step(s.dt, &s.gyro, &a, s.log_speed, s.log_valid).is_err());
+            assert!(f
+                .step_strict(&StepInput::imu(s.dt, s.gyro, a).with_log(s.log_speed, s.log_valid))
+                .is_err());
             assert_eq!(f.to_bytes(), before);
             rejected += 1;
             // The host repeats the step with the previous good sample (hold).
             let p = samples[n - 1];
-            f.step(s.dt, &p.gyro, &p.accel, p.log_speed, p.log_valid)
-                .unwrap();
+            f.step_strict(
+                &StepInput::imu(s.dt, p.gyro, p.accel).with_log(p.log_speed, p.log_valid),
+            )
+            .unwrap();
         } else {
-            f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-                .unwrap();
+            f.step_strict(&s.step_input()).unwrap();
         }
     }
     assert!(rejected > 50);
@@ -310,8 +311,7 @@ fn a_day_long_run_keeps_the_covariance_healthy() {
         .take((seconds * 10.0) as usize)
         .enumerate()
     {
-        f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        f.step_strict(&s.step_input()).unwrap();
         if n % 3000 == 0 {
             let sol = f.solution();
             for o in emlog_ins_core::solution::OUTPUTS {

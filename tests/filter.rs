@@ -8,6 +8,7 @@ use emlog_ins_core::filter::{
 };
 use emlog_ins_core::sim::{SensorErrors, SensorSim};
 use emlog_ins_core::state::Q0;
+use emlog_ins_core::StepInput;
 
 const GRAVITY_UP: [f64; 3] = [0.0, 0.0, -9.8];
 
@@ -22,8 +23,7 @@ fn scenario_samples(seconds: f64) -> (Config, Vec<emlog_ins_core::sim::Sample>) 
 fn run(cfg: &Config, samples: &[emlog_ins_core::sim::Sample]) -> Filter {
     let mut f = Filter::new(cfg).unwrap();
     for s in samples {
-        f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        f.step_strict(&s.step_input()).unwrap();
     }
     f
 }
@@ -82,10 +82,10 @@ fn coarser_steps_with_the_same_held_inputs_are_the_same_filter() {
     let mut fine = Filter::new(&cfg).unwrap();
     for s in samples.iter().step_by(5) {
         coarse
-            .step(0.1, &s.gyro, &s.accel, s.log_speed, true)
+            .step_strict(&StepInput::imu(0.1, s.gyro, s.accel).with_log(s.log_speed, true))
             .unwrap();
         for _ in 0..5 {
-            fine.step(0.02, &s.gyro, &s.accel, s.log_speed, true)
+            fine.step_strict(&StepInput::imu(0.02, s.gyro, s.accel).with_log(s.log_speed, true))
                 .unwrap();
         }
     }
@@ -140,7 +140,9 @@ fn bad_samples_are_rejected_and_leave_the_filter_unchanged() {
         (0.02, s.gyro, s.accel, -1e300, "log.speed"),
     ];
     for (dt, g, a, l, name) in cases {
-        let err = f.step(dt, &g, &a, l, true).unwrap_err();
+        let err = f
+            .step_strict(&StepInput::imu(dt, g, a).with_log(l, true))
+            .unwrap_err();
         assert!(err.to_string().contains(name), "{err} should name {name}");
         assert!(matches!(
             err,
@@ -150,7 +152,8 @@ fn bad_samples_are_rejected_and_leave_the_filter_unchanged() {
         assert_eq!(f.to_bytes(), bytes);
     }
     // And it carries on normally.
-    f.step(0.02, &s.gyro, &s.accel, s.log_speed, true).unwrap();
+    f.step_strict(&StepInput::imu(0.02, s.gyro, s.accel).with_log(s.log_speed, true))
+        .unwrap();
 }
 
 #[test]
@@ -162,10 +165,8 @@ fn state_round_trips_and_continues_bit_identically() {
     let mut b = Filter::from_bytes(&bytes).unwrap();
     assert_eq!(a, b);
     for s in rest {
-        a.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
-        b.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        a.step_strict(&s.step_input()).unwrap();
+        b.step_strict(&s.step_input()).unwrap();
     }
     assert_eq!(a.to_bytes(), b.to_bytes());
 }
@@ -249,7 +250,7 @@ fn heading_is_reported_in_the_half_open_interval() {
     };
     let mut f = Filter::new(&cfg).unwrap();
     assert!((f.solution().nav.heading - std::f64::consts::PI).abs() < 1e-12);
-    f.step(1.0, &[0.0, 0.0, 0.0], &GRAVITY_UP, 0.0, false)
+    f.step_strict(&StepInput::imu(1.0, [0.0, 0.0, 0.0], GRAVITY_UP))
         .unwrap();
     let h = f.solution().nav.heading;
     assert!(h > -std::f64::consts::PI && h <= std::f64::consts::PI);
@@ -289,8 +290,7 @@ fn an_indefinite_covariance_is_repaired_and_reported() {
     assert_eq!(g.covariance()[(0, 1)], c);
     let updates = g.solution().kf.updates;
     for s in rest {
-        g.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        g.step_strict(&s.step_input()).unwrap();
         if g.solution().kf.updates + g.solution().kf.rejected > updates {
             break;
         }
@@ -323,8 +323,8 @@ fn a_step_that_would_leave_the_valid_domain_is_refused_and_changes_nothing() {
     let mut refused = None;
     for _ in 0..10 {
         let before = f.to_bytes();
-        match f.step(60.0, &[0.0; 3], &level, 0.0, false) {
-            Ok(()) => assert!(f.nav().lat <= emlog_ins_core::filter::MAX_LATITUDE),
+        match f.step_strict(&StepInput::imu(60.0, [0.0; 3], level).with_log(0.0, false)) {
+            Ok(_) => assert!(f.nav().lat <= emlog_ins_core::filter::MAX_LATITUDE),
             Err(e) => {
                 assert!(matches!(e, InputError::Diverged { .. }), "{e}");
                 assert!(e.to_string().contains("valid domain"), "{e}");

@@ -5,6 +5,7 @@ use emlog_ins_core::config::Config;
 use emlog_ins_core::sim::SensorSim;
 use emlog_ins_core::units::DEG;
 use emlog_ins_core::Filter;
+use emlog_ins_core::StepInput;
 
 mod support;
 use support::OutputDifference;
@@ -39,9 +40,8 @@ fn a_mounted_imu_gives_the_solution_of_the_unrotated_scenario() {
             "{}",
             tilt / DEG
         );
-        body.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
-        case.step(c.dt, &c.gyro, &c.accel, c.log_speed, c.log_valid)
+        body.step_strict(&s.step_input()).unwrap();
+        case.step_strict(&StepInput::imu(c.dt, c.gyro, c.accel).with_log(c.log_speed, c.log_valid))
             .unwrap();
         if n % 10 == 9 {
             d.observe(&body.solution(), &case.solution());
@@ -98,7 +98,9 @@ fn run_oscillation_steps(
         let (d_theta, d_v) = truth.increments(t, t1);
         let dt = t1 - t;
         let (gyro, accel): ([f64; 3], [f64; 3]) = ((d_theta / dt).into(), (d_v / dt).into());
-        filter.step(dt, &gyro, &accel, 0.0, false).unwrap();
+        filter
+            .step_strict(&StepInput::imu(dt, gyro, accel).with_log(0.0, false))
+            .unwrap();
         t = t1;
     }
     assert!((filter.time() - t).abs() < 1e-9);
@@ -262,10 +264,8 @@ fn increments_leave_the_paper_scenario_unchanged() {
         .take(75_000)
         .enumerate()
     {
-        held.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
-        incr.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        held.step_strict(&s.step_input()).unwrap();
+        incr.step_strict(&s.step_input()).unwrap();
         if n % 10 == 9 {
             d.observe(&held.solution(), &incr.solution());
         }
@@ -302,18 +302,21 @@ fn the_previous_increment_is_saved_and_restored() {
     let mut a = Filter::new(&cfg).unwrap();
     let samples: Vec<_> = truth.samples(RATE).take(400).collect();
     for s in &samples[..150] {
-        a.step(s.dt, &s.gyro, &s.accel, 0.0, false).unwrap();
+        a.step_strict(&StepInput::imu(s.dt, s.gyro, s.accel).with_log(0.0, false))
+            .unwrap();
     }
     let before = a.to_bytes();
     assert!(a
-        .step(0.01, &[f64::NAN, 0.0, 0.0], &[0.0; 3], 0.0, false)
+        .step_strict(&StepInput::imu(0.01, [f64::NAN, 0.0, 0.0], [0.0; 3]))
         .is_err());
     assert_eq!(a.to_bytes(), before);
     let mut b = Filter::from_bytes(&before).unwrap();
     assert_eq!(a.to_bytes(), b.to_bytes());
     for s in &samples[150..] {
-        a.step(s.dt, &s.gyro, &s.accel, 0.0, false).unwrap();
-        b.step(s.dt, &s.gyro, &s.accel, 0.0, false).unwrap();
+        a.step_strict(&StepInput::imu(s.dt, s.gyro, s.accel).with_log(0.0, false))
+            .unwrap();
+        b.step_strict(&StepInput::imu(s.dt, s.gyro, s.accel).with_log(0.0, false))
+            .unwrap();
     }
     assert_eq!(a.to_bytes(), b.to_bytes());
     // The previous step's length is the state's word before the aiding history's five, the
@@ -325,7 +328,9 @@ fn the_previous_increment_is_saved_and_restored() {
     let mut c = Filter::from_bytes(&no_previous).unwrap();
     let mut d = Filter::from_bytes(&before).unwrap();
     let s = &samples[150];
-    c.step(s.dt, &s.gyro, &s.accel, 0.0, false).unwrap();
-    d.step(s.dt, &s.gyro, &s.accel, 0.0, false).unwrap();
+    c.step_strict(&StepInput::imu(s.dt, s.gyro, s.accel).with_log(0.0, false))
+        .unwrap();
+    d.step_strict(&StepInput::imu(s.dt, s.gyro, s.accel).with_log(0.0, false))
+        .unwrap();
     assert_ne!(c.nav().q_bn, d.nav().q_bn);
 }

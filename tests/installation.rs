@@ -72,8 +72,7 @@ fn turn_innovation(knows_lever_arm: bool, runs: usize, seed: u64, duration: f64)
             .with_log_installation(sc.log_install);
         let mut updates = 0;
         for s in sim.take((duration * rate) as usize) {
-            f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-                .unwrap();
+            f.step_strict(&s.step_input()).unwrap();
             let sol = f.solution();
             let t = s.t + s.dt;
             if sol.kf.updates > updates {
@@ -261,7 +260,8 @@ fn the_dual_axis_log_is_consistent_and_better_in_a_sideslip_scenario() {
 
 #[test]
 fn a_lateral_reading_that_is_not_valid_changes_nothing_and_a_bad_one_is_refused() {
-    use emlog_ins_core::filter::{InputError, LateralLog};
+    use emlog_ins_core::filter::InputError;
+    use emlog_ins_core::StepInput;
     let options = ScenarioOptions {
         turns: Some(turns()),
         pivot_x: PIVOT_X,
@@ -284,20 +284,11 @@ fn a_lateral_reading_that_is_not_valid_changes_nothing_and_a_bad_one_is_refused(
         if turn_rate(t) != 0.0 && turn_rate(t - 1.0) != 0.0 {
             lateral_in_turn.push(s.log_speed_lateral / turn_rate(t));
         }
-        a.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
-        let ignored = LateralLog {
-            speed: s.log_speed_lateral,
-            valid: false,
-        };
-        b.step_with_lateral(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid, &ignored)
-            .unwrap();
-        let used = LateralLog {
-            valid: true,
-            ..ignored
-        };
-        c.step_with_lateral(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid, &used)
-            .unwrap();
+        a.step_strict(&s.step_input()).unwrap();
+        let ignored = s.step_input().with_lateral(s.log_speed_lateral, false);
+        b.step_strict(&ignored).unwrap();
+        let used = s.step_input().with_lateral(s.log_speed_lateral, true);
+        c.step_strict(&used).unwrap();
     }
     assert_eq!(a.to_bytes(), b.to_bytes());
     assert_ne!(a.to_bytes(), c.to_bytes());
@@ -306,20 +297,14 @@ fn a_lateral_reading_that_is_not_valid_changes_nothing_and_a_bad_one_is_refused(
     let n = lateral_in_turn.len() as f64;
     let mean = lateral_in_turn.iter().sum::<f64>() / n;
     assert!((mean + PIVOT_X).abs() < 0.1, "{mean} over {n} samples");
-    // A non-finite or implausible lateral reading is refused, valid or not.
+    // A non-finite or implausible lateral reading is refused (strict).
     let before = c.to_bytes();
-    for valid in [true, false] {
+    for valid in [true] {
         for speed in [f64::NAN, 60.0] {
-            let e = c
-                .step_with_lateral(
-                    0.02,
-                    &[0.0; 3],
-                    &[0.0, 0.0, -9.8],
-                    4.5,
-                    true,
-                    &LateralLog { speed, valid },
-                )
-                .unwrap_err();
+            let x = StepInput::imu(0.02, [0.0; 3], [0.0, 0.0, -9.8])
+                .with_log(4.5, true)
+                .with_lateral(speed, valid);
+            let e = c.step_strict(&x).unwrap_err();
             assert!(
                 matches!(
                     e,

@@ -9,6 +9,7 @@ use emlog_ins_core::filter::ReferenceFilter;
 use emlog_ins_core::sim::SensorSim;
 use emlog_ins_core::solution::OUTPUTS;
 use emlog_ins_core::Filter;
+use emlog_ins_core::StepInput;
 
 mod support;
 use support::OutputDifference;
@@ -23,10 +24,8 @@ fn optimised_path_matches_the_reference_on_the_paper_scenario() {
         .take(75_000)
         .enumerate()
     {
-        fast.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
-        slow.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        fast.step_strict(&s.step_input()).unwrap();
+        slow.step_strict(&s.step_input()).unwrap();
         if n % 10 == 9 {
             d.observe(&fast.solution(), &slow.solution());
         }
@@ -60,10 +59,11 @@ fn the_avx2_and_portable_steps_give_the_same_bits() {
     let mut wide = Filter::new(&sc.filter_cfg).unwrap();
     let mut portable = Filter::new(&sc.filter_cfg).unwrap();
     for s in SensorSim::new(&sc.truth, sc.errors, 50.0, sc.noise_seed).take(30_000) {
-        wide.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        wide.step_strict(&s.step_input()).unwrap();
         portable
-            .step_baseline(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
+            .step_baseline(
+                &StepInput::imu(s.dt, s.gyro, s.accel).with_log(s.log_speed, s.log_valid),
+            )
             .unwrap();
     }
     assert_eq!(wide.to_bytes(), portable.to_bytes());

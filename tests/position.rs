@@ -134,8 +134,7 @@ fn running_filter() -> (Filter, f64, f64) {
     let mut f = Filter::new(&sc.filter_cfg).unwrap();
     // 300 s and 0.5 of a grid interval: fixes inside the interval.
     for s in SensorSim::new(&sc.truth, sc.errors, 50.0, sc.noise_seed).take(15_025) {
-        f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        f.step_strict(&s.step_input()).unwrap();
     }
     let truth = sc.truth.state(f.time());
     (f, truth.lat, truth.lon)
@@ -229,10 +228,8 @@ fn a_fix_inside_a_grid_interval_survives_a_state_round_trip() {
         .take(500)
         .collect();
     for s in &samples {
-        f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
-        g.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        f.step_strict(&s.step_input()).unwrap();
+        g.step_strict(&s.step_input()).unwrap();
     }
     assert_eq!(f.to_bytes(), g.to_bytes());
 }

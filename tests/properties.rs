@@ -6,6 +6,7 @@
 use emlog_ins_core::config::Config;
 use emlog_ins_core::solution::OUTPUTS;
 use emlog_ins_core::Filter;
+use emlog_ins_core::StepInput;
 use proptest::prelude::*;
 use std::sync::OnceLock;
 
@@ -18,8 +19,7 @@ fn warm() -> &'static (Filter, Vec<u8>) {
         for s in emlog_ins_core::sim::SensorSim::new(&sc.truth, sc.errors, 50.0, sc.noise_seed)
             .take(2_000)
         {
-            f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-                .unwrap();
+            f.step_strict(&s.step_input()).unwrap();
         }
         let b = f.to_bytes();
         (f, b)
@@ -58,9 +58,9 @@ proptest! {
     ) {
         let (base, bytes) = warm();
         let mut f = base.clone();
-        match f.step(dt, &g, &a, log, valid) {
+        match f.step_strict(&StepInput::imu(dt, g, a).with_log(log, valid)) {
             Err(_) => prop_assert_eq!(&f.to_bytes(), bytes),
-            Ok(()) => {
+            Ok(_) => {
                 let sol = f.solution();
                 for o in OUTPUTS {
                     prop_assert!((o.get)(&sol).is_finite(), "{} not finite", o.name);
@@ -87,7 +87,7 @@ proptest! {
             // can be stepped.
             prop_assert_eq!(f.to_bytes(), v);
             let mut f = f;
-            let _ = f.step(0.02, &[0.0, 0.0, 0.0], &[0.0, 0.0, -9.8], 4.5, true);
+            let _ = f.step_strict(&StepInput::imu(0.02, [0.0; 3], [0.0, 0.0, -9.8]).with_log(4.5, true));
         }
     }
 }

@@ -13,6 +13,7 @@ use emlog_ins_core::filter::{
 };
 use emlog_ins_core::sim::Turn;
 use emlog_ins_core::units::DEG;
+use emlog_ins_core::StepInput;
 use emlog_ins_core::{Filter, Solution};
 
 const RATE: f64 = 50.0;
@@ -67,8 +68,7 @@ fn run_lockout(cfg: Config, mut each: impl FnMut(&McScenario, &Solution)) -> Sol
     let sc = lockout_scenario(cfg);
     let mut f = Filter::new(&sc.filter_cfg).unwrap();
     for (n, s) in sc.samples(RATE).take((1800.0 * RATE) as usize).enumerate() {
-        f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        f.step_strict(&s.step_input()).unwrap();
         if (n + 1) % RATE as usize == 0 {
             each(&sc, &f.solution());
         }
@@ -271,7 +271,8 @@ fn log_reads_zero_from_600_s(cfg: Config) -> (McScenario, Filter, Vec<i32>) {
     let mut statuses = vec![];
     for (n, s) in sc.samples(RATE).take((1200.0 * RATE) as usize).enumerate() {
         let log = if s.t >= 600.0 { 0.0 } else { s.log_speed };
-        f.step(s.dt, &s.gyro, &s.accel, log, true).unwrap();
+        f.step_strict(&StepInput::imu(s.dt, s.gyro, s.accel).with_log(log, true))
+            .unwrap();
         if s.t >= 600.0 && (n + 1) % (3.0 * RATE) as usize == 0 {
             statuses.push(f.solution().kf.status);
         }
@@ -585,8 +586,7 @@ fn a_run_refused_early_in_the_alignment_is_reacquired_when_its_innovation_grows(
     let rate = 1.0 / sc.filter_cfg.imu_max_step;
     let (mut most_refusals, mut reacquired, mut worst) = (0, 0, 0.0f64);
     for s in sc.samples(rate).take((300.0 * rate) as usize) {
-        f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        f.step_strict(&s.step_input()).unwrap();
         let sol = f.solution();
         most_refusals = most_refusals.max(sol.kf.consecutive_rejections);
         reacquired += (sol.kf.status == KF_STATUS_REACQUIRED) as u32;

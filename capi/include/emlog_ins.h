@@ -59,8 +59,11 @@
  * Kalman part of the solution, `kf.status` 8.
  * Version 7: the dual-axis log, `noise_log_lateral` appended to the configuration and
  * `emlog_ins_step_dual` (`emlog_ins_step` is unchanged: a single-axis log).
+ * Version 8: the aiding sources' status records (`aid`, `EmLogInsAidSolution`) appended to
+ * the solution, `EMLOG_INS_AID_STATUS_*`; `emlog_ins_solution` still fills a version-7
+ * solution (the `struct_size` of the older header).
  */
-#define EMLOG_INS_API_VERSION 7
+#define EMLOG_INS_API_VERSION 8
 
 /**
  * `kf.status`: normal operation, the last scheduled update was applied.
@@ -117,6 +120,32 @@
  * the FMU, whose default `input.policy` = 0 substitutes.
  */
 #define EMLOG_INS_KF_STATUS_BAD_INPUT 8
+
+/**
+ * `aid.*.status`: no reading has reached the filter yet.
+ */
+#define EMLOG_INS_AID_STATUS_NONE 0
+
+/**
+ * `aid.*.status`: the last reading was fused.
+ */
+#define EMLOG_INS_AID_STATUS_FUSED 1
+
+/**
+ * `aid.*.status`: the last reading was refused (its gate, or the log's recovery rules).
+ */
+#define EMLOG_INS_AID_STATUS_REFUSED 2
+
+/**
+ * `aid.*.status`: the source had no valid reading when one was due.
+ */
+#define EMLOG_INS_AID_STATUS_NO_READING 3
+
+/**
+ * `aid.*.status`: the last reading was implausible and was not used (the FMU's default
+ * `input.policy`; this library refuses such a step).
+ */
+#define EMLOG_INS_AID_STATUS_BAD_INPUT 4
 
 /**
  * The result of a function of this library. `EMLOG_INS_OK` (0) is success; every other value
@@ -661,6 +690,150 @@ typedef struct EmLogInsKf {
 } EmLogInsKf;
 
 /**
+ * The status of one aiding source, the same record for every source (the `aid` member of
+ * `EmLogInsSolution`): readings fused and refused, what became of the last one
+ * (`EMLOG_INS_AID_STATUS_*`), its innovation with its predicted sigma, its test ratio and
+ * the time since the source was last fused.
+ */
+typedef struct EmLogInsAidStatus {
+    /**
+     * number of readings fused (`aid.<source>.used`).
+     */
+    uint64_t used;
+    /**
+     * number of readings refused (by the gate, or by the log's recovery rules)
+     * (`aid.<source>.refused`).
+     */
+    uint64_t refused;
+    /**
+     * what became of the last reading: 0 none yet, 1 fused, 2 refused, 3 no valid reading when
+     * one was due, 4 an implausible reading not used (input.policy = 0) (`aid.<source>.status`).
+     */
+    int32_t status;
+    /**
+     * last innovation z (the INS prediction minus the source reading), north
+     * (`aid.<source>.innovation_north`).
+     */
+    double innovation_north;
+    /**
+     * last innovation z (the INS prediction minus the source reading), east
+     * (`aid.<source>.innovation_east`).
+     */
+    double innovation_east;
+    /**
+     * predicted 1-sigma of the last innovation, north (`aid.<source>.innovation_sigma_north`).
+     */
+    double innovation_sigma_north;
+    /**
+     * predicted 1-sigma of the last innovation, east (`aid.<source>.innovation_sigma_east`).
+     */
+    double innovation_sigma_east;
+    /**
+     * normalised innovation squared of the last reading over the gate it was tested against (>
+     * 1: refused by the gate) (`aid.<source>.test_ratio`).
+     */
+    double test_ratio;
+    /**
+     * time since the last fused reading (since the start before any)
+     * (`aid.<source>.time_since_used`).
+     */
+    double time_since_used;
+} EmLogInsAidStatus;
+
+/**
+ * The status of each aiding source, one AidStatus record per source.
+ */
+typedef struct EmLogInsAid {
+    /**
+     * `aid.log.used` (`log.used`): number of readings fused.
+     *
+     * `aid.log.refused` (`log.refused`): number of readings refused (by the gate, or by the
+     * log's recovery rules).
+     *
+     * `aid.log.status` (`log.status`): what became of the last reading: 0 none yet, 1 fused, 2
+     * refused, 3 no valid reading when one was due, 4 an implausible reading not used
+     * (input.policy = 0).
+     *
+     * `aid.log.innovation_north` (`log.innovation_north`): last innovation z (the INS prediction
+     * minus the source reading), north [m/s].
+     *
+     * `aid.log.innovation_east` (`log.innovation_east`): last innovation z (the INS prediction
+     * minus the source reading), east [m/s].
+     *
+     * `aid.log.innovation_sigma_north` (`log.innovation_sigma_north`): predicted 1-sigma of the
+     * last innovation, north [m/s].
+     *
+     * `aid.log.innovation_sigma_east` (`log.innovation_sigma_east`): predicted 1-sigma of the
+     * last innovation, east [m/s].
+     *
+     * `aid.log.test_ratio` (`log.test_ratio`): normalised innovation squared of the last reading
+     * over the gate it was tested against (> 1: refused by the gate) [1].
+     *
+     * `aid.log.time_since_used` (`log.time_since_used`): time since the last fused reading
+     * (since the start before any) [s].
+     */
+    struct EmLogInsAidStatus log;
+    /**
+     * `aid.log_lateral.used` (`log_lateral.used`): number of readings fused.
+     *
+     * `aid.log_lateral.refused` (`log_lateral.refused`): number of readings refused (by the
+     * gate, or by the log's recovery rules).
+     *
+     * `aid.log_lateral.status` (`log_lateral.status`): what became of the last reading: 0 none
+     * yet, 1 fused, 2 refused, 3 no valid reading when one was due, 4 an implausible reading not
+     * used (input.policy = 0).
+     *
+     * `aid.log_lateral.innovation_north` (`log_lateral.innovation_north`): last innovation z
+     * (the INS prediction minus the source reading), north [m/s].
+     *
+     * `aid.log_lateral.innovation_east` (`log_lateral.innovation_east`): last innovation z (the
+     * INS prediction minus the source reading), east [m/s].
+     *
+     * `aid.log_lateral.innovation_sigma_north` (`log_lateral.innovation_sigma_north`): predicted
+     * 1-sigma of the last innovation, north [m/s].
+     *
+     * `aid.log_lateral.innovation_sigma_east` (`log_lateral.innovation_sigma_east`): predicted
+     * 1-sigma of the last innovation, east [m/s].
+     *
+     * `aid.log_lateral.test_ratio` (`log_lateral.test_ratio`): normalised innovation squared of
+     * the last reading over the gate it was tested against (> 1: refused by the gate) [1].
+     *
+     * `aid.log_lateral.time_since_used` (`log_lateral.time_since_used`): time since the last
+     * fused reading (since the start before any) [s].
+     */
+    struct EmLogInsAidStatus log_lateral;
+    /**
+     * `aid.fix.used` (`fix.used`): number of readings fused.
+     *
+     * `aid.fix.refused` (`fix.refused`): number of readings refused (by the gate, or by the
+     * log's recovery rules).
+     *
+     * `aid.fix.status` (`fix.status`): what became of the last reading: 0 none yet, 1 fused, 2
+     * refused, 3 no valid reading when one was due, 4 an implausible reading not used
+     * (input.policy = 0).
+     *
+     * `aid.fix.innovation_north` (`fix.innovation_north`): last innovation z (the INS prediction
+     * minus the source reading), north [m].
+     *
+     * `aid.fix.innovation_east` (`fix.innovation_east`): last innovation z (the INS prediction
+     * minus the source reading), east [m].
+     *
+     * `aid.fix.innovation_sigma_north` (`fix.innovation_sigma_north`): predicted 1-sigma of the
+     * last innovation, north [m].
+     *
+     * `aid.fix.innovation_sigma_east` (`fix.innovation_sigma_east`): predicted 1-sigma of the
+     * last innovation, east [m].
+     *
+     * `aid.fix.test_ratio` (`fix.test_ratio`): normalised innovation squared of the last reading
+     * over the gate it was tested against (> 1: refused by the gate) [1].
+     *
+     * `aid.fix.time_since_used` (`fix.time_since_used`): time since the last fused reading
+     * (since the start before any) [s].
+     */
+    struct EmLogInsAidStatus fix;
+} EmLogInsAid;
+
+/**
  * Everything the filter reports (the FMU's outputs), filled by `emlog_ins_solution()`.
  */
 typedef struct EmLogInsSolution {
@@ -690,6 +863,12 @@ typedef struct EmLogInsSolution {
      * Kalman-filter counters and status (`kf.*`).
      */
     struct EmLogInsKf kf;
+    /**
+     * The aiding sources' status records (`aid.*`; appended in C API version 8: a caller
+     * built against an older header passes the older, shorter `struct_size`
+     * ([`SOLUTION_SIZE_V7`]) and gets the members it knows).
+     */
+    struct EmLogInsAid aid;
 } EmLogInsSolution;
 
 #ifdef __cplusplus
@@ -882,9 +1061,11 @@ enum EmLogInsStatus emlog_ins_fix(struct EmLogIns *ins,
                                   double sigma);
 
 /**
- * Writes the current solution (navigation state, estimates, sigmas, Kalman counters) into
- * `*out`. The caller sets `out->struct_size = sizeof(EmLogInsSolution)` first; another
- * value gives `EMLOG_INS_ERROR_VERSION_MISMATCH` and `*out` is not written.
+ * Writes the current solution (navigation state, estimates, sigmas, Kalman counters, the
+ * aiding sources' status) into `*out`. The caller sets `out->struct_size =
+ * sizeof(EmLogInsSolution)` first (a program built against the header of API version 7 or
+ * older passes that version's smaller size and gets the members up to `kf`); another value
+ * gives `EMLOG_INS_ERROR_VERSION_MISMATCH` and `*out` is not written.
  *
  * # Safety
  * `ins` is NULL or a live handle not used concurrently; `out` is NULL or points to an

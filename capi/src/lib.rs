@@ -20,7 +20,8 @@
 
 use emlog_ins_core::aiding::PositionFix;
 use emlog_ins_core::config::Config;
-use emlog_ins_core::filter::LateralLog;
+use emlog_ins_core::filter::check_step;
+use emlog_ins_core::inputs::{check_value, Input, StepInput};
 use emlog_ins_core::Filter;
 use std::cell::RefCell;
 use std::ffi::{c_char, c_int, CStr, CString};
@@ -55,7 +56,10 @@ use EmLogInsStatus::*;
 /// Kalman part of the solution, `kf.status` 8.
 /// Version 7: the dual-axis log, `noise_log_lateral` appended to the configuration and
 /// `emlog_ins_step_dual` (`emlog_ins_step` is unchanged: a single-axis log).
-pub const EMLOG_INS_API_VERSION: u32 = 7;
+/// Version 8: the aiding sources' status records (`aid`, `EmLogInsAidSolution`) appended to
+/// the solution, `EMLOG_INS_AID_STATUS_*`; `emlog_ins_solution` still fills a version-7
+/// solution (the `struct_size` of the older header).
+pub const EMLOG_INS_API_VERSION: u32 = 8;
 
 /// `kf.status`: normal operation, the last scheduled update was applied.
 pub const EMLOG_INS_KF_STATUS_NORMAL: i32 = 0;
@@ -86,6 +90,18 @@ pub const EMLOG_INS_KF_STATUS_LOG_INCONSISTENT: i32 = 7;
 /// (`emlog_ins_step()` is strict whatever `input_policy`: it refuses such a step); shared with
 /// the FMU, whose default `input.policy` = 0 substitutes.
 pub const EMLOG_INS_KF_STATUS_BAD_INPUT: i32 = 8;
+
+/// `aid.*.status`: no reading has reached the filter yet.
+pub const EMLOG_INS_AID_STATUS_NONE: i32 = 0;
+/// `aid.*.status`: the last reading was fused.
+pub const EMLOG_INS_AID_STATUS_FUSED: i32 = 1;
+/// `aid.*.status`: the last reading was refused (its gate, or the log's recovery rules).
+pub const EMLOG_INS_AID_STATUS_REFUSED: i32 = 2;
+/// `aid.*.status`: the source had no valid reading when one was due.
+pub const EMLOG_INS_AID_STATUS_NO_READING: i32 = 3;
+/// `aid.*.status`: the last reading was implausible and was not used (the FMU's default
+/// `input.policy`; this library refuses such a step).
+pub const EMLOG_INS_AID_STATUS_BAD_INPUT: i32 = 4;
 
 /// A navigation filter: the strapdown INS with its 17-state Kalman filter, created by
 /// `emlog_ins_new()` and destroyed by `emlog_ins_free()`. Opaque to C.
@@ -206,14 +222,19 @@ fn check_size(what: &str, got: u32, expected: u32) -> Result<(), Failure> {
 trait SizedStruct {
     /// This library's `sizeof`.
     const SIZE: u32;
+    /// The sizes of the struct in older versions of the API that this library still fills
+    /// (members are only ever appended: an older struct is a prefix of this one).
+    const OLDER: &'static [u32];
 }
 
 impl SizedStruct for EmLogInsConfig {
     const SIZE: u32 = CONFIG_SIZE;
+    const OLDER: &'static [u32] = &[];
 }
 
 impl SizedStruct for EmLogInsSolution {
     const SIZE: u32 = SOLUTION_SIZE;
+    const OLDER: &'static [u32] = &[solution::SOLUTION_SIZE_V7];
 }
 
 const _: () = assert!(
@@ -222,7 +243,8 @@ const _: () = assert!(
 );
 
 /// Writes `value()` into the caller's `*out` once `out` is not NULL and its `struct_size` is
-/// this library's size (otherwise `*out` is not written).
+/// this library's size, or an older version's (then only that prefix, the members it has;
+/// otherwise `*out` is not written).
 ///
 /// # Safety
 /// `out` is NULL or points to a `T`.
@@ -236,6 +258,20 @@ unsafe fn write_sized<T: SizedStruct>(
     // SAFETY: non-NULL and pointing to a `T` by the contract, whose first field (offset 0, as
     // asserted above) is the `u32` struct_size.
     let size = unsafe { out.cast::<u32>().read() };
+    if T::OLDER.contains(&size) {
+        let v = value();
+        // SAFETY: `out` points to at least `size` bytes (an older version's struct) and `v`
+        // has more; the first 4 bytes (struct_size) are put back to the caller's value.
+        unsafe {
+            std::ptr::copy_nonoverlapping(
+                (&v as *const T).cast::<u8>(),
+                out.cast::<u8>(),
+                size as usize,
+            );
+            out.cast::<u32>().write(size);
+        }
+        return Ok(());
+    }
     check_size("out", size, T::SIZE)?;
     let v = value();
     // SAFETY: as above.
@@ -539,17 +575,7 @@ pub unsafe extern "C" fn emlog_ins_step(
     log_valid: bool,
 ) -> EmLogInsStatus {
     // SAFETY: forwarded contract.
-    unsafe {
-        step_with(
-            ins,
-            dt,
-            gyro,
-            accel,
-            log_speed,
-            log_valid,
-            &LateralLog::default(),
-        )
-    }
+    unsafe { step_with(ins, dt, gyro, accel, log_speed, log_valid, None) }
 }
 
 /// [`emlog_ins_step`] with a dual-axis log: `log_speed_lateral` is the log's lateral
@@ -574,12 +600,9 @@ pub unsafe extern "C" fn emlog_ins_step_dual(
     log_speed_lateral: f64,
     lateral_valid: bool,
 ) -> EmLogInsStatus {
-    let lateral = LateralLog {
-        speed: log_speed_lateral,
-        valid: lateral_valid,
-    };
+    let lateral = Some((log_speed_lateral, lateral_valid));
     // SAFETY: forwarded contract.
-    unsafe { step_with(ins, dt, gyro, accel, log_speed, log_valid, &lateral) }
+    unsafe { step_with(ins, dt, gyro, accel, log_speed, log_valid, lateral) }
 }
 
 /// The step of [`emlog_ins_step`] and [`emlog_ins_step_dual`].
@@ -593,7 +616,7 @@ unsafe fn step_with(
     accel: *const f64,
     log_speed: f64,
     log_valid: bool,
-    lateral: &LateralLog,
+    lateral: Option<(f64, bool)>,
 ) -> EmLogInsStatus {
     let call = |h: &mut EmLogIns| {
         if gyro.is_null() {
@@ -611,10 +634,19 @@ unsafe fn step_with(
             ]
         };
         let (g, a) = (read3(gyro), read3(accel));
+        let mut x = StepInput::imu(dt, g, a).with_log(log_speed, log_valid);
+        if let Some((speed, valid)) = lateral {
+            // (Checked whether valid or not, as documented: after the other inputs.)
+            if !valid {
+                check_step(&x, h.filter.config())?;
+                check_value(Input::LogSpeedLateral.spec(), speed, h.filter.config())?;
+            }
+            x = x.with_lateral(speed, valid);
+        }
         // In place: the core's step is a transaction (a rejected step, or a panic inside it,
-        // leaves the filter as it was), so the handle is unchanged by any failure.
-        h.filter
-            .step_with_lateral(dt, &g, &a, log_speed, log_valid, lateral)?;
+        // leaves the filter as it was), so the handle is unchanged by any failure. Strict
+        // whatever `input_policy` says.
+        h.filter.step_strict(&x)?;
         Ok(())
     };
     // SAFETY: forwarded contract.
@@ -656,9 +688,11 @@ pub unsafe extern "C" fn emlog_ins_fix(
     unsafe { run_on_mut(ins, call) }
 }
 
-/// Writes the current solution (navigation state, estimates, sigmas, Kalman counters) into
-/// `*out`. The caller sets `out->struct_size = sizeof(EmLogInsSolution)` first; another
-/// value gives `EMLOG_INS_ERROR_VERSION_MISMATCH` and `*out` is not written.
+/// Writes the current solution (navigation state, estimates, sigmas, Kalman counters, the
+/// aiding sources' status) into `*out`. The caller sets `out->struct_size =
+/// sizeof(EmLogInsSolution)` first (a program built against the header of API version 7 or
+/// older passes that version's smaller size and gets the members up to `kf`); another value
+/// gives `EMLOG_INS_ERROR_VERSION_MISMATCH` and `*out` is not written.
 ///
 /// # Safety
 /// `ins` is NULL or a live handle not used concurrently; `out` is NULL or points to an

@@ -5,7 +5,7 @@
 //! `tests/header.rs`).
 
 use emlog_ins_core::solution::{
-    EstimateSolution, KfSolution, NavSolution, SigmaSolution, Solution,
+    AidSolution, EstimateSolution, KfSolution, NavSolution, SigmaSolution, Solution,
 };
 use std::mem::size_of;
 
@@ -27,10 +27,18 @@ pub struct EmLogInsSolution {
     pub sigma: SigmaSolution,
     /// Kalman-filter counters and status (`kf.*`).
     pub kf: KfSolution,
+    /// The aiding sources' status records (`aid.*`; appended in C API version 8: a caller
+    /// built against an older header passes the older, shorter `struct_size`
+    /// ([`SOLUTION_SIZE_V7`]) and gets the members it knows).
+    pub aid: AidSolution,
 }
 
 /// `sizeof(EmLogInsSolution)`.
 pub(crate) const SOLUTION_SIZE: u32 = size_of::<EmLogInsSolution>() as u32;
+
+/// `sizeof(EmLogInsSolution)` of C API versions 1 … 7 (up to and with `kf`): what a program
+/// built against those headers passes.
+pub const SOLUTION_SIZE_V7: u32 = std::mem::offset_of!(EmLogInsSolution, aid) as u32;
 
 impl EmLogInsSolution {
     /// The C solution of a core solution.
@@ -41,6 +49,7 @@ impl EmLogInsSolution {
             est,
             sigma,
             kf,
+            aid,
         } = *s;
         EmLogInsSolution {
             struct_size: SOLUTION_SIZE,
@@ -49,6 +58,7 @@ impl EmLogInsSolution {
             est,
             sigma,
             kf,
+            aid,
         }
     }
 
@@ -60,6 +70,7 @@ impl EmLogInsSolution {
             est: self.est,
             sigma: self.sigma,
             kf: self.kf,
+            aid: self.aid,
         }
     }
 

@@ -478,9 +478,7 @@ fn bad_inputs_are_refused_and_leave_the_filter_exactly_as_before() {
     // The filter carries on from where it was, and a success clears the message.
     let mut reference = Filter::new(&cfg).unwrap();
     for s in &samples[..=500] {
-        reference
-            .step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        reference.step_strict(&s.step_input()).unwrap();
     }
     assert_eq!(step(ins, &good), EMLOG_INS_OK);
     assert_eq!(last_error(ins), "");
@@ -527,9 +525,7 @@ fn a_handle_runs_exactly_like_the_core_filter() {
     let mut reference = Filter::new(&cfg).unwrap();
     for (i, s) in samples.iter().enumerate() {
         assert_eq!(step(ins, s), EMLOG_INS_OK);
-        reference
-            .step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        reference.step_strict(&s.step_input()).unwrap();
         if i % 997 == 0 {
             assert_eq!(
                 solution(ins),
@@ -600,9 +596,7 @@ fn saved_state_restores_and_continues_bit_identically() {
     // And both equal one uninterrupted core run.
     let mut reference = Filter::new(&cfg).unwrap();
     for s in &samples {
-        reference
-            .step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        reference.step_strict(&s.step_input()).unwrap();
     }
     assert_eq!(state(a), reference.to_bytes());
     unsafe {
@@ -753,9 +747,7 @@ fn a_handle_may_move_between_threads() {
     });
     let mut reference = Filter::new(&cfg).unwrap();
     for s in &samples {
-        reference
-            .step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        reference.step_strict(&s.step_input()).unwrap();
     }
     assert_eq!(state(ins as *mut EmLogIns), reference.to_bytes());
     unsafe { emlog_ins_free(ins as *mut EmLogIns) };
@@ -834,8 +826,10 @@ fn a_nan_log_speed_is_no_reading_when_log_valid_is_false() {
         }
         assert_eq!(step(ins, &s), EMLOG_INS_OK, "sample {k}");
         let log = if k >= 300 { 0.0 } else { s.log_speed };
-        core.step(s.dt, &s.gyro, &s.accel, log, s.log_valid)
-            .unwrap();
+        core.step_strict(
+            &emlog_ins_core::StepInput::imu(s.dt, s.gyro, s.accel).with_log(log, s.log_valid),
+        )
+        .unwrap();
     }
     let (c, f) = (solution(ins), core.solution());
     assert_eq!(
@@ -857,7 +851,6 @@ fn a_nan_log_speed_is_no_reading_when_log_valid_is_false() {
 
 #[test]
 fn a_dual_axis_step_runs_like_the_core_and_its_lateral_reading_is_checked() {
-    use emlog_ins_core::filter::LateralLog;
     let (cfg, samples) = scenario(3, 60.0);
     let (dual, single) = (new_handle(&cfg), new_handle(&cfg));
     let mut reference = Filter::new(&cfg).unwrap();
@@ -878,12 +871,8 @@ fn a_dual_axis_step_runs_like_the_core_and_its_lateral_reading_is_checked() {
         assert_eq!(step_dual(dual, s, lateral, true), EMLOG_INS_OK);
         // Not valid: the single-axis step, bit for bit.
         assert_eq!(step_dual(single, s, lateral, false), EMLOG_INS_OK);
-        let l = LateralLog {
-            speed: lateral,
-            valid: true,
-        };
         reference
-            .step_with_lateral(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid, &l)
+            .step_strict(&s.step_input().with_lateral(lateral, true))
             .unwrap();
     }
     assert_eq!(
@@ -892,9 +881,7 @@ fn a_dual_axis_step_runs_like_the_core_and_its_lateral_reading_is_checked() {
     );
     let mut core_single = Filter::new(&cfg).unwrap();
     for s in &samples {
-        core_single
-            .step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        core_single.step_strict(&s.step_input()).unwrap();
     }
     assert_eq!(
         solution(single),

@@ -113,14 +113,9 @@ fn reference(inputs: &Path, cfg: &Config, t_end: f64) -> EmLogInsSolution {
         if v[0] >= t_end {
             break;
         }
-        f.step(
-            v[1],
-            &[v[2], v[3], v[4]],
-            &[v[5], v[6], v[7]],
-            v[8],
-            v[9] != 0.0,
-        )
-        .unwrap();
+        let x = emlog_ins_core::StepInput::imu(v[1], [v[2], v[3], v[4]], [v[5], v[6], v[7]])
+            .with_log(v[8], v[9] != 0.0);
+        f.step_strict(&x).unwrap();
     }
     EmLogInsSolution::from_core(&f.solution())
 }

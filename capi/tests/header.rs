@@ -11,7 +11,9 @@
 
 use emlog_ins::{EmLogInsConfig, EmLogInsSolution};
 use emlog_ins_core::config::{ParamSpec, ParamType, Quantity, PARAMETERS};
-use emlog_ins_core::solution::{find_quantity, QuantityKind, QuantitySpec, GROUPS, QUANTITIES};
+use emlog_ins_core::solution::{
+    find_quantity, QuantityKind, QuantitySpec, AID_STATUS_FIELDS, GROUPS, QUANTITIES,
+};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::mem::{offset_of, size_of, size_of_val};
@@ -68,6 +70,12 @@ const STRUCT_SIZE_DOC: &str = "\
 Size of this struct in bytes, `sizeof(EmLogInsConfig)`; set by `emlog_ins_config_default()`. \
 Functions taking the struct refuse another value with `EMLOG_INS_ERROR_VERSION_MISMATCH` (an \
 uninitialised struct or a mismatched header).";
+
+const AID_STATUS_DOC: &str = "\
+The status of one aiding source, the same record for every source (the `aid` member of \
+`EmLogInsSolution`): readings fused and refused, what became of the last one \
+(`EMLOG_INS_AID_STATUS_*`), its innovation with its predicted sigma, its test ratio and the \
+time since the source was last fused.";
 
 /// The header's text is ASCII: the core's documentation may use Greek letters and symbols.
 fn ascii(text: &str) -> String {
@@ -201,6 +209,18 @@ fn table_declarations() -> String {
         .unwrap();
     }
     out.push_str("}\n");
+    out.push('\n');
+    doc(&mut out, "", AID_STATUS_DOC);
+    out.push_str("#[repr(C)]\npub struct AidStatus {\n");
+    for (name, rust_type, _, description) in AID_STATUS_FIELDS {
+        doc(
+            &mut out,
+            "    ",
+            &format!("{description} (`aid.<source>.{name}`)."),
+        );
+        writeln!(out, "    pub {name}: {rust_type},").unwrap();
+    }
+    out.push_str("}\n");
     for g in GROUPS {
         out.push('\n');
         doc(&mut out, "", &g.doc.replace('\n', " "));
@@ -309,6 +329,7 @@ fn c_field(rust_type: &str, name: &str) -> (String, String) {
         "u64" => "uint64_t",
         "u32" => "uint32_t",
         "i32" => "int32_t",
+        "AidStatus" => "struct EmLogInsAidStatus",
         other => panic!("no C type for {other}"),
     };
     match rust_type
@@ -392,7 +413,9 @@ fn header_has_the_contract_names() {
         "EMLOG_INS_OK = 0,",
         "EMLOG_INS_ERROR_NULL_POINTER",
         "EMLOG_INS_ERROR_VERSION_MISMATCH",
-        "#define EMLOG_INS_API_VERSION 7",
+        "#define EMLOG_INS_API_VERSION 8",
+        "#define EMLOG_INS_AID_STATUS_FUSED 1",
+        "typedef struct EmLogInsAidStatus {",
         "#define EMLOG_INS_CHECK_ABI()",
         "#define EMLOG_INS_KF_STATUS_REPAIRED 4",
         "#define EMLOG_INS_KF_STATUS_FIX_REJECTED 5",
@@ -511,6 +534,7 @@ fn rust_layout() -> BTreeMap<String, (usize, usize)> {
         member!(s: EmLogInsSolution.est),
         member!(s: EmLogInsSolution.sigma),
         member!(s: EmLogInsSolution.kf),
+        member!(s: EmLogInsSolution.aid),
         ("EmLogInsSolution", 0, size_of::<EmLogInsSolution>()),
     ] {
         let probed = out.insert(member.to_owned(), (offset, size));

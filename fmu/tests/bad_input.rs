@@ -17,8 +17,7 @@ fn running() -> (Fmu, Filter, Vec<emlog_ins_core::sim::Sample>) {
     let mut core = Filter::new(&config_of(&params)).unwrap();
     for s in &samples[..100] {
         f.feed(s);
-        core.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        core.step_strict(&s.step_input()).unwrap();
     }
     (f, core, samples[100..].to_vec())
 }
@@ -34,8 +33,7 @@ fn refused(bad: impl Fn(&Fmu) -> fmi2Status, needles: &[&str]) {
     assert_eq!(f.state_bytes(), before, "{needles:?}: state changed");
     for s in &rest {
         f.feed(s);
-        core.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        core.step_strict(&s.step_input()).unwrap();
     }
     assert_eq!(
         bits(&f.outputs().0),

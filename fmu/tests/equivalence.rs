@@ -11,8 +11,7 @@ fn core_run(params: &[(&str, f64)], samples: &[Sample]) -> Vec<(Vec<f64>, Vec<i3
     samples
         .iter()
         .map(|s| {
-            core.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-                .unwrap();
+            core.step_strict(&s.step_input()).unwrap();
             solution_values(&core.solution())
         })
         .collect()
@@ -53,7 +52,6 @@ fn do_step_equals_the_core_filter_at_50_hz() {
 
 #[test]
 fn do_step_with_a_dual_axis_log_equals_the_core_filter() {
-    use emlog_ins_core::filter::LateralLog;
     let (params, mut samples) = scenario(120.0, 50.0, 37);
     // A lateral reading valid for most of the run, invalid for a while in the middle.
     for (k, s) in samples.iter_mut().enumerate() {
@@ -78,12 +76,10 @@ fn do_step_with_a_dual_axis_log_equals_the_core_filter() {
     let want: Vec<_> = samples
         .iter()
         .map(|s| {
-            let lateral = LateralLog {
-                speed: s.log_speed_lateral,
-                valid: s.log_lateral_valid,
-            };
-            core.step_with_lateral(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid, &lateral)
-                .unwrap();
+            let x = s
+                .step_input()
+                .with_lateral(s.log_speed_lateral, s.log_lateral_valid);
+            core.step(&x).unwrap();
             solution_values(&core.solution())
         })
         .collect();
@@ -112,15 +108,7 @@ fn do_step_with_a_dual_axis_log_equals_the_core_filter() {
     assert_eq!(f.set_real(&[vr("log.speed_lateral")], &[f64::NAN]), fmi2OK);
     assert_eq!(f.do_step(f.time(), s.dt), fmi2Warning);
     assert_eq!(bad_inputs(&f), before + 1);
-    next.step_with_lateral(
-        s.dt,
-        &s.gyro,
-        &s.accel,
-        s.log_speed,
-        s.log_valid,
-        &LateralLog::default(),
-    )
-    .unwrap();
+    next.step(&s.step_input()).unwrap();
     assert_eq!(
         bits(&f.outputs().0)[..3],
         bits(&solution_values(&next.solution()).0)[..3]
@@ -245,8 +233,7 @@ fn partial_and_irregular_reads_equal_the_core_solution() {
     let mut checked = 0;
     for (k, s) in samples.iter().enumerate() {
         f.feed(s);
-        core.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        core.step_strict(&s.step_input()).unwrap();
         // A pattern of subsets that changes from step to step: none, one group, two, all,
         // reals in a scrambled order, and only the attitude sigmas.
         let pick: Vec<usize> = match k % 7 {

@@ -3,6 +3,7 @@
 //! step much longer than the IMU's period while the IMU inputs change (a warning, once).
 
 use emlog_ins_core::Filter;
+use emlog_ins_core::StepInput;
 use emlog_ins_fmi_host::*;
 use emlog_ins_fmu::fmi2::fmi2Status::{fmi2OK, fmi2Warning};
 
@@ -32,7 +33,8 @@ fn an_imu_only_run_makes_no_log_updates_and_is_the_core_without_log() {
         let t = f.time();
         assert_eq!(f.do_step(t, s.dt), fmi2OK);
         // The held log.speed is its start value 0, never used.
-        core.step(s.dt, &s.gyro, &s.accel, 0.0, false).unwrap();
+        core.step_strict(&StepInput::imu(s.dt, s.gyro, s.accel).with_log(0.0, false))
+            .unwrap();
     }
     let (reals, ints) = f.outputs();
     let (core_reals, core_ints) = solution_values(&core.solution());
@@ -104,7 +106,8 @@ fn long_steps_of_increments_do_not_warn_and_are_the_core() {
     for s in &samples[..12] {
         set_imu(&f, s);
         assert_eq!(f.do_step(f.time(), 1.28), fmi2OK);
-        core.step(1.28, &s.gyro, &s.accel, 0.0, false).unwrap();
+        core.step_strict(&StepInput::imu(1.28, s.gyro, s.accel).with_log(0.0, false))
+            .unwrap();
     }
     assert!(warnings(&f).is_empty());
     let (reals, ints) = f.outputs();

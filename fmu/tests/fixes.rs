@@ -75,8 +75,7 @@ fn run_against_core(
             held = Some(fix);
         }
         f.feed(s);
-        core.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        core.step_strict(&s.step_input()).unwrap();
         if expect_applied(k) {
             core.fix(held.as_ref().unwrap()).unwrap();
         }
@@ -130,8 +129,7 @@ fn a_fix_held_with_fix_valid_false_is_never_applied() {
     let fix = {
         let mut c = core.clone();
         for s in &samples[..600] {
-            c.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-                .unwrap();
+            c.step_strict(&s.step_input()).unwrap();
         }
         fix_near(&c, -5.0, 2.0, 4.0)
     };
@@ -141,8 +139,7 @@ fn a_fix_held_with_fix_valid_false_is_never_applied() {
             assert_eq!(f.set_bool(&[vr("fix.valid")], &[true]), fmi2OK);
         }
         f.feed(s);
-        core.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        core.step_strict(&s.step_input()).unwrap();
         if k == 600 {
             core.fix(&fix).unwrap();
         }
@@ -167,8 +164,7 @@ fn a_fix_two_kilometres_off_is_gated_counted_once_and_changes_no_navigation_outp
     // log update, the status).
     let mut core = Filter::new(&config_of(&params)).unwrap();
     for s in &samples {
-        core.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        core.step_strict(&s.step_input()).unwrap();
     }
     let plain = solution_values(&core.solution());
     assert_eq!(bits(&last.0), bits(&plain.0));
@@ -187,8 +183,7 @@ fn a_fix_two_kilometres_off_is_gated_counted_once_and_changes_no_navigation_outp
     let mut core = Filter::new(&config_of(&params)).unwrap();
     for s in &samples[..300] {
         f.feed(s);
-        core.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        core.step_strict(&s.step_input()).unwrap();
     }
     f.set_fix(&fix_near(&core, 0.0, -2000.0, 5.0), true);
     f.feed(&samples[300]);
@@ -206,8 +201,7 @@ fn the_last_fix_applied_survives_a_saved_state() {
     let mut core = Filter::new(&config_of(&params)).unwrap();
     for s in &samples[..200] {
         f.feed(s);
-        core.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        core.step_strict(&s.step_input()).unwrap();
     }
     let fix = fix_near(&core, 3.0, -4.0, 5.0);
     let before_fix = f.state_bytes();

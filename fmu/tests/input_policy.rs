@@ -5,7 +5,9 @@
 //! `kf.status` is 8 — exactly the core's `Filter::step` on the substituted sample. A NaN
 //! `log.speed` with `log.valid` false is no reading, not a bad input.
 
-use emlog_ins_core::filter::{IMU_START, KF_STATUS_BAD_INPUT};
+use emlog_ins_core::filter::KF_STATUS_BAD_INPUT;
+use emlog_ins_core::inputs::Substituted;
+use emlog_ins_core::inputs::IMU_START;
 use emlog_ins_core::sim::Sample;
 use emlog_ins_core::Filter;
 use emlog_ins_fmi_host::*;
@@ -21,8 +23,8 @@ fn warnings(f: &Fmu) -> Vec<String> {
         .collect()
 }
 
-/// The FMU is the core's `step_with_policy` on the raw sample (`policy`), bit for bit; its
-/// Real outputs are those of the core's strict `step` on the substituted sample (`plain`:
+/// The FMU is the core's `step` (substitute) on the raw sample (`policy`), bit for bit; its
+/// Real outputs are those of the core's `step_strict` on the substituted sample (`plain`:
 /// only the counter kf.bad_inputs and kf.status tell them apart).
 fn same(f: &Fmu, policy: &Filter, plain: &Filter, context: &str) {
     let (reals, ints) = f.outputs();
@@ -33,20 +35,11 @@ fn same(f: &Fmu, policy: &Filter, plain: &Filter, context: &str) {
     assert_eq!(bits(&reals), bits(&cr), "{context}");
 }
 
-/// Steps both twins: `policy` with the raw sample `s`, `plain` with `used`.
-fn twins(policy: &mut Filter, plain: &mut Filter, s: &Sample, used: &Sample) -> u8 {
-    plain
-        .step(
-            used.dt,
-            &used.gyro,
-            &used.accel,
-            used.log_speed,
-            used.log_valid,
-        )
-        .unwrap();
-    policy
-        .step_with_policy(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-        .unwrap()
+/// Steps both twins: `policy` with the raw sample `s`, `plain` with `used`; what `policy`
+/// substituted.
+fn twins(policy: &mut Filter, plain: &mut Filter, s: &Sample, used: &Sample) -> Substituted {
+    plain.step_strict(&used.step_input()).unwrap();
+    policy.step(&s.step_input()).unwrap().substituted
 }
 
 #[test]
@@ -67,7 +60,11 @@ fn bad_imu_samples_are_substituted_by_the_last_accepted_and_counted() {
     assert!(w.len() == 1 && w[0].contains("imu.gyro_y = NaN"), "{w:?}");
     let mut used = first;
     used.gyro[1] = IMU_START[1];
-    assert_eq!(twins(&mut policy, &mut core, &first, &used), 1 << 1);
+    let gyro_y = Substituted {
+        imu: [false, true, false, false, false, false],
+        ..Substituted::default()
+    };
+    assert_eq!(twins(&mut policy, &mut core, &first, &used), gyro_y);
     same(&f, &policy, &core, "first sample");
     assert_eq!((bad_inputs(&f), status(&f)), (1, KF_STATUS_BAD_INPUT));
     let mut last = used;

@@ -57,8 +57,7 @@ fn full_life_cycle() {
     let mut core = Filter::new(&cfg).unwrap();
     for s in &samples {
         f.feed(s);
-        core.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        core.step_strict(&s.step_input()).unwrap();
     }
     assert!((f.time() - 30.0).abs() < 1e-9);
     let got = f.outputs();
@@ -113,8 +112,7 @@ fn start_time_offsets_the_communication_points() {
     let mut core = Filter::new(&config_of(&params)).unwrap();
     for s in &samples {
         f.feed(s);
-        core.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        core.step_strict(&s.step_input()).unwrap();
     }
     assert_eq!(
         bits(&f.outputs().0),

@@ -17,8 +17,7 @@ fn started(name: &str) -> (Fmu, Filter, Vec<Sample>) {
     let mut core = Filter::new(&config_of(&params)).unwrap();
     for s in &samples[..100] {
         f.feed(s);
-        core.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        core.step_strict(&s.step_input()).unwrap();
     }
     (f, core, samples)
 }
@@ -32,8 +31,7 @@ fn run(f: &Fmu, core: &mut Filter, samples: &[Sample]) -> Vec<(Outputs, Outputs)
         .iter()
         .map(|s| {
             f.feed(s);
-            core.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-                .unwrap();
+            core.step_strict(&s.step_input()).unwrap();
             (f.outputs(), solution_values(&core.solution()))
         })
         .collect()

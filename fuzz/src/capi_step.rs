@@ -13,9 +13,10 @@ use emlog_ins::EmLogInsStatus::{self, *};
 use emlog_ins::{EmLogIns, EmLogInsSolution};
 use emlog_ins_core::analysis::draw_scenario;
 use emlog_ins_core::config::Config;
-use emlog_ins_core::filter::{check_inputs, InputError};
+use emlog_ins_core::filter::InputError;
 use emlog_ins_core::sim::SensorSim;
 use emlog_ins_core::Filter;
+use emlog_ins_core::StepInput;
 use std::ffi::CStr;
 use std::ptr;
 use std::sync::OnceLock;
@@ -36,7 +37,7 @@ pub fn warm_state() -> &'static [u8] {
         let sc = draw_scenario(&Config::default(), 3, 60.0);
         let mut f = Filter::new(&sc.filter_cfg).expect("scenario configuration is valid");
         for s in SensorSim::new(&sc.truth, sc.errors, 50.0, sc.noise_seed).take(2_000) {
-            f.step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
+            f.step_strict(&s.step_input())
                 .expect("simulated samples are valid");
         }
         f.to_bytes()
@@ -212,7 +213,10 @@ fn expected_status(
     if nulls.0 || nulls.1 || nulls.2 {
         return EMLOG_INS_ERROR_NULL_POINTER;
     }
-    match check_inputs(dt, g, a, log, log_valid, cfg) {
+    match emlog_ins_core::filter::check_step(
+        &StepInput::imu(dt, *g, *a).with_log(log, log_valid),
+        cfg,
+    ) {
         Ok(()) => EMLOG_INS_OK,
         Err(InputError::BadStep(_)) => EMLOG_INS_ERROR_BAD_STEP,
         Err(InputError::NotFinite { .. }) => EMLOG_INS_ERROR_NOT_FINITE,

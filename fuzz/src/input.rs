@@ -196,9 +196,9 @@ pub fn bound_step(dt: f64, max: f64) -> f64 {
 /// (The includer depends on `emlog_ins_core`, the core crate.)
 pub fn step_size(dt: f64, max: f64) -> f64 {
     use emlog_ins_core::config::Config;
-    use emlog_ins_core::filter::{check_inputs, InputError};
-    let zero = [0.0; 3];
-    match check_inputs(dt, &zero, &zero, 0.0, true, &Config::default()) {
+    use emlog_ins_core::filter::{check_step, InputError};
+    let x = emlog_ins_core::StepInput::imu(dt, [0.0; 3], [0.0; 3]).with_log(0.0, true);
+    match check_step(&x, &Config::default()) {
         Err(InputError::BadStep(_)) => dt,
         _ => bound_step(dt, max),
     }

@@ -14,10 +14,9 @@
 //! [`Variable::role`]), so the binary and the XML cannot drift apart.
 //!
 //! The table is derived from the core's tables: the inputs from
-//! [`emlog_ins_core::filter::INPUT_NAMES`] (plus the Boolean `log.valid`) and the position
-//! fix's [`emlog_ins_core::filter::FIX_INPUT_NAMES`] (plus the Boolean `fix.valid`), the parameters from
-//! [`emlog_ins_core::config::PARAMETERS`] and the outputs from [`emlog_ins_core::solution::OUTPUTS`],
-//! each block in the core's order.
+//! [`emlog_ins_core::inputs::INPUTS`], the parameters from
+//! [`emlog_ins_core::config::PARAMETERS`] and the outputs from
+//! [`emlog_ins_core::solution::OUTPUTS`], each block in the core's order.
 //!
 //! ## Value references
 //!
@@ -26,16 +25,11 @@
 //!
 //! | block | value references |
 //! |---|---|
-//! | inputs `imu.gyro_x` … `log.speed` (Real) | 0 … 6, in [`INPUT_NAMES`] order |
-//! | `log.valid` (Boolean) | 7 |
-//! | `fix.latitude`, `fix.longitude`, `fix.sigma` (Real) | 8 … 10, in [`FIX_INPUT_NAMES`] order |
-//! | `fix.valid` (Boolean) | 11 |
-//! | `log.speed_lateral` (Real), `log.lateral_valid` (Boolean) | 12, 13 |
+//! | inputs (Real or Boolean) | index in [`INPUTS`]: `imu.gyro_x` … `log.speed` 0 … 6, `log.valid` 7, `fix.latitude`, `fix.longitude`, `fix.sigma` 8 … 10, `fix.valid` 11, `log.speed_lateral` 12, `log.lateral_valid` 13 (new inputs are appended) |
 //! | parameters (Real) | 1000 + index in [`PARAMETERS`] |
 //! | outputs (Real or Integer) | 2000 + index in [`OUTPUTS`] |
 //!
-//! The order in `<ModelVariables>` is the same: inputs, `log.valid`, the fix's inputs,
-//! `fix.valid`, the lateral log's input and Boolean, parameters, outputs.
+//! The order in `<ModelVariables>` is the same: inputs, parameters, outputs.
 
 mod html;
 mod table;
@@ -47,16 +41,38 @@ pub use html::{documentation_html, documentation_html_for};
 pub use table::{
     display_unit_factor, lookup, roles, unit_definitions, variables, Causality, DisplayUnit,
     Initial, LookupError, Role, Start, UnitDefinition, VarType, Variability, Variable,
-    FIX_VALID_VR, FIX_VR_BASE, INDEPENDENT_NAME, INDEPENDENT_VR, LATERAL_SPEED_VR,
-    LATERAL_VALID_VR, LOG_VALID_VR, OUTPUT_VR_BASE, PARAMETER_VR_BASE,
+    INDEPENDENT_NAME, INDEPENDENT_VR, OUTPUT_VR_BASE, PARAMETER_VR_BASE,
 };
 pub use xml::{guid_for, model_description_xml, model_description_xml_for};
 pub use xml3::{fmi3_type_name, model_description_xml3, model_description_xml3_for};
 
 pub use emlog_ins_core::config::PARAMETERS;
-pub use emlog_ins_core::filter::{
-    FIX_INPUT_NAMES, FIX_VALID_NAME, INPUT_NAMES, LATERAL_SPEED_NAME, LATERAL_VALID_NAME,
-};
+pub use emlog_ins_core::inputs::{Input, INPUTS};
+use emlog_ins_core::inputs::{FIX_INPUTS, IMU_INPUTS};
+
+/// The names of the inputs a host sets with every sample: the IMU's and `log.speed`
+/// (value references 0 … 6), from the core's table of inputs.
+pub const INPUT_NAMES: [&str; 7] = [
+    IMU_INPUTS[0].name(),
+    IMU_INPUTS[1].name(),
+    IMU_INPUTS[2].name(),
+    IMU_INPUTS[3].name(),
+    IMU_INPUTS[4].name(),
+    IMU_INPUTS[5].name(),
+    Input::LogSpeed.name(),
+];
+/// The names of a position fix's Real inputs, latitude, longitude, σ.
+pub const FIX_INPUT_NAMES: [&str; 3] = [
+    FIX_INPUTS[0].name(),
+    FIX_INPUTS[1].name(),
+    FIX_INPUTS[2].name(),
+];
+/// `fix.valid`.
+pub const FIX_VALID_NAME: &str = Input::FixValid.name();
+/// `log.speed_lateral`.
+pub const LATERAL_SPEED_NAME: &str = Input::LogSpeedLateral.name();
+/// `log.lateral_valid`.
+pub const LATERAL_VALID_NAME: &str = Input::LogLateralValid.name();
 pub use emlog_ins_core::solution::OUTPUTS;
 
 use std::sync::OnceLock;

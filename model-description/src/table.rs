@@ -1,29 +1,12 @@
 //! The variable table and the unit definitions.
 
 use emlog_ins_core::config::{ParamType, Quantity, PARAMETERS};
-use emlog_ins_core::filter::{
-    FIX_INPUT_NAMES, FIX_VALID_NAME, INPUT_NAMES, LATERAL_SPEED_NAME, LATERAL_VALID_NAME,
-    MAX_FIX_SIGMA, MAX_LATITUDE,
-};
-use emlog_ins_core::fix_input::FIX_START;
+use emlog_ins_core::inputs::{InputType, InputVariability, INPUTS, N_INPUTS};
 use emlog_ins_core::solution::{QuantityKind, OUTPUTS};
-use emlog_ins_core::units::{DEG, DEG_PER_HOUR, G0, MICRO_G};
+use emlog_ins_core::units::{DEG, DEG_PER_HOUR, MICRO_G};
 use std::fmt;
 use std::sync::OnceLock;
 
-/// Value reference of the Boolean input `log.valid` (the Real inputs are 0 … 6).
-pub const LOG_VALID_VR: u32 = INPUT_NAMES.len() as u32;
-/// Value reference of the first Real input of a position fix: `fix.latitude`,
-/// `fix.longitude`, `fix.sigma` ([`FIX_INPUT_NAMES`] order) are this + 0, 1, 2 (after the
-/// existing inputs, so that none of them is renumbered).
-pub const FIX_VR_BASE: u32 = LOG_VALID_VR + 1;
-/// Value reference of the Boolean input `fix.valid`.
-pub const FIX_VALID_VR: u32 = FIX_VR_BASE + FIX_INPUT_NAMES.len() as u32;
-/// Value reference of the Real input `log.speed_lateral` (a dual-axis log's lateral
-/// reading; after the existing inputs, so that none of them is renumbered).
-pub const LATERAL_SPEED_VR: u32 = FIX_VALID_VR + 1;
-/// Value reference of the Boolean input `log.lateral_valid`.
-pub const LATERAL_VALID_VR: u32 = LATERAL_SPEED_VR + 1;
 /// Value reference of the first parameter; parameter `i` of `PARAMETERS` is this + `i`.
 pub const PARAMETER_VR_BASE: u32 = 1000;
 /// Value reference of the first output; output `i` of `OUTPUTS` is this + `i`.
@@ -161,18 +144,8 @@ pub(crate) fn format_real(v: f64) -> String {
 /// What a variable is bound to inside the FMU (the get/set dispatch).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Role {
-    /// Real input `k` of `INPUT_NAMES` (0–2 gyro, 3–5 accelerometer, 6 log speed).
+    /// Input `i` of the core's `INPUTS` (its value reference is `i`).
     Input(usize),
-    /// The Boolean input `log.valid`.
-    LogValid,
-    /// Real input `k` of a position fix ([`FIX_INPUT_NAMES`]: 0 latitude, 1 longitude, 2 σ).
-    Fix(usize),
-    /// The Boolean input `fix.valid`.
-    FixValid,
-    /// The Real input `log.speed_lateral`.
-    LateralSpeed,
-    /// The Boolean input `log.lateral_valid`.
-    LateralValid,
     /// Parameter `i` of `PARAMETERS` (read and written through its accessors on `Config`).
     Parameter(usize),
     /// Output `i` of `OUTPUTS` (read through its accessor on `Solution`).
@@ -369,147 +342,45 @@ fn display_unit_of(name: &str, q: Quantity) -> Option<&'static str> {
     }
 }
 
-const INPUT_DESCRIPTIONS: [&str; 7] = [
-    "measured angular rate omega_ib about the IMU's x axis (body x, forward, unless imu.mount_roll/pitch/yaw rotate the IMU), held over the step (imu.input = 0) or its mean over the step (imu.input = 1); |value| <= imu.max_gyro",
-    "measured angular rate omega_ib about the IMU's y axis (body y, starboard, unless imu.mount_* rotate the IMU), held over the step (imu.input = 0) or its mean over the step (imu.input = 1); |value| <= imu.max_gyro",
-    "measured angular rate omega_ib about the IMU's z axis (body z, down, unless imu.mount_* rotate the IMU), held over the step (imu.input = 0) or its mean over the step (imu.input = 1); |value| <= imu.max_gyro",
-    "measured specific force along the IMU's x axis (body x, forward, unless imu.mount_roll/pitch/yaw rotate the IMU), held over the step (imu.input = 0) or its mean over the step (imu.input = 1); |value| <= imu.max_accel",
-    "measured specific force along the IMU's y axis (body y, starboard, unless imu.mount_* rotate the IMU), held over the step (imu.input = 0) or its mean over the step (imu.input = 1); |value| <= imu.max_accel",
-    "measured specific force along the IMU's z axis (body z, down, -g0 at rest, unless imu.mount_* rotate the IMU), held over the step (imu.input = 0) or its mean over the step (imu.input = 1); |value| <= imu.max_accel",
-    "E.M. log reading: forward speed through the water, held over the communication step",
-];
-
-const FIX_DESCRIPTIONS: [&str; 3] = [
-    "position fix (surface GNSS, USBL): geodetic latitude; applied once, at the end of the first step in which fix.valid is true with values different from the last fix applied",
-    "position fix: longitude; applied with fix.latitude and fix.sigma (see fix.valid)",
-    "position fix: 1-sigma of its error per horizontal axis (north, east); 0 < value <= 1e5 m",
-];
-
-const FIX_VALID_DESCRIPTION: &str = "true while fix.latitude, fix.longitude and fix.sigma hold a position fix: it is applied once, at the end of the first step in which fix.valid is true with values different from the last fix applied (its time of validity is the end of that step), gated by fix.gate (a refused fix counts in kf.fix_rejected)";
-
 fn build() -> Vec<Variable> {
     assert!(PARAMETERS.len() < (OUTPUT_VR_BASE - PARAMETER_VR_BASE) as usize);
     assert!(OUTPUTS.len() < (INDEPENDENT_VR - OUTPUT_VR_BASE) as usize);
-    assert!((LATERAL_VALID_VR as usize) < PARAMETER_VR_BASE as usize);
-    let mut vars = Vec::with_capacity(
-        INPUT_NAMES.len() + 1 + FIX_INPUT_NAMES.len() + 1 + PARAMETERS.len() + OUTPUTS.len(),
-    );
-    for (k, name) in INPUT_NAMES.iter().enumerate() {
-        // No min/max: the plausible range is the parameters imu.max_gyro and imu.max_accel.
-        let (unit, display, start) = match k {
-            0..=2 => ("rad/s", Some("deg/s"), 0.0),
-            3..=5 => ("m/s2", None, if k == 5 { -G0 } else { 0.0 }),
-            _ => ("m/s", None, 0.0),
-        };
-        vars.push(Variable {
-            name,
-            value_reference: k as u32,
-            var_type: VarType::Real,
-            causality: Causality::Input,
-            variability: Variability::Continuous,
-            initial: None,
-            start: Some(Start::Real(start)),
-            unit: Some(unit),
-            display_unit: display,
-            min: None,
-            max: None,
-            description: INPUT_DESCRIPTIONS[k],
-            role: Role::Input(k),
-        });
-    }
-    vars.push(Variable {
-        name: "log.valid",
-        value_reference: LOG_VALID_VR,
-        var_type: VarType::Boolean,
-        causality: Causality::Input,
-        variability: Variability::Discrete,
-        initial: None,
-        // False: an unconnected log means no log (not a reading of 0 m/s).
-        start: Some(Start::Boolean(false)),
-        unit: None,
-        display_unit: None,
-        min: None,
-        max: None,
-        description:
-            "true while log.speed is a valid reading (start false: a host that connects no log runs the INS without log updates); a Kalman update due while it is false is skipped (coasting)",
-        role: Role::LogValid,
-    });
-    let fix_start = [FIX_START.latitude, FIX_START.longitude, FIX_START.sigma];
-    for (k, name) in FIX_INPUT_NAMES.iter().enumerate() {
-        // The ranges check_fix enforces (the σ must also be > 0, which min cannot say).
-        let (unit, display, min, max) = match k {
-            0 => ("rad", Some("deg"), Some(-MAX_LATITUDE), Some(MAX_LATITUDE)),
-            1 => (
-                "rad",
-                Some("deg"),
-                Some(-std::f64::consts::PI),
-                Some(std::f64::consts::PI),
+    assert!(N_INPUTS < PARAMETER_VR_BASE as usize);
+    let mut vars = Vec::with_capacity(N_INPUTS + PARAMETERS.len() + OUTPUTS.len());
+    for (i, input) in INPUTS.iter().enumerate() {
+        let (var_type, start, unit, display_unit) = match input.ty {
+            InputType::Real(q) => (
+                VarType::Real,
+                Start::Real(input.start),
+                Some(q.unit()),
+                display_unit_of(input.name, q),
             ),
-            _ => ("m", None, None, Some(MAX_FIX_SIGMA)),
+            InputType::Boolean => (
+                VarType::Boolean,
+                Start::Boolean(input.start != 0.0),
+                None,
+                None,
+            ),
         };
-        // Discrete: a fix changes at instants and is held in between (a host must not
-        // interpolate it: every interpolated value would be a new fix).
         vars.push(Variable {
-            name,
-            value_reference: FIX_VR_BASE + k as u32,
-            var_type: VarType::Real,
+            name: input.name,
+            value_reference: i as u32,
+            var_type,
             causality: Causality::Input,
-            variability: Variability::Discrete,
+            variability: match input.variability {
+                InputVariability::Continuous => Variability::Continuous,
+                InputVariability::Discrete => Variability::Discrete,
+            },
             initial: None,
-            start: Some(Start::Real(fix_start[k])),
-            unit: Some(unit),
-            display_unit: display,
-            min,
-            max,
-            description: FIX_DESCRIPTIONS[k],
-            role: Role::Fix(k),
+            start: Some(start),
+            unit,
+            display_unit,
+            min: input.min,
+            max: input.max,
+            description: input.description,
+            role: Role::Input(i),
         });
     }
-    vars.push(Variable {
-        name: FIX_VALID_NAME,
-        value_reference: FIX_VALID_VR,
-        var_type: VarType::Boolean,
-        causality: Causality::Input,
-        variability: Variability::Discrete,
-        initial: None,
-        start: Some(Start::Boolean(false)),
-        unit: None,
-        display_unit: None,
-        min: None,
-        max: None,
-        description: FIX_VALID_DESCRIPTION,
-        role: Role::FixValid,
-    });
-    vars.push(Variable {
-        name: LATERAL_SPEED_NAME,
-        value_reference: LATERAL_SPEED_VR,
-        var_type: VarType::Real,
-        causality: Causality::Input,
-        variability: Variability::Continuous,
-        initial: None,
-        start: Some(Start::Real(0.0)),
-        unit: Some("m/s"),
-        display_unit: None,
-        min: None,
-        max: None,
-        description: "dual-axis E.M. log: lateral (athwartships, body y to starboard) speed through the water at the log's sensor, held over the step; |value| <= log.max_speed; used only while log.lateral_valid",
-        role: Role::LateralSpeed,
-    });
-    vars.push(Variable {
-        name: LATERAL_VALID_NAME,
-        value_reference: LATERAL_VALID_VR,
-        var_type: VarType::Boolean,
-        causality: Causality::Input,
-        variability: Variability::Discrete,
-        initial: None,
-        start: Some(Start::Boolean(false)),
-        unit: None,
-        display_unit: None,
-        min: None,
-        max: None,
-        description: "true while log.speed_lateral is a valid reading of a dual-axis log: the log update (which needs log.valid) then uses it, with the noise noise.log_lateral, instead of the zero-lateral-speed constraint; false: a single-axis log",
-        role: Role::LateralValid,
-    });
     for (i, p) in PARAMETERS.iter().enumerate() {
         let (var_type, start, unit, display_unit) = match p.ty {
             ParamType::Real => (

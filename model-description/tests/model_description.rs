@@ -2,9 +2,9 @@
 //! tables and the FMI rules; the GUID's stability and sensitivity.
 
 use emlog_ins_core::config::{ParamType, PARAMETERS};
-use emlog_ins_core::filter::INPUT_NAMES;
 use emlog_ins_core::solution::{QuantityKind, OUTPUTS};
 use emlog_ins_model_description::*;
+use emlog_ins_model_description::{FIX_INPUT_NAMES, FIX_VALID_NAME, INPUTS, INPUT_NAMES};
 use quick_xml::events::Event;
 use quick_xml::Reader;
 use std::collections::{BTreeMap, HashSet};
@@ -233,7 +233,7 @@ fn the_interface_is_the_issues_and_derived_from_the_core_tables() {
     }
     for v in vars {
         let expected = match v.role {
-            Role::LogValid | Role::FixValid | Role::LateralValid => VarType::Boolean,
+            Role::Input(i) if INPUTS[i].is_boolean() => VarType::Boolean,
             Role::Output(i) if OUTPUTS[i].kind == QuantityKind::Integer => VarType::Integer,
             Role::Parameter(i) if PARAMETERS[i].ty == ParamType::Integer => VarType::Integer,
             _ => VarType::Real,
@@ -271,7 +271,8 @@ fn causality_variability_initial_and_start_follow_the_fmi_rules() {
             Causality::Input => {
                 assert!(v.initial.is_none() && v.start.is_some(), "{}", v.name);
                 // The fix is discrete: held between its instants, never interpolated.
-                let want = if v.var_type == VarType::Real && !matches!(v.role, Role::Fix(_)) {
+                let is_fix = v.name.starts_with("fix.");
+                let want = if v.var_type == VarType::Real && !is_fix {
                     Variability::Continuous
                 } else {
                     Variability::Discrete
@@ -358,19 +359,18 @@ fn value_references_are_unique_and_lookup_checks_the_type() {
         assert!(seen.insert(v.value_reference), "{}", v.value_reference);
         assert_eq!(lookup(v.var_type, v.value_reference).unwrap(), v);
     }
-    assert_eq!(
-        lookup(VarType::Boolean, LOG_VALID_VR).unwrap().name,
-        "log.valid"
-    );
-    assert_eq!((LOG_VALID_VR, FIX_VR_BASE, FIX_VALID_VR), (7, 8, 11));
-    assert_eq!(
-        lookup(VarType::Boolean, FIX_VALID_VR).unwrap().name,
-        "fix.valid"
-    );
+    // The published input references are a contract.
+    assert_eq!(lookup(VarType::Boolean, 7).unwrap().name, "log.valid");
+    assert_eq!(lookup(VarType::Boolean, 11).unwrap().name, "fix.valid");
     for (k, name) in FIX_INPUT_NAMES.iter().enumerate() {
-        let v = lookup(VarType::Real, FIX_VR_BASE + k as u32).unwrap();
-        assert_eq!((v.name, v.role), (*name, Role::Fix(k)));
+        let v = lookup(VarType::Real, 8 + k as u32).unwrap();
+        assert_eq!((v.name, v.role), (*name, Role::Input(8 + k)));
     }
+    assert_eq!(lookup(VarType::Real, 12).unwrap().name, "log.speed_lateral");
+    assert_eq!(
+        lookup(VarType::Boolean, 13).unwrap().name,
+        "log.lateral_valid"
+    );
     assert_eq!(
         lookup(VarType::Real, PARAMETER_VR_BASE).unwrap().name,
         PARAMETERS[0].name
@@ -379,7 +379,7 @@ fn value_references_are_unique_and_lookup_checks_the_type() {
         lookup(VarType::Real, OUTPUT_VR_BASE).unwrap().name,
         OUTPUTS[0].name
     );
-    let e = lookup(VarType::Real, LOG_VALID_VR).unwrap_err();
+    let e = lookup(VarType::Real, 7).unwrap_err();
     assert!(e.to_string().contains("log.valid"), "{e}");
     let e = lookup(VarType::Integer, 999_999).unwrap_err();
     assert!(e.to_string().contains("999999"), "{e}");

@@ -36,6 +36,7 @@ use super::update::KF_STATUS_VALUES;
 use super::Filter;
 use crate::config::{Config, QuaternionBlock, PARAMETERS};
 use crate::error_model::MatN;
+use crate::solution::{AidStatus, AID_STATUS_VALUES};
 use crate::state::N;
 use nalgebra::{SMatrix, Vector2, Vector3};
 use std::fmt;
@@ -44,7 +45,8 @@ use std::fmt;
 // State serialisation.
 
 const MAGIC: &[u8; 4] = b"EMLI";
-/// The format version: 8 since the drift test of a run of refusals (the first refused
+/// The format version: 9 since the aiding sources' status records (`aid.*`, nine words per
+/// source, the last 27 words); 8 since the drift test of a run of refusals (the first refused
 /// innovation's norm, the last word); 7 since the dual-axis log's `noise.log_lateral` (one more
 /// configuration word); 6 since the input policy (`kf.bad_inputs` and the last accepted IMU
 /// sample, the last seven words); 5 since the aiding history of the recovery and
@@ -52,7 +54,7 @@ const MAGIC: &[u8; 4] = b"EMLI";
 /// increments (`imu.input` and the previous step's means, seven words); 3 since the IMU's
 /// mounting and the log's lever arm (`imu.mount_*`, `log.lever_arm_*`, six more configuration
 /// words); 2 since the position states and fixes (version 1 had 15 states).
-pub const FORMAT_VERSION: u32 = 8;
+pub const FORMAT_VERSION: u32 = 9;
 
 /// A byte string that is not a filter state.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -229,6 +231,45 @@ impl Codec for KfStatus {
     }
 }
 
+/// An aiding source's status record ([`crate::solution::AidStatus`], its `time_since_used`
+/// holding the time of the last fused reading): its nine words, the status one of
+/// [`AID_STATUS_VALUES`].
+impl Codec for AidStatus {
+    type Value = AidStatus;
+    const WORDS: usize = 9;
+    fn put(v: &AidStatus, w: &mut Writer) {
+        w.u(v.used);
+        w.u(v.refused);
+        w.u(v.status as u64);
+        for x in [
+            v.innovation_north,
+            v.innovation_east,
+            v.innovation_sigma_north,
+            v.innovation_sigma_east,
+            v.test_ratio,
+            v.time_since_used,
+        ] {
+            w.f(x);
+        }
+    }
+    fn take(v: &mut AidStatus, r: &mut Reader) -> Result<(), NotAValue> {
+        v.used = r.u();
+        v.refused = r.u();
+        let word = r.u();
+        v.status = *AID_STATUS_VALUES
+            .iter()
+            .find(|&&s| s as u64 == word)
+            .ok_or(NotAValue)?;
+        v.innovation_north = r.f();
+        v.innovation_east = r.f();
+        v.innovation_sigma_north = r.f();
+        v.innovation_sigma_east = r.f();
+        v.test_ratio = r.f();
+        v.time_since_used = r.f();
+        Ok(())
+    }
+}
+
 /// The error-model variant: 0 derived, 1 as printed.
 impl Codec for QuaternionBlock {
     type Value = QuaternionBlock;
@@ -379,6 +420,9 @@ saved_fields! {
         "Kalman counters": u64 = |s| s.kf.bad_inputs;
         "last accepted IMU sample": [f64; 6] = |s| s.last_imu;
         "aiding history": f64 = |s| s.aiding.first_rejected_innovation;
+        "log source status": AidStatus = |s| s.aid.log;
+        "lateral log source status": AidStatus = |s| s.aid.log_lateral;
+        "fix source status": AidStatus = |s| s.aid.fix;
     }
 }
 
@@ -599,14 +643,19 @@ mod tests {
     /// The format-8 bytes of [`known_filter`], recorded from the codec before it was
     /// restructured around its field table: the byte format must not move.
     #[test]
-    fn format_8_bytes_are_unchanged() {
+    fn format_9_bytes_are_format_8_and_the_sources_status() {
         let f = known_filter();
         let bytes = f.to_bytes();
+        // Format 9 is format 8 (recorded from the format-8 codec) with the sources' status
+        // records appended (all zero in a filter that never stepped).
+        let mut v8 = bytes[..bytes.len() - 27 * 8].to_vec();
+        v8[4..8].copy_from_slice(&8u32.to_le_bytes());
         assert_eq!(
-            (bytes.len(), fnv1a(&bytes)),
+            (v8.len(), fnv1a(&v8)),
             (3176, 10_694_945_830_617_177_550),
-            "the format-8 byte string changed"
+            "the format-8 part of the byte string changed"
         );
+        assert!(bytes[v8.len()..].iter().all(|&b| b == 0));
         assert_eq!(Filter::from_bytes(&bytes).unwrap(), f);
     }
 
@@ -648,7 +697,7 @@ mod tests {
         // The count of format 8 spelled out: the variant and the parameters, 19 words of
         // navigation state and estimates, P, then 42 words of schedule, counters, previous
         // IMU step, aiding history and last accepted sample.
-        assert_eq!(WORDS, 1 + PARAMETERS.len() + 19 + N * N + 42);
+        assert_eq!(WORDS, 1 + PARAMETERS.len() + 19 + N * N + 42 + 27);
         for f in [known_filter(), Filter::new(&Config::default()).unwrap()] {
             assert_eq!(f.to_bytes().len(), HEADER + 8 * listed);
         }

@@ -1,6 +1,8 @@
-//! What a step accepts: the input names, the plausibility checks and [`InputError`].
+//! What a step accepts: the plausibility checks and [`InputError`] (the inputs themselves are
+//! the table of [`crate::inputs`]).
 
 use crate::config::Config;
+use crate::inputs::{check_value, Input, StepInput, IMU_INPUTS};
 use crate::strapdown::NavState;
 use std::fmt;
 
@@ -79,88 +81,46 @@ pub const MAX_CALL_STEP: f64 = 3600.0;
 /// transport rate's tan L and 1/cos L blow up.
 pub const MAX_LATITUDE: f64 = 89.5 * std::f64::consts::PI / 180.0;
 
-/// The input names, in the order of [`crate::Filter::step`]'s arguments.
-pub const INPUT_NAMES: [&str; 7] = [
-    "imu.gyro_x",
-    "imu.gyro_y",
-    "imu.gyro_z",
-    "imu.accel_x",
-    "imu.accel_y",
-    "imu.accel_z",
-    "log.speed",
-];
-
-/// The name of a dual-axis log's lateral reading (the FMU input, [`LateralLog::speed`]).
-pub const LATERAL_SPEED_NAME: &str = "log.speed_lateral";
-
-/// The name of the Boolean that says the lateral reading is valid ([`LateralLog::valid`]).
-pub const LATERAL_VALID_NAME: &str = "log.lateral_valid";
-
-/// The lateral (athwartships) reading of a dual-axis log, given with a step
-/// ([`crate::Filter::step_with_lateral`]).
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
-pub struct LateralLog {
-    /// Lateral speed through the water at the log's sensor, body y (starboard) [m/s];
-    /// checked like `log.speed` (finite, |value| ≤ `log.max_speed`) whether valid or not.
-    pub speed: f64,
-    /// While true, the log update's lateral row uses `speed` with the noise
-    /// `noise.log_lateral` instead of the zero-lateral-speed constraint; false: a single-axis
-    /// log (the default).
-    pub valid: bool,
-}
-
-/// Checks a lateral log reading without touching any state.
-pub fn check_lateral(lateral: &LateralLog, cfg: &Config) -> Result<(), InputError> {
-    let (name, value, limit) = (LATERAL_SPEED_NAME, lateral.speed, cfg.log_max_speed);
-    if !value.is_finite() {
-        return Err(InputError::NotFinite { name, value });
-    }
-    if value.abs() > limit {
-        return Err(InputError::OutOfRange { name, value, limit });
-    }
-    Ok(())
-}
-
-/// `input.policy`: an implausible or non-finite input is substituted ([`crate::Filter::step_with_policy`]).
+/// `input.policy`: an implausible or non-finite input is substituted ([`crate::Filter::step`]).
 pub const INPUT_POLICY_SUBSTITUTE: i32 = 0;
-/// `input.policy`: an implausible or non-finite input is refused (today's [`crate::Filter::step`]).
+/// `input.policy`: an implausible or non-finite input is refused ([`crate::Filter::step_strict`]).
 pub const INPUT_POLICY_STRICT: i32 = 1;
 
-/// The IMU sample substituted before any was accepted: the start values of the FMU's IMU
-/// inputs (`imu.gyro_*` 0, `imu.accel_*` 0, 0, −g0: level and at rest), [`INPUT_NAMES`] order.
-pub const IMU_START: [f64; 6] = [0.0, 0.0, 0.0, 0.0, 0.0, -crate::units::G0];
+/// Checks a step's inputs without touching any state: the step length, the IMU sample, the
+/// readings it has ([`crate::inputs::INPUTS`]' limits; a fix is checked by
+/// [`check_fix`](super::check_fix) when it is applied).
+pub fn check_step(x: &StepInput, cfg: &Config) -> Result<(), InputError> {
+    check_inputs(
+        x.dt,
+        &x.imu.gyro,
+        &x.imu.accel,
+        x.log_speed,
+        x.log_speed_lateral,
+        cfg,
+    )
+}
 
-/// Checks a step's inputs without touching any state. The log reading is checked only when
-/// `log_valid` (a NaN `log_speed` is the usual "no reading").
-pub fn check_inputs(
+/// [`check_step`] on the step's parts.
+pub(super) fn check_inputs(
     dt: f64,
     gyro: &[f64; 3],
     accel: &[f64; 3],
-    log_speed: f64,
-    log_valid: bool,
+    log_speed: Option<f64>,
+    lateral: Option<f64>,
     cfg: &Config,
 ) -> Result<(), InputError> {
     if !(dt > 0.0 && dt <= MAX_CALL_STEP) {
         return Err(InputError::BadStep(dt));
     }
-    let values = [
-        gyro[0], gyro[1], gyro[2], accel[0], accel[1], accel[2], log_speed,
-    ];
-    for (k, (name, value)) in INPUT_NAMES.iter().zip(values).enumerate() {
-        if k == 6 && !log_valid {
-            break;
-        }
-        if !value.is_finite() {
-            return Err(InputError::NotFinite { name, value });
-        }
-        let limit = match k {
-            0..=2 => cfg.imu_max_gyro,
-            3..=5 => cfg.imu_max_accel,
-            _ => cfg.log_max_speed,
-        };
-        if value.abs() > limit {
-            return Err(InputError::OutOfRange { name, value, limit });
-        }
+    let imu = [gyro[0], gyro[1], gyro[2], accel[0], accel[1], accel[2]];
+    for (input, value) in IMU_INPUTS.iter().zip(imu) {
+        check_value(input.spec(), value, cfg)?;
+    }
+    if let Some(v) = log_speed {
+        check_value(Input::LogSpeed.spec(), v, cfg)?;
+    }
+    if let Some(v) = lateral {
+        check_value(Input::LogSpeedLateral.spec(), v, cfg)?;
     }
     Ok(())
 }

@@ -20,7 +20,7 @@
 //! # Files, one concern each
 //!
 //! - this file: the filter's state and its construction;
-//! - [`inputs`]: input names, plausibility checks and [`InputError`];
+//! - [`inputs`]: plausibility checks and [`InputError`] (the inputs are [`crate::inputs`]);
 //! - `step`: the step as a transaction, its schedule (sub-steps, grid points) and the AVX2
 //!   build;
 //! - `update`: the gated log update, the recovery rule, the position fix and the feedback;
@@ -37,22 +37,21 @@ mod update;
 
 pub use codec::DecodeError;
 pub use inputs::{
-    check_inputs, check_lateral, InputError, LateralLog, IMU_START, INPUT_NAMES,
-    INPUT_POLICY_STRICT, INPUT_POLICY_SUBSTITUTE, LATERAL_SPEED_NAME, LATERAL_VALID_NAME,
-    MAX_CALL_STEP, MAX_LATITUDE,
+    check_step, InputError, INPUT_POLICY_STRICT, INPUT_POLICY_SUBSTITUTE, MAX_CALL_STEP,
+    MAX_LATITUDE,
 };
+pub use step::StepReport;
 pub use update::{
-    check_fix, FixOutcome, DRIFT_GROWTH, FIX_INPUT_NAMES, FIX_SIGMA_START, FIX_VALID_NAME,
-    KF_STATUS_BAD_INPUT, KF_STATUS_COASTING, KF_STATUS_FIX_REJECTED, KF_STATUS_INFLATED,
-    KF_STATUS_LOG_INCONSISTENT, KF_STATUS_NORMAL, KF_STATUS_REACQUIRED, KF_STATUS_REJECTED,
-    KF_STATUS_REPAIRED, KF_STATUS_VALUES, MAX_FIX_SIGMA,
+    check_fix, FixOutcome, DRIFT_GROWTH, FIX_SIGMA_START, KF_STATUS_BAD_INPUT, KF_STATUS_COASTING,
+    KF_STATUS_FIX_REJECTED, KF_STATUS_INFLATED, KF_STATUS_LOG_INCONSISTENT, KF_STATUS_NORMAL,
+    KF_STATUS_REACQUIRED, KF_STATUS_REJECTED, KF_STATUS_REPAIRED, KF_STATUS_VALUES, MAX_FIX_SIGMA,
 };
 
 use crate::attitude::{quat_from_euler, quat_from_euler_jacobian};
 use crate::config::{Config, ConfigError};
 use crate::error_model::MatN;
 use crate::kalman;
-use crate::solution::KfSolution;
+use crate::solution::{AidSolution, KfSolution};
 use crate::state::{BAX, BAY, BGX, BGY, BGZ, CE, CN, LB, PE, PN, Q0, SF, VE, VN};
 use crate::strapdown::{LatitudeMemo, NavState};
 use nalgebra::{Vector2, Vector3};
@@ -119,8 +118,9 @@ pub struct Filter<const REFERENCE: bool = false> {
     /// With `imu.input = 1`: the previous step's length h_{k−1} \[s\]; 0 before the first step
     /// (no compensation in it) and with `imu.input = 0`.
     prev_dt: f64,
-    /// The last accepted IMU sample (gyro x, y, z, accel x, y, z; [`IMU_START`] before any):
-    /// what [`Filter::step_with_policy`] substitutes for an implausible value.
+    /// The last accepted IMU sample (gyro x, y, z, accel x, y, z;
+    /// [`IMU_START`](crate::inputs::IMU_START) before any): what [`Filter::step`] substitutes
+    /// for an implausible value.
     last_imu: [f64; 6],
     /// The IMU mounting `C_c^b` ([`Config::imu_mounting`]): the inputs are in the IMU's case
     /// axes and are rotated into the body axes before anything else; `None` when the case axes
@@ -129,6 +129,9 @@ pub struct Filter<const REFERENCE: bool = false> {
     /// The log-aiding history the gate's recovery and re-acquisition read
     /// ([`update`]'s rules).
     aiding: AidingHistory,
+    /// Each aiding source's status record ([`crate::solution::AidSolution`]; its
+    /// `time_since_used` holds the time of the last fused reading, [`Filter::time`]).
+    aid: AidSolution,
     /// sin/cos memo of the mechanization (a pure cache, not serialised).
     memo: LatitudeMemo,
 }
@@ -246,9 +249,10 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             prev_w: Vector3::zeros(),
             prev_f: Vector3::zeros(),
             prev_dt: 0.0,
-            last_imu: IMU_START,
+            last_imu: crate::inputs::IMU_START,
             c_cb: cfg.imu_mounting(),
             aiding: AidingHistory::default(),
+            aid: AidSolution::default(),
             memo: LatitudeMemo::default(),
         })
     }

@@ -3,7 +3,9 @@
 
 use super::Filter;
 use crate::attitude::{euler_from_quat, euler_jacobian};
-use crate::solution::{EstimateSolution, Group, KfSolution, NavSolution, SigmaSolution, Solution};
+use crate::solution::{
+    AidSolution, EstimateSolution, Group, KfSolution, NavSolution, SigmaSolution, Solution,
+};
 use crate::state::{BAX, BAY, BGX, BGY, BGZ, CE, CN, LB, PE, PN, Q0, SF, VE, VN};
 
 impl<const REFERENCE: bool> Filter<REFERENCE> {
@@ -15,6 +17,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             est: self.estimate_solution(),
             sigma: self.sigma_solution(),
             kf: self.kf_solution(),
+            aid: self.aid_solution(),
         }
     }
 
@@ -28,7 +31,18 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             Group::Estimates => s.est = self.estimate_solution(),
             Group::Sigma => s.sigma = self.sigma_solution(),
             Group::Kf => s.kf = self.kf_solution(),
+            Group::Aid => s.aid = self.aid_solution(),
         }
+    }
+
+    /// The aiding sources' status records, with their time since the last fused reading.
+    pub fn aid_solution(&self) -> AidSolution {
+        let now = self.time();
+        let mut a = self.aid;
+        for r in [&mut a.log, &mut a.log_lateral, &mut a.fix] {
+            r.time_since_used = now - r.time_since_used;
+        }
+        a
     }
 
     /// The navigation solution: position, velocity, Euler angles and quaternion.

@@ -3,17 +3,19 @@
 
 use super::health::project_norm_direction;
 use super::inputs::{
-    check_inputs, check_lateral, inputs_plausible, nav_in_domain, InputError, LateralLog,
-    INPUT_POLICY_STRICT,
+    check_inputs, inputs_plausible, nav_in_domain, InputError, INPUT_POLICY_STRICT,
 };
 #[cfg(doc)]
-use super::inputs::{IMU_START, INPUT_POLICY_SUBSTITUTE};
+use super::inputs::{check_step, INPUT_POLICY_SUBSTITUTE};
 use super::update::{
-    KF_STATUS_COASTING, KF_STATUS_INFLATED, KF_STATUS_NORMAL, KF_STATUS_REACQUIRED,
+    FixOutcome, KF_STATUS_COASTING, KF_STATUS_INFLATED, KF_STATUS_NORMAL, KF_STATUS_REACQUIRED,
     KF_STATUS_REPAIRED,
 };
 use super::Filter;
 use crate::error_model::{self, Nominal};
+#[cfg(doc)]
+use crate::inputs::IMU_START;
+use crate::inputs::{ImuSample, StepInput, Substituted};
 use crate::kalman;
 use crate::state::N;
 use crate::strapdown::{self, LatitudeMemo, NavState};
@@ -50,19 +52,42 @@ fn mechanize<const REFERENCE: bool>(
     }
 }
 
-/// One call's inputs, as [`Filter::step`] received them, passed between its stages.
+/// One call's inputs as the step's stages use them: the IMU sample by reference, each
+/// reading with its validity.
 #[derive(Clone, Copy)]
-struct StepInput<'a> {
+struct Held<'a> {
     dt: f64,
     gyro: &'a [f64; 3],
     accel: &'a [f64; 3],
     log_speed: f64,
     log_valid: bool,
-    /// A dual-axis log's lateral reading (not valid: a single-axis log).
-    lateral: LateralLog,
+    /// A dual-axis log's lateral reading (`None`: a single-axis log).
+    lateral: Option<f64>,
 }
 
-impl<'a> StepInput<'a> {
+impl<'a> Held<'a> {
+    #[inline(always)]
+    fn of(x: &'a StepInput) -> Self {
+        let (log_speed, log_valid) = match x.log_speed {
+            Some(s) => (s, true),
+            None => (0.0, false),
+        };
+        Held {
+            dt: x.dt,
+            gyro: &x.imu.gyro,
+            accel: &x.imu.accel,
+            log_speed,
+            log_valid,
+            lateral: x.log_speed_lateral,
+        }
+    }
+
+    /// The log reading when valid.
+    #[inline(always)]
+    fn log_speed_if_valid(&self) -> Option<f64> {
+        self.log_valid.then_some(self.log_speed)
+    }
+
     /// `(dt, gyro, accel, log_speed, log_valid)`.
     #[inline(always)]
     fn parts(self) -> (f64, &'a [f64; 3], &'a [f64; 3], f64, bool) {
@@ -76,157 +101,131 @@ impl<'a> StepInput<'a> {
     }
 }
 
+/// What a step did besides advancing the filter.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepReport {
+    /// The inputs substituted under `input.policy` = 0 (none under 1, strict).
+    pub substituted: Substituted,
+    /// What became of the step's position fix, if it had one.
+    pub fix: Option<FixOutcome>,
+}
+
 impl<const REFERENCE: bool> Filter<REFERENCE> {
-    /// Advances the filter by `dt` \[s\] with the IMU's rate `gyro` = ω_ib [rad/s] and specific
-    /// force `accel` = f [m/s²] — in its case axes, which are the body axes unless
-    /// `imu.mount_*` rotate them ([`crate::config::Config::imu_mounting`]); held over the step
-    /// with `imu.input = 0`, their means over the step with `imu.input = 1` (then with the
-    /// two-sample coning and sculling terms, `docs/sensors.md`) — and the log reading
-    /// `log_speed` [m/s] (forward speed through water), used by a Kalman update that falls in
-    /// the step when `log_valid`.
+    /// Advances the filter by `x.dt` \[s\] with the IMU sample `x.imu` — ω_ib [rad/s] and f
+    /// [m/s²] in the IMU's case axes, which are the body axes unless `imu.mount_*` rotate them
+    /// ([`crate::config::Config::imu_mounting`]); held over the step with `imu.input = 0`,
+    /// their means over the step with `imu.input = 1` (then with the two-sample coning and
+    /// sculling terms, `docs/sensors.md`) — and the aiding readings of `x`: the log's forward
+    /// speed through the water, used by a Kalman update that falls in the step; a dual-axis
+    /// log's lateral reading, used by that update in place of the zero-lateral-speed
+    /// constraint with the noise `noise.log_lateral`
+    /// ([`crate::aiding::installed_log_measurement`]); a position fix, applied at the end of
+    /// the step ([`Filter::fix`]) in the same transaction.
     ///
-    /// A step is a transaction: a `dt` outside (0, [`MAX_CALL_STEP`](super::MAX_CALL_STEP)], a non-finite or
-    /// implausible sample ([`check_inputs`]), or a result outside the valid domain
-    /// ([`InputError::Diverged`]) is rejected and leaves the filter exactly as it was; so does
-    /// a panic inside the step (restored, then resumed), so a caller that catches it keeps
-    /// a usable filter.
-    pub fn step(
-        &mut self,
-        dt: f64,
-        gyro: &[f64; 3],
-        accel: &[f64; 3],
-        log_speed: f64,
-        log_valid: bool,
-    ) -> Result<(), InputError> {
-        self.step_with_lateral(
-            dt,
-            gyro,
-            accel,
-            log_speed,
-            log_valid,
-            &LateralLog::default(),
-        )
-    }
-
-    /// [`Filter::step`] with a dual-axis log: `lateral` is the log's lateral reading, which a
-    /// Kalman update falling in the step uses (when `log_valid` and `lateral.valid`) in
-    /// place of the zero-lateral-speed constraint, with the noise `noise.log_lateral`
-    /// ([`crate::aiding::installed_log_measurement`]). Its speed is checked like `log_speed`
-    /// ([`check_lateral`]) whether valid or not. With `lateral.valid` false this is
-    /// [`Filter::step`], bit for bit.
-    pub fn step_with_lateral(
-        &mut self,
-        dt: f64,
-        gyro: &[f64; 3],
-        accel: &[f64; 3],
-        log_speed: f64,
-        log_valid: bool,
-        lateral: &LateralLog,
-    ) -> Result<(), InputError> {
-        let x = StepInput {
-            dt,
-            gyro,
-            accel,
-            log_speed,
-            log_valid,
-            lateral: *lateral,
-        };
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2 (checked just above).
-            return unsafe { self.step_avx2(x) };
-        }
-        self.step_portable(x)
-    }
-
-    /// [`Filter::step`] under `input.policy` ([`Config::input_policy`]): strict
-    /// ([`INPUT_POLICY_STRICT`]) it is [`Filter::step`]; substitute
-    /// ([`INPUT_POLICY_SUBSTITUTE`], the default) an implausible or non-finite IMU value
-    /// (beyond `imu.max_gyro` / `imu.max_accel`) is replaced by the same input of the last
-    /// accepted sample (before any, [`IMU_START`]), and an implausible or non-finite log
-    /// reading while `log_valid` makes the step treat the log as invalid. A step with a
-    /// substitution counts once in `kf.bad_inputs` and sets `kf.status` to
-    /// [`KF_STATUS_BAD_INPUT`](crate::filter::KF_STATUS_BAD_INPUT). Returns the substituted
-    /// inputs (bit k: input k of [`INPUT_NAMES`](crate::filter::INPUT_NAMES); 0: none). A bad
-    /// `dt` or a diverging step is still refused, changing nothing.
+    /// Under the configuration's `input.policy` ([`Config::input_policy`]):
+    /// - substitute ([`INPUT_POLICY_SUBSTITUTE`], the default): an implausible or non-finite
+    ///   IMU value (beyond `imu.max_gyro` / `imu.max_accel`) is replaced by the same input of
+    ///   the last accepted sample (before any, [`IMU_START`]), an implausible or non-finite log
+    ///   or lateral reading is no reading; a step with a substitution counts once in
+    ///   `kf.bad_inputs`, sets `kf.status` to
+    ///   [`KF_STATUS_BAD_INPUT`](crate::filter::KF_STATUS_BAD_INPUT) and the source's status,
+    ///   and says what it substituted ([`StepReport::substituted`]);
+    /// - strict ([`INPUT_POLICY_STRICT`]): such a step is refused ([`Filter::step_strict`]).
+    ///
+    /// A step is a transaction: a `dt` outside (0, [`MAX_CALL_STEP`](super::MAX_CALL_STEP)],
+    /// a refused sample ([`check_step`]), a bad position fix ([`check_fix`](super::check_fix)),
+    /// or a result outside the valid domain ([`InputError::Diverged`]) is rejected and leaves
+    /// the filter exactly as it was; so does a panic inside the step (restored, then resumed),
+    /// so a caller that catches it keeps a usable filter.
     ///
     /// [`Config::input_policy`]: crate::config::Config::input_policy
-    pub fn step_with_policy(
-        &mut self,
-        dt: f64,
-        gyro: &[f64; 3],
-        accel: &[f64; 3],
-        log_speed: f64,
-        log_valid: bool,
-    ) -> Result<u8, InputError> {
-        self.step_with_policy_lateral(
-            dt,
-            gyro,
-            accel,
-            log_speed,
-            log_valid,
-            &LateralLog::default(),
-        )
-    }
-
-    /// [`Filter::step_with_policy`] with a dual-axis log's lateral reading
-    /// ([`Filter::step_with_lateral`]): strict, it is [`Filter::step_with_lateral`];
-    /// substitute, an implausible or non-finite lateral reading is no reading (the lateral row
-    /// falls back to the zero-lateral-speed constraint), counted as a substitution (bit 7 of
-    /// the result) when it was flagged valid.
-    pub fn step_with_policy_lateral(
-        &mut self,
-        dt: f64,
-        gyro: &[f64; 3],
-        accel: &[f64; 3],
-        log_speed: f64,
-        log_valid: bool,
-        lateral: &LateralLog,
-    ) -> Result<u8, InputError> {
+    pub fn step(&mut self, x: &StepInput) -> Result<StepReport, InputError> {
         if self.cfg.input_policy == INPUT_POLICY_STRICT {
-            return self
-                .step_with_lateral(dt, gyro, accel, log_speed, log_valid, lateral)
-                .map(|()| 0);
+            return self.step_strict(x);
         }
-        let mut s = [gyro[0], gyro[1], gyro[2], accel[0], accel[1], accel[2]];
-        let mut replaced = 0u8;
-        for (k, x) in s.iter_mut().enumerate() {
+        let mut s = x.imu.values();
+        let mut substituted = Substituted::default();
+        for (k, v) in s.iter_mut().enumerate() {
             let limit = if k < 3 {
                 self.cfg.imu_max_gyro
             } else {
                 self.cfg.imu_max_accel
             };
             // NaN fails the comparison.
-            if x.is_nan() || x.abs() > limit {
-                *x = self.last_imu[k];
-                replaced |= 1 << k;
+            if v.is_nan() || v.abs() > limit {
+                *v = self.last_imu[k];
+                substituted.imu[k] = true;
             }
         }
-        let mut valid = log_valid;
-        if log_valid && (log_speed.is_nan() || log_speed.abs() > self.cfg.log_max_speed) {
-            valid = false;
-            replaced |= 1 << 6;
+        let implausible = |v: f64| v.is_nan() || v.abs() > self.cfg.log_max_speed;
+        let mut y = *x;
+        if x.log_speed.is_some_and(implausible) {
+            y.log_speed = None;
+            substituted.log_speed = true;
         }
-        let mut lateral = *lateral;
-        if lateral.speed.is_nan() || lateral.speed.abs() > self.cfg.log_max_speed {
-            if lateral.valid {
-                replaced |= 1 << 7;
-            }
-            lateral = LateralLog::default();
+        if x.log_speed_lateral.is_some_and(implausible) {
+            y.log_speed_lateral = None;
+            substituted.log_speed_lateral = true;
         }
-        self.step_with_lateral(
-            dt,
-            &[s[0], s[1], s[2]],
-            &[s[3], s[4], s[5]],
-            log_speed,
-            valid,
-            &lateral,
-        )?;
-        if replaced != 0 {
+        if substituted.imu.contains(&true) {
+            y.imu = ImuSample::from_values(s);
+        }
+        self.step_checked(&y, substituted)
+    }
+
+    /// [`Filter::step`] under `input.policy` = 1 (strict) whatever the configuration says: an
+    /// implausible or non-finite input refuses the step (the C library's step).
+    pub fn step_strict(&mut self, x: &StepInput) -> Result<StepReport, InputError> {
+        self.step_checked(x, Substituted::default())
+    }
+
+    /// The step of `x` (inputs substituted as `substituted` says) and its fix, as one
+    /// transaction; a substitution is counted once the step is done, before its fix.
+    #[inline(always)]
+    fn step_checked(
+        &mut self,
+        x: &StepInput,
+        substituted: Substituted,
+    ) -> Result<StepReport, InputError> {
+        let Some(fix) = x.fix else {
+            self.step_dispatch(Held::of(x))?;
+            self.note_substitution(&substituted);
+            return Ok(StepReport {
+                substituted,
+                fix: None,
+            });
+        };
+        let mut next = self.clone();
+        next.step_dispatch(Held::of(x))?;
+        next.note_substitution(&substituted);
+        let outcome = next.fix(&fix)?;
+        *self = next;
+        Ok(StepReport {
+            substituted,
+            fix: Some(outcome),
+        })
+    }
+
+    /// Counts a step with substituted inputs (`kf.bad_inputs`, `kf.status`, the sources'
+    /// status).
+    #[inline(always)]
+    fn note_substitution(&mut self, substituted: &Substituted) {
+        if substituted.any() {
             self.kf.bad_inputs += 1;
             self.kf.status = super::KF_STATUS_BAD_INPUT;
+            self.note_bad_readings(substituted);
         }
-        Ok(replaced)
+    }
+
+    /// The step on the best instruction set of the CPU.
+    #[inline(always)]
+    fn step_dispatch(&mut self, x: Held<'_>) -> Result<(), InputError> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { self.step_avx2(x) };
+        }
+        self.step_portable(x)
     }
 
     /// [`Filter::step`] compiled for AVX2 (its 3-operand forms and wider registers), without
@@ -237,35 +236,21 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
     /// The CPU must support AVX2.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn step_avx2(&mut self, x: StepInput<'_>) -> Result<(), InputError> {
+    unsafe fn step_avx2(&mut self, x: Held<'_>) -> Result<(), InputError> {
         self.step_portable(x)
     }
 
-    /// [`Filter::step`] with the baseline instruction set only, even on a CPU with AVX2: the
-    /// yardstick of the test that both builds give the same bits.
+    /// [`Filter::step_strict`] without its fix, with the baseline instruction set only, even
+    /// on a CPU with AVX2: the yardstick of the test that both builds give the same bits.
     #[doc(hidden)]
-    pub fn step_baseline(
-        &mut self,
-        dt: f64,
-        gyro: &[f64; 3],
-        accel: &[f64; 3],
-        log_speed: f64,
-        log_valid: bool,
-    ) -> Result<(), InputError> {
-        self.step_portable(StepInput {
-            dt,
-            gyro,
-            accel,
-            log_speed,
-            log_valid,
-            lateral: LateralLog::default(),
-        })
+    pub fn step_baseline(&mut self, x: &StepInput) -> Result<(), InputError> {
+        self.step_portable(Held::of(x))
     }
 
     /// The step, for any instruction set (inlined into [`Filter::step`] and its AVX2 build);
     /// an accepted sample becomes the last accepted one (what `input.policy` substitutes from).
     #[inline(always)]
-    fn step_portable(&mut self, x: StepInput<'_>) -> Result<(), InputError> {
+    fn step_portable(&mut self, x: Held<'_>) -> Result<(), InputError> {
         let r = self.step_transaction(x);
         if r.is_ok() {
             let (g, a) = (x.gyro, x.accel);
@@ -276,14 +261,23 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
 
     /// The step's transaction ([`Filter::step_portable`] without the last accepted sample).
     #[inline(always)]
-    fn step_transaction(&mut self, x: StepInput<'_>) -> Result<(), InputError> {
+    fn step_transaction(&mut self, x: Held<'_>) -> Result<(), InputError> {
         let (dt, gyro, accel, log_speed, log_valid) = x.parts();
         // (NaN fails the comparison.)
-        let lateral_plausible = x.lateral.speed.abs() <= self.cfg.log_max_speed;
+        // (NaN fails the comparison.)
+        let lateral_plausible = x
+            .lateral
+            .map_or(true, |s| s.abs() <= self.cfg.log_max_speed);
         if !inputs_plausible(dt, gyro, accel, log_speed, log_valid, &self.cfg) || !lateral_plausible
         {
-            check_inputs(dt, gyro, accel, log_speed, log_valid, &self.cfg)?;
-            check_lateral(&x.lateral, &self.cfg)?;
+            check_inputs(
+                dt,
+                gyro,
+                accel,
+                x.log_speed_if_valid(),
+                x.lateral,
+                &self.cfg,
+            )?;
         }
         let reaches_grid = self.acc_dt + dt >= self.grid_dt * (1.0 - 1e-9);
         // The common case, with only the navigation state to commit: the conditions under which
@@ -317,7 +311,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
     /// [`Filter::step`] for a step of at most `imu.max_step` that ends before the next grid
     /// point: one mechanization step, committed only if its result is in the valid domain.
     #[inline(always)]
-    fn step_inside_interval(&mut self, x: StepInput<'_>) -> Result<(), InputError> {
+    fn step_inside_interval(&mut self, x: Held<'_>) -> Result<(), InputError> {
         let (dt, gyro, accel, log_speed, log_valid) = x.parts();
         let (w, f) = self.compensate(gyro, accel);
         let increments = self.cfg.imu_increments();
@@ -466,7 +460,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
     }
 
     /// The step itself (inputs already checked).
-    fn advance(&mut self, x: StepInput<'_>) {
+    fn advance(&mut self, x: Held<'_>) {
         let (dt, gyro, accel, log_speed, log_valid) = x.parts();
         let max_step = self.cfg.imu_max_step;
         let tol = 1e-9 * self.grid_dt.min(max_step);
@@ -499,7 +493,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             self.accumulate(h, &w, &f, log_speed, log_valid);
             remaining -= h;
             if reach {
-                self.grid_point(log_speed, log_valid, &x.lateral, &w);
+                self.grid_point(log_speed, log_valid, x.lateral, &w);
             }
         }
     }
@@ -547,7 +541,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         &mut self,
         log_speed: f64,
         log_valid: bool,
-        lateral: &LateralLog,
+        lateral: Option<f64>,
         omega_ib_b: &Vector3<f64>,
     ) {
         self.propagate_covariance();
@@ -567,6 +561,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             let status = if log_valid {
                 self.log_update(log_speed, lateral, omega_ib_b)
             } else {
+                self.note_no_log();
                 KF_STATUS_COASTING
             };
             let accepted = matches!(
@@ -596,7 +591,8 @@ mod tests {
 
     #[test]
     fn a_panic_inside_a_step_leaves_the_filter_unchanged() {
-        let step = |f: &mut Filter| f.step(0.02, &[0.0; 3], &[0.0, 0.0, -9.8], 5.0, true);
+        let x = StepInput::imu(0.02, [0.0; 3], [0.0, 0.0, -9.8]).with_log(5.0, true);
+        let step = |f: &mut Filter| f.step(&x).map(|_| ());
         let mut f = Filter::new(&Config::default()).unwrap();
         for _ in 0..40 {
             step(&mut f).unwrap();

@@ -2,14 +2,18 @@
 //! rule) and the position fix's — and the feedback and reset of the estimated errors.
 
 use super::health::project_norm_direction;
-use super::inputs::{nav_in_domain, InputError, LateralLog, MAX_LATITUDE};
+use super::inputs::{nav_in_domain, InputError, MAX_LATITUDE};
 use super::Filter;
 use crate::aiding::{
     installed_log_measurement, position_fix_measurement, LateralReading, LeverArm, LogEstimates,
     Measurement, PositionFix,
 };
 use crate::earth;
+use crate::inputs::{Input, Substituted, FIX_INPUTS};
 use crate::kalman::{self, Gain, VecN};
+use crate::solution::{
+    AidStatus, AID_STATUS_BAD_INPUT, AID_STATUS_FUSED, AID_STATUS_NO_READING, AID_STATUS_REFUSED,
+};
 use crate::state::{BAX, BAY, BGX, BGY, BGZ, CE, CN, LB, N, PE, PN, Q0, Q1, Q2, Q3, SF, VE, VN};
 use nalgebra::{Vector2, Vector3, Vector4};
 
@@ -130,8 +134,29 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
     pub(super) fn log_update(
         &mut self,
         log_speed: f64,
-        lateral: &LateralLog,
+        lateral: Option<f64>,
         omega_ib_b: &Vector3<f64>,
+    ) -> i32 {
+        let mut tested = None;
+        let status = self.log_update_gated(log_speed, lateral, omega_ib_b, &mut tested);
+        if let Some((z, s, gate)) = tested {
+            let fused = matches!(
+                status,
+                KF_STATUS_NORMAL | KF_STATUS_INFLATED | KF_STATUS_REACQUIRED
+            );
+            self.note_log(Some((&z, &s, gate)), lateral.is_some(), fused, self.time());
+        }
+        status
+    }
+
+    /// [`Filter::log_update`] without the sources' records: it leaves in `tested` the
+    /// innovation, its covariance and the gate of its decision.
+    fn log_update_gated(
+        &mut self,
+        log_speed: f64,
+        lateral: Option<f64>,
+        omega_ib_b: &Vector3<f64>,
+        tested: &mut Option<(Vector2<f64>, nalgebra::Matrix2<f64>, f64)>,
     ) -> i32 {
         let est = LogEstimates {
             scale_factor: self.est.log_scale_factor,
@@ -153,9 +178,8 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             self.cfg.noise_log,
             &lever,
             lateral
-                .valid
-                .then_some(LateralReading {
-                    speed: lateral.speed,
+                .map(|speed| LateralReading {
+                    speed,
                     sigma: self.cfg.noise_log_lateral,
                 })
                 .as_ref(),
@@ -163,6 +187,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         let now = self.time();
         // The gain first: the posterior covariance is formed only for an accepted innovation.
         let Some(u) = kalman::gain(&self.p, &m.z, &m.h, &m.r) else {
+            self.note_log(None, lateral.is_some(), false, now);
             return self.refuse();
         };
         self.kf.innovation_north = m.z[0];
@@ -175,6 +200,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         } else {
             self.cfg.kf_gate
         };
+        *tested = Some((m.z, u.s, gate));
         if u.nis <= gate {
             self.accept(&u, &m, now, true);
             return KF_STATUS_NORMAL;
@@ -197,6 +223,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         if self.aiding.drift_run && c + 1.0 >= f64::from(self.cfg.kf_reacquire_rejections) {
             if let Some(v) = self.reacquire(&m) {
                 self.kf.nis = v.nis;
+                *tested = Some((m.z, v.s, self.cfg.kf_gate));
                 // (Not an aiding that ends the drift: `last_aided` stays before the gap.)
                 self.accept(&v, &m, now, false);
                 return KF_STATUS_REACQUIRED;
@@ -206,6 +233,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         if c >= max && (c - max) % max == 0.0 {
             if let Some((p, v)) = self.recover(&m) {
                 self.kf.nis = v.nis;
+                *tested = Some((m.z, v.s, self.cfg.kf_gate));
                 self.p = p;
                 self.accept(&v, &m, now, true);
                 return KF_STATUS_INFLATED;
@@ -378,14 +406,24 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         let m = position_fix_measurement(next.nav.lat, next.nav.lon, next.nav.h, fix);
         let gated = kalman::gain(&next.p, &m.z, &m.h, &m.r).filter(|u| u.nis <= self.cfg.fix_gate);
         let Some(u) = gated else {
-            let nis = kalman::gain(&next.p, &m.z, &m.h, &m.r).map_or(f64::INFINITY, |u| u.nis);
+            let refused = kalman::gain(&next.p, &m.z, &m.h, &m.r);
+            let nis = refused.as_ref().map_or(f64::INFINITY, |u| u.nis);
             self.kf.fix_rejected += 1;
             self.kf.status = KF_STATUS_FIX_REJECTED;
+            let gate = self.cfg.fix_gate;
+            let tested = refused.as_ref().map(|u| (&m.z, &u.s, gate));
+            note(&mut self.aid.fix, tested, false, next.time());
             return Ok(FixOutcome::Rejected { nis });
         };
         next.apply(&u, &m);
         next.kf.fix_updates += 1;
         let now = next.time();
+        note(
+            &mut next.aid.fix,
+            Some((&m.z, &u.s, next.cfg.fix_gate)),
+            true,
+            now,
+        );
         next.mark_aided(now);
         if !nav_in_domain(&next.nav) || !(0..crate::state::N).all(|k| next.p[(k, k)].is_finite()) {
             return Err(InputError::Diverged {
@@ -397,19 +435,12 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
     }
 }
 
-/// The names of a position fix's values ([`PositionFix`]'s fields), as the FMU's inputs and
-/// the inputs CSV's columns call them; the fix's Boolean is [`FIX_VALID_NAME`].
-pub const FIX_INPUT_NAMES: [&str; 3] = ["fix.latitude", "fix.longitude", "fix.sigma"];
-
-/// The name of the Boolean that says a position fix is given (the FMU input, the CSV column).
-pub const FIX_VALID_NAME: &str = "fix.valid";
-
 /// The start value of `fix.sigma` \[m\] where an interface holds one.
 pub const FIX_SIGMA_START: f64 = 5.0;
 
 /// Checks a position fix's values without touching any state.
 pub fn check_fix(fix: &PositionFix) -> Result<(), InputError> {
-    let [lat, lon, sigma] = FIX_INPUT_NAMES;
+    let [lat, lon, sigma] = FIX_INPUTS.map(Input::name);
     let checks = [
         (lat, fix.latitude, MAX_LATITUDE),
         (lon, fix.longitude, std::f64::consts::PI),
@@ -430,4 +461,91 @@ pub fn check_fix(fix: &PositionFix) -> Result<(), InputError> {
         });
     }
     Ok(())
+}
+
+/// Records a reading of a source in its status record: `tested` the innovation, its
+/// covariance and the gate it was tested against (`None`: no innovation could be formed, the
+/// last one stays), whether it was fused, at time `now` \[s\].
+fn note(
+    rec: &mut AidStatus,
+    tested: Option<(&Vector2<f64>, &nalgebra::Matrix2<f64>, f64)>,
+    fused: bool,
+    now: f64,
+) {
+    if let Some((z, s, gate)) = tested {
+        rec.innovation_north = z[0];
+        rec.innovation_east = z[1];
+        rec.innovation_sigma_north = s[(0, 0)].max(0.0).sqrt();
+        rec.innovation_sigma_east = s[(1, 1)].max(0.0).sqrt();
+        rec.test_ratio = s
+            .try_inverse()
+            .map_or(f64::INFINITY, |si| (z.transpose() * si * z)[(0, 0)] / gate);
+    }
+    if fused {
+        rec.used += 1;
+        rec.status = AID_STATUS_FUSED;
+        rec.time_since_used = now;
+    } else {
+        rec.refused += 1;
+        rec.status = AID_STATUS_REFUSED;
+    }
+}
+
+impl<const REFERENCE: bool> Filter<REFERENCE> {
+    /// Records a log update in the log's record and, when `with_lateral`, in the lateral
+    /// reading's (the part of the innovation along the body's starboard axis, with its σ;
+    /// the update's test ratio); without, the lateral reading was not there when due.
+    fn note_log(
+        &mut self,
+        tested: Option<(&Vector2<f64>, &nalgebra::Matrix2<f64>, f64)>,
+        with_lateral: bool,
+        fused: bool,
+        now: f64,
+    ) {
+        note(&mut self.aid.log, tested, fused, now);
+        if !with_lateral {
+            self.aid.log_lateral.status = AID_STATUS_NO_READING;
+            return;
+        }
+        let lateral = tested.map(|(z, s, gate)| {
+            // The body's starboard axis in the horizontal plane, as a unit N, E vector.
+            let c = crate::attitude::dcm(&self.nav.q_bn);
+            let y = Vector2::new(c[(0, 1)], c[(1, 1)]);
+            let y = y / y.norm().max(f64::MIN_POSITIVE);
+            let (z_y, var_y) = (y.dot(z), (y.transpose() * s * y)[(0, 0)]);
+            (y * z_y, y.abs() * var_y.max(0.0).sqrt(), gate, s)
+        });
+        let rec = &mut self.aid.log_lateral;
+        if let Some((z_y, sigma_y, _, _)) = lateral {
+            rec.innovation_north = z_y[0];
+            rec.innovation_east = z_y[1];
+            rec.innovation_sigma_north = sigma_y[0];
+            rec.innovation_sigma_east = sigma_y[1];
+            rec.test_ratio = self.aid.log.test_ratio;
+        }
+        if fused {
+            rec.used += 1;
+            rec.status = AID_STATUS_FUSED;
+            rec.time_since_used = now;
+        } else {
+            rec.refused += 1;
+            rec.status = AID_STATUS_REFUSED;
+        }
+    }
+
+    /// Records a due log update without a valid log reading.
+    pub(super) fn note_no_log(&mut self) {
+        self.aid.log.status = AID_STATUS_NO_READING;
+        self.aid.log_lateral.status = AID_STATUS_NO_READING;
+    }
+
+    /// Records the sources whose reading a step found implausible.
+    pub(super) fn note_bad_readings(&mut self, substituted: &Substituted) {
+        if substituted.log_speed {
+            self.aid.log.status = AID_STATUS_BAD_INPUT;
+        }
+        if substituted.log_speed_lateral {
+            self.aid.log_lateral.status = AID_STATUS_BAD_INPUT;
+        }
+    }
 }

@@ -504,6 +504,14 @@ pub struct Sample {
 }
 
 impl Sample {
+    /// The filter's input for this sample with a single-axis log: the IMU sample and the log
+    /// reading when valid (a dual-axis log's lateral reading is added with
+    /// [`StepInput::with_lateral`](crate::inputs::StepInput::with_lateral)), no fix.
+    pub fn step_input(&self) -> crate::inputs::StepInput {
+        crate::inputs::StepInput::imu(self.dt, self.gyro, self.accel)
+            .with_log(self.log_speed, self.log_valid)
+    }
+
     /// The same sample as an IMU mounted rotated reports it: ω_ib and f in the IMU's case
     /// axes, `C_b^c = (C_c^b)ᵀ` times the body-axes ones, for the mounting `c_cb` = `C_c^b`
     /// ([`Config::imu_mounting`]); the log reading unchanged. The sensor errors go with the

@@ -10,81 +10,20 @@ use crate::fmi::{
 };
 use emlog_ins_core::aiding::PositionFix;
 use emlog_ins_core::config::{Config, PARAMETERS};
-use emlog_ins_core::filter::{
-    check_fix, check_inputs, check_lateral, LateralLog, FIX_INPUT_NAMES, INPUT_NAMES,
-    INPUT_POLICY_STRICT, KF_STATUS_BAD_INPUT,
-};
+use emlog_ins_core::filter::{check_fix, KF_STATUS_BAD_INPUT};
 use emlog_ins_core::fix_input::{fix_from_values, HeldFix};
+use emlog_ins_core::inputs::{Input, InputValues, Substituted, FIX_INPUTS, INPUTS, N_INPUTS};
 use emlog_ins_core::Filter;
-use emlog_ins_model_description::{self as md, Role};
 use outputs::FilterSlot;
-
-/// Number of Real inputs (`imu.gyro_*`, `imu.accel_*`, `log.speed`).
-const N_INPUTS: usize = INPUT_NAMES.len();
-/// Number of Real inputs of a position fix (`fix.latitude`, `fix.longitude`, `fix.sigma`).
-const N_FIX: usize = FIX_INPUT_NAMES.len();
-
-/// The start values of the Real inputs (from the variable table).
-fn input_starts() -> [f64; N_INPUTS] {
-    let mut s = [0.0; N_INPUTS];
-    for v in md::variables() {
-        if let (Role::Input(k), Some(md::Start::Real(x))) = (v.role, v.start) {
-            s[k] = x;
-        }
-    }
-    s
-}
-
-/// The start values of the fix's Real inputs (from the variable table).
-fn fix_starts() -> [f64; N_FIX] {
-    let mut s = [0.0; N_FIX];
-    for v in md::variables() {
-        if let (Role::Fix(k), Some(md::Start::Real(x))) = (v.role, v.start) {
-            s[k] = x;
-        }
-    }
-    s
-}
-
-/// The start value of `log.speed_lateral` (from the variable table).
-fn lateral_start() -> f64 {
-    md::variables()
-        .iter()
-        .find_map(|v| match (v.role, v.start) {
-            (Role::LateralSpeed, Some(md::Start::Real(x))) => Some(x),
-            _ => None,
-        })
-        .unwrap_or(0.0)
-}
-
-/// The start value of the Boolean input with `role` (from the variable table).
-fn boolean_start(role: Role) -> bool {
-    md::variables()
-        .iter()
-        .find_map(|v| match (v.start, v.role == role) {
-            (Some(md::Start::Boolean(b)), true) => Some(b),
-            _ => None,
-        })
-        .unwrap_or(false)
-}
 
 /// The EmLogIns model.
 #[derive(Clone, Debug)]
 pub(crate) struct EmLogIns {
     /// Parameters being edited (before `fmi2ExitInitializationMode`) or in use.
     config: Config,
-    /// Held Real inputs, [`INPUT_NAMES`] order.
-    inputs: [f64; N_INPUTS],
-    /// Held `log.valid`.
-    log_valid: bool,
-    /// Held position fix: `fix.latitude`, `fix.longitude`, `fix.sigma` ([`FIX_INPUT_NAMES`]
-    /// order; always a valid fix: checked when set).
-    fix: [f64; N_FIX],
-    /// Held `fix.valid`.
-    fix_valid: bool,
-    /// Held `log.speed_lateral` and `log.lateral_valid` (a dual-axis log's lateral reading;
-    /// the speed always checked when set).
-    lateral: LateralLog,
+    /// Every held input (the core's table of inputs; the position fix always a valid one,
+    /// checked when set).
+    inputs: InputValues,
     /// The apply-once rule's memory: the last fix given to the filter.
     held_fix: HeldFix,
     /// The filter, built at `fmi2ExitInitializationMode`, with its outputs cached.
@@ -104,104 +43,57 @@ pub(crate) struct EmLogIns {
 /// 1.28 s).
 pub(crate) const LONG_STEP: f64 = 0.1;
 
-/// Checks held inputs against `config` (at a nominal step of 1 s, which is always valid),
-/// under `input.policy` = 1 (strict; the log reading too, as before the policy existed):
-/// under the default 0 (substitute) every value is taken and a step substitutes what is
-/// implausible.
-fn check_held(i: &[f64; N_INPUTS], config: &Config) -> Result<(), String> {
-    if config.input_policy != INPUT_POLICY_STRICT {
-        return Ok(());
-    }
-    check_inputs(
-        1.0,
-        &[i[0], i[1], i[2]],
-        &[i[3], i[4], i[5]],
-        i[6],
-        true,
-        config,
-    )
-    .map_err(|e| e.to_string())
-}
-
-/// Checks a held lateral reading as the step will use it: under `input.policy` = 1 (strict)
-/// as `check_lateral` does; under 0 (substitute) every value is accepted, and the step treats
-/// an implausible or non-finite one as no reading (counted in `kf.bad_inputs` when it was
-/// flagged valid), as it does the IMU inputs and `log.speed`.
-fn check_held_lateral(lateral: &LateralLog, config: &Config) -> Result<(), String> {
-    if config.input_policy != INPUT_POLICY_STRICT {
-        return Ok(());
-    }
-    check_lateral(lateral, config).map_err(|e| e.to_string())
+/// Checks the held inputs against `config` as [`InputValues::check_set`] does for the ones
+/// a host sets (under `input.policy` = 1 every IMU and speed value; a fix always).
+fn check_held(inputs: &InputValues, config: &Config) -> Result<(), String> {
+    inputs
+        .check_set(&[true; N_INPUTS], config)
+        .map_err(|e| e.to_string())
 }
 
 impl EmLogIns {
     /// The step of [`Model::do_step`] with the held inputs and the held fix when it is due.
     fn step_with_fix(&mut self, h: f64) -> Outcome {
-        let (i, log_valid, lateral) = (self.inputs, self.log_valid, self.lateral);
+        let fix = self.held_fix.step_fix(&self.inputs);
+        let x = self.inputs.step_input(h, fix);
         let step = |f: &mut Filter| {
-            f.step_with_policy_lateral(
-                h,
-                &[i[0], i[1], i[2]],
-                &[i[3], i[4], i[5]],
-                i[6],
-                log_valid,
-                &lateral,
-            )
-            .map_err(|e| Refusal::error(format!("{e}; the step was not done")))
-        };
-        let fix = fix_from_values(self.fix);
-        if !self.held_fix.due(self.fix_valid, &fix) {
-            let replaced = self
-                .filter
-                .step(step)
-                .ok_or_else(|| Refusal::error("no filter (internal error)"))??;
-            self.note_substitution(replaced);
-            return Ok(());
-        }
-        let mut held = self.held_fix;
-        let replaced = self
-            .filter
-            .modify(|f| {
-                let mut next = f.clone();
-                let replaced = step(&mut next)?;
-                held.apply(&mut next, true, &fix).map_err(|e| {
-                    Refusal::error(format!(
-                        "the position fix at the end of the step: {e}; the step was not done"
-                    ))
-                })?;
-                *f = next;
-                Ok(replaced)
+            f.step(&x).map_err(|e| {
+                let at = if x.fix.is_some() {
+                    "the step or the position fix at its end"
+                } else {
+                    "the step"
+                };
+                Refusal::error(format!("{e} ({at}); the step was not done"))
             })
-            .ok_or_else(|| Refusal::error("no filter (internal error)"))??;
-        self.held_fix = held;
-        self.note_substitution(replaced);
+        };
+        let report = if fix.is_none() {
+            self.filter.step(step)
+        } else {
+            self.filter.modify(step)
+        }
+        .ok_or_else(|| Refusal::error("no filter (internal error)"))??;
+        self.held_fix.given(fix);
+        self.note_substitution(&report.substituted);
         Ok(())
     }
 
-    /// The warning of a step that substituted the inputs of `replaced` (bit k: input k).
-    fn note_substitution(&mut self, replaced: u8) {
-        if replaced == 0 {
+    /// The warning of a step that substituted the inputs of `substituted`.
+    fn note_substitution(&mut self, substituted: &Substituted) {
+        if !substituted.any() {
             return;
         }
         self.filter.forget_kf();
-        let mut what: Vec<String> = (0..N_INPUTS)
-            .filter(|k| replaced & (1 << k) != 0)
-            .map(|k| {
-                let (name, x) = (INPUT_NAMES[k], self.inputs[k]);
-                if k == 6 {
-                    format!("{name} = {x} is not a plausible reading (|value| <= log.max_speed): the step treated the log as invalid")
-                } else {
-                    format!("{name} = {x} is not a plausible sample (finite, within imu.max_gyro / imu.max_accel): the step used the last accepted sample's value")
+        let what: Vec<String> = substituted
+            .inputs()
+            .map(|input| {
+                let (name, x) = (input.name(), self.inputs.get(input));
+                match input {
+                    Input::LogSpeed => format!("{name} = {x} is not a plausible reading (|value| <= log.max_speed): the step treated the log as invalid"),
+                    Input::LogSpeedLateral => format!("{name} = {x} is not a plausible reading (|value| <= log.max_speed): the step used no lateral reading"),
+                    _ => format!("{name} = {x} is not a plausible sample (finite, within imu.max_gyro / imu.max_accel): the step used the last accepted sample's value"),
                 }
             })
             .collect();
-        // Bit 7 (after the seven inputs): the lateral reading of a dual-axis log.
-        if replaced & (1 << N_INPUTS) != 0 {
-            what.push(format!(
-                "log.speed_lateral = {} is not a plausible reading (|value| <= log.max_speed): the step used no lateral reading",
-                self.lateral.speed
-            ));
-        }
         self.push_warning(format!(
             "{} (input.policy = 0, substitute; counted in kf.bad_inputs, kf.status = {KF_STATUS_BAD_INPUT})",
             what.join("; ")
@@ -223,14 +115,7 @@ impl Model for EmLogIns {
     fn new() -> Self {
         EmLogIns {
             config: Config::default(),
-            inputs: input_starts(),
-            log_valid: boolean_start(Role::LogValid),
-            fix: fix_starts(),
-            fix_valid: boolean_start(Role::FixValid),
-            lateral: LateralLog {
-                speed: lateral_start(),
-                valid: boolean_start(Role::LateralValid),
-            },
+            inputs: InputValues::default(),
             held_fix: HeldFix::new(),
             filter: FilterSlot::default(),
             imu_changed: false,
@@ -284,8 +169,6 @@ impl Model for EmLogIns {
             Filter::new(&self.config).map_err(|e| Refusal::error(format!("{e}; {stays}")))?;
         check_held(&self.inputs, &self.config)
             .map_err(|e| Refusal::error(format!("held {e}; {stays}")))?;
-        check_held_lateral(&self.lateral, &self.config)
-            .map_err(|e| Refusal::error(format!("held {e}; {stays}")))?;
         self.filter = FilterSlot::new(Some(filter));
         Ok("filter built")
     }
@@ -314,21 +197,19 @@ impl Model for EmLogIns {
         Ok(())
     }
 
-    /// 7 × f64 held inputs ([`INPUT_NAMES`] order) · u8 `log.valid` · 3 × f64 held fix
-    /// ([`FIX_INPUT_NAMES`] order) · u8 `fix.valid` · u8 a fix given [+ 3 × f64 the last fix
-    /// given to the filter, [`FIX_INPUT_NAMES`] order] · f64 `log.speed_lateral` · u8
-    /// `log.lateral_valid` · u32 parameter count +
-    /// f64 per parameter ([`PARAMETERS`] order) · u8 filter present [+ u64 length + the
-    /// core's `Filter::to_bytes()`].
+    /// u32 input count + per input ([`INPUTS`] order) an f64 (a Real) or a u8 (a Boolean) ·
+    /// u8 a fix given [+ 3 × f64 the last fix given to the filter, [`FIX_INPUTS`] order] ·
+    /// u32 parameter count + f64 per parameter ([`PARAMETERS`] order) · u8 filter present
+    /// [+ u64 length + the core's `Filter::to_bytes()`].
     fn write_state(&self, w: &mut Writer) {
-        for &x in &self.inputs {
-            w.f64(x);
+        w.u32(N_INPUTS as u32);
+        for spec in &INPUTS {
+            if spec.is_boolean() {
+                w.flag(self.inputs.flag(spec.id));
+            } else {
+                w.f64(self.inputs.get(spec.id));
+            }
         }
-        w.flag(self.log_valid);
-        for &x in &self.fix {
-            w.f64(x);
-        }
-        w.flag(self.fix_valid);
         match self.held_fix.last() {
             None => w.u8(0),
             Some(last) => {
@@ -338,8 +219,6 @@ impl Model for EmLogIns {
                 }
             }
         }
-        w.f64(self.lateral.speed);
-        w.flag(self.lateral.valid);
         w.u32(PARAMETERS.len() as u32);
         for p in PARAMETERS {
             w.f64((p.get)(&self.config));
@@ -356,31 +235,29 @@ impl Model for EmLogIns {
     }
 
     fn read_state(r: &mut Reader<'_>) -> Result<Self, String> {
-        let mut inputs = [0.0; N_INPUTS];
-        for (k, x) in inputs.iter_mut().enumerate() {
-            *x = r.f64(&format!("held input {}", INPUT_NAMES[k]))?;
+        let n = r.u32("input count")? as usize;
+        if n != N_INPUTS {
+            return Err(format!("the state has {n} inputs, this FMU has {N_INPUTS}"));
         }
-        let log_valid = r.flag("log.valid")?;
-        let mut fix = [0.0; N_FIX];
-        for (k, x) in fix.iter_mut().enumerate() {
-            *x = r.f64(&format!("held input {}", FIX_INPUT_NAMES[k]))?;
+        let mut inputs = InputValues::default();
+        for spec in &INPUTS {
+            if spec.is_boolean() {
+                inputs.set_flag(spec.id, r.flag(spec.name)?);
+            } else {
+                inputs.set(spec.id, r.f64(&format!("held input {}", spec.name))?);
+            }
         }
-        check_fix(&fix_from_values(fix)).map_err(|e| format!("held {e}"))?;
-        let fix_valid = r.flag("fix.valid")?;
+        check_fix(&inputs.fix()).map_err(|e| format!("held {e}"))?;
         let last = if r.flag("last fix present")? {
-            let mut v = [0.0; N_FIX];
+            let mut v = [0.0; FIX_INPUTS.len()];
             for (k, x) in v.iter_mut().enumerate() {
-                *x = r.f64(&format!("last fix's {}", FIX_INPUT_NAMES[k]))?;
+                *x = r.f64(&format!("last fix's {}", FIX_INPUTS[k].name()))?;
             }
             let last: PositionFix = fix_from_values(v);
             check_fix(&last).map_err(|e| format!("last fix given: {e}"))?;
             Some(last)
         } else {
             None
-        };
-        let lateral = LateralLog {
-            speed: r.f64("held input log.speed_lateral")?,
-            valid: r.flag("log.lateral_valid")?,
         };
         let m = r.u32("parameter count")? as usize;
         if m != PARAMETERS.len() {
@@ -406,10 +283,6 @@ impl Model for EmLogIns {
         Ok(EmLogIns {
             config,
             inputs,
-            log_valid,
-            fix,
-            fix_valid,
-            lateral,
             held_fix: HeldFix::with_last(last),
             filter: FilterSlot::new(filter),
             imu_changed: false,

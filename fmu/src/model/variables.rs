@@ -4,11 +4,10 @@
 //! written.
 
 use super::outputs::output;
-use super::{check_held, check_held_lateral, EmLogIns, N_FIX, N_INPUTS};
+use super::EmLogIns;
 use crate::fmi::{FmiBool, FmiState, Outcome, Phase, Refusal, ValueReference};
 use emlog_ins_core::config::{Config, PARAMETERS};
-use emlog_ins_core::filter::check_fix;
-use emlog_ins_core::fix_input::fix_from_values;
+use emlog_ins_core::inputs::{IMU_INPUTS, INPUTS, N_INPUTS};
 use emlog_ins_model_description::{
     self as md, lookup, Causality, FmiVersion, Role, VarType, Variable,
 };
@@ -38,9 +37,7 @@ impl EmLogIns {
         };
         for (o, &vr) in out.iter_mut().zip(vrs) {
             *o = match (role_in(roles, vr), &values) {
-                (Some(Role::Input(k)), _) => self.inputs[k],
-                (Some(Role::Fix(k)), _) => self.fix[k],
-                (Some(Role::LateralSpeed), _) => self.lateral.speed,
+                (Some(Role::Input(k)), _) => self.inputs.0[k],
                 (Some(Role::Parameter(i)), _) => (PARAMETERS[i].get)(&self.config),
                 (Some(Role::Output(i)), Some(values)) => output(values, i),
                 // Not reached: every reference was resolved as Real above.
@@ -84,7 +81,7 @@ impl EmLogIns {
         Ok(())
     }
 
-    /// Reads Boolean variables (`log.valid`, `fix.valid`) into `out`.
+    /// Reads Boolean variables (the Boolean inputs) into `out`.
     pub(super) fn get_boolean_into<B: FmiBool>(
         &self,
         at: Phase,
@@ -98,11 +95,10 @@ impl EmLogIns {
             }
         }
         for (o, &vr) in out.iter_mut().zip(vrs) {
-            // The Boolean variables are the inputs log.valid and fix.valid.
+            // The Boolean variables are inputs.
             *o = B::from_bool(match role_in(roles, vr) {
-                Some(Role::FixValid) => self.fix_valid,
-                Some(Role::LateralValid) => self.lateral.valid,
-                _ => self.log_valid,
+                Some(Role::Input(k)) => self.inputs.0[k] != 0.0,
+                _ => false,
             });
         }
         Ok(())
@@ -132,25 +128,13 @@ impl EmLogIns {
         let mut config: Option<Config> = None;
         let mut inputs = self.inputs;
         let mut set_inputs = [false; N_INPUTS];
-        let mut fix = self.fix;
-        let mut set_fix = false;
         let mut imu_changed = false;
-        let mut lateral = self.lateral;
-        let mut set_lateral = false;
         for (&vr, &x) in vrs.iter().zip(values) {
             match role_in(roles, vr) {
                 Some(Role::Input(k)) => {
-                    imu_changed |= k < 6 && x.to_bits() != inputs[k].to_bits();
-                    inputs[k] = x;
+                    imu_changed |= k < IMU_INPUTS.len() && x.to_bits() != inputs.0[k].to_bits();
+                    inputs.0[k] = x;
                     set_inputs[k] = true;
-                }
-                Some(Role::Fix(k)) => {
-                    fix[k] = x;
-                    set_fix = true;
-                }
-                Some(Role::LateralSpeed) => {
-                    lateral.speed = x;
-                    set_lateral = true;
                 }
                 Some(Role::Parameter(i)) => {
                     let p = var(VarType::Real, vr, v)?;
@@ -166,19 +150,13 @@ impl EmLogIns {
                 _ => return Err(not_settable(var(VarType::Real, vr, v)?)),
             }
         }
-        // Check the inputs set by this call against the parameters as they will be (the ones
-        // not set are replaced by 0, which is always within range).
+        // Check the inputs set by this call against the parameters as they will be (a fix's
+        // values not set by this call are held ones, which are valid: an error names a value
+        // of this call).
         let checked = config.as_ref().unwrap_or(&self.config);
         if set_inputs.contains(&true) {
-            check_set_inputs(&inputs, &set_inputs, checked)?;
-        }
-        // The fix's values not set by this call are held ones, which are valid: an error names
-        // a value of this call.
-        if set_fix {
-            check_set_fix(&fix)?;
-        }
-        if set_lateral {
-            check_held_lateral(&lateral, checked)
+            inputs
+                .check_set(&set_inputs, checked)
                 .map_err(|e| Refusal::error(format!("{e}; the held value is unchanged")))?;
         }
         if let Some(config) = config {
@@ -187,8 +165,6 @@ impl EmLogIns {
         }
         self.imu_changed |= imu_changed;
         self.inputs = inputs;
-        self.fix = fix;
-        self.lateral = lateral;
         Ok(())
     }
 
@@ -235,7 +211,7 @@ impl EmLogIns {
             .map_err(|e| Refusal::error(format!("{e}; the value is unchanged")))
     }
 
-    /// Writes Boolean variables (`log.valid`, `fix.valid`).
+    /// Writes Boolean variables (the Boolean inputs).
     pub(super) fn set_booleans<B: FmiBool>(
         &mut self,
         at: Phase,
@@ -248,19 +224,16 @@ impl EmLogIns {
                 return Err(why_not(VarType::Boolean, vr, at.version));
             }
         }
-        let (mut log_valid, mut fix_valid) = (self.log_valid, self.fix_valid);
-        let mut lateral_valid = self.lateral.valid;
+        let mut inputs = self.inputs;
         for (&vr, &b) in vrs.iter().zip(values) {
             match role_in(roles, vr) {
-                Some(Role::LogValid) => log_valid = b.is_true(),
-                Some(Role::FixValid) => fix_valid = b.is_true(),
-                Some(Role::LateralValid) => lateral_valid = b.is_true(),
+                Some(Role::Input(k)) if INPUTS[k].is_boolean() => {
+                    inputs.set_flag(INPUTS[k].id, b.is_true())
+                }
                 _ => return Err(not_settable(var(VarType::Boolean, vr, at.version)?)),
             }
         }
-        self.log_valid = log_valid;
-        self.fix_valid = fix_valid;
-        self.lateral.valid = lateral_valid;
+        self.inputs = inputs;
         Ok(())
     }
 }
@@ -279,22 +252,6 @@ impl Wanted {
     fn any(self) -> bool {
         self.groups != 0
     }
-}
-
-fn check_set_inputs(
-    inputs: &[f64; N_INPUTS],
-    set_inputs: &[bool; N_INPUTS],
-    config: &Config,
-) -> Outcome {
-    let masked: [f64; N_INPUTS] =
-        std::array::from_fn(|k| if set_inputs[k] { inputs[k] } else { 0.0 });
-    check_held(&masked, config)
-        .map_err(|e| Refusal::error(format!("{e}; the held value is unchanged")))
-}
-
-fn check_set_fix(fix: &[f64; N_FIX]) -> Outcome {
-    check_fix(&fix_from_values(*fix))
-        .map_err(|e| Refusal::error(format!("{e}; the held value is unchanged")))
 }
 
 /// Whether parameter `i` (the variable `v`) may be set in the state of `at`: any parameter

@@ -1,70 +1,70 @@
-//! The inputs CSV: one simulated or recorded sample per row, `time`, `dt`, the filter's real
-//! inputs ([`INPUT_NAMES`]) and `log.valid` (0 or 1); optionally followed by a held position
-//! fix, `fix.latitude`, `fix.longitude`, `fix.sigma` and `fix.valid` (0 or 1)
-//! ([`HELD_FIX_NAMES`]), as the FMU's inputs of the same names: the fix is applied once, at
-//! the end of the first row's step in which it is valid with values different from the last
-//! fix applied ([`emlog_ins_core::fix_input`]).
+//! The inputs CSV: one simulated or recorded sample per row, `time` (the start of the row's
+//! step), `dt`, then columns named after the filter's inputs (the core's table of inputs,
+//! [`INPUTS`], the FMU's input variables of the same names; a Boolean as 0 or 1). The IMU's
+//! six inputs are required; any other input may be left out and keeps its start value (no
+//! log: `log.valid` 0; no fix: `fix.valid` 0; a single-axis log). [`columns`] (IMU and log)
+//! and [`fix_columns`] (and a held position fix) are what `simulate` writes. A held fix is
+//! applied once, at the end of the first row's step in which it is valid with values
+//! different from the last fix applied ([`emlog_ins_core::fix_input`]).
 
 use crate::io::plain;
 use emlog_ins_core::aiding::PositionFix;
-use emlog_ins_core::filter::{check_fix, InputError, INPUT_NAMES};
-use emlog_ins_core::fix_input::{fix_values, FIX_START, HELD_FIX_NAMES};
+use emlog_ins_core::filter::{check_fix, InputError};
+use emlog_ins_core::fix_input::fix_values;
+use emlog_ins_core::inputs::{Input, InputSource, InputValues, IMU_INPUTS, INPUTS};
 use emlog_ins_core::sim::Sample;
 use std::path::{Path, PathBuf};
 
-/// Number of columns without a fix.
-pub const N_COLUMNS: usize = INPUT_NAMES.len() + 3;
-/// Number of columns with a fix.
-pub const N_FIX_COLUMNS: usize = N_COLUMNS + HELD_FIX_NAMES.len();
+/// The inputs of the sources `sources`, in table order.
+fn inputs_of(sources: &[InputSource]) -> impl Iterator<Item = &'static str> + '_ {
+    INPUTS
+        .iter()
+        .filter(|i| sources.contains(&i.source))
+        .map(|i| i.name)
+}
 
-/// The column names without a fix: `time`, `dt`, [`INPUT_NAMES`], `log.valid`.
+/// The column names of an IMU-and-log file: `time`, `dt`, the IMU's and the log's inputs.
 pub fn columns() -> Vec<&'static str> {
     let mut c = vec!["time", "dt"];
-    c.extend(INPUT_NAMES);
-    c.push("log.valid");
+    c.extend(inputs_of(&[InputSource::Imu, InputSource::Log]));
     c
 }
 
-/// The column names with a fix: [`columns`], then [`HELD_FIX_NAMES`].
+/// The column names with a held position fix: [`columns`], then the fix's inputs.
 pub fn fix_columns() -> Vec<&'static str> {
     let mut c = columns();
-    c.extend(HELD_FIX_NAMES);
+    c.extend(inputs_of(&[InputSource::Fix]));
     c
 }
 
-/// One row: the sample and the position fix held over its step.
+/// One row: the start and length of its step, and every input held over it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Row {
-    /// The sample.
-    pub sample: Sample,
-    /// The held fix (the FMU's start values in a file without fix columns).
-    pub fix: PositionFix,
-    /// Whether the held fix is valid (false in a file without fix columns).
-    pub fix_valid: bool,
+    /// Start of the step \[s\].
+    pub t: f64,
+    /// Step length \[s\].
+    pub dt: f64,
+    /// The inputs (those without a column at their start values).
+    pub values: InputValues,
 }
 
 /// The fields of a row with its fix, in [`fix_columns`] order.
-pub fn record_with_fix(s: &Sample, fix: &PositionFix, valid: bool) -> [String; N_FIX_COLUMNS] {
-    record(s)
-        .into_iter()
-        .chain(fix_values(fix).map(plain))
-        .chain([(valid as u8).to_string()])
-        .collect::<Vec<_>>()
-        .try_into()
-        .expect("one field per column")
+pub fn record_with_fix(s: &Sample, fix: &PositionFix, valid: bool) -> Vec<String> {
+    let mut r = record(s);
+    r.extend(fix_values(fix).map(plain));
+    r.push((valid as u8).to_string());
+    r
 }
 
 /// The fields of a sample, in [`columns`] order.
-pub fn record(s: &Sample) -> [String; N_COLUMNS] {
+pub fn record(s: &Sample) -> Vec<String> {
     let [gx, gy, gz] = s.gyro;
     let [ax, ay, az] = s.accel;
-    [s.t, s.dt, gx, gy, gz, ax, ay, az, s.log_speed]
+    let mut r: Vec<String> = [s.t, s.dt, gx, gy, gz, ax, ay, az, s.log_speed]
         .map(plain)
-        .into_iter()
-        .chain([(s.log_valid as u8).to_string()])
-        .collect::<Vec<_>>()
-        .try_into()
-        .expect("one field per column")
+        .into();
+    r.push((s.log_valid as u8).to_string());
+    r
 }
 
 /// Why an inputs CSV cannot be read.
@@ -79,14 +79,13 @@ pub enum InputsError {
     /// Malformed CSV or an I/O error while reading.
     #[error("cannot read {}", path.display())]
     Csv { path: PathBuf, source: csv::Error },
-    /// The header is neither [`columns`] nor [`fix_columns`].
+    /// The header is not `time,dt` and input names.
     #[error(
-        "{}: header must be {} (optionally followed by {})",
+        "{}: header must be time,dt followed by input names, each once, the IMU's required: {why} (inputs: {})",
         path.display(),
-        columns().join(","),
-        HELD_FIX_NAMES.join(",")
+        INPUTS.map(|i| i.name).join(",")
     )]
-    Header { path: PathBuf },
+    Header { path: PathBuf, why: String },
     /// A row has the wrong number of fields.
     #[error("{}:{line}: expected {expected} columns, found {found}", path.display())]
     Columns {
@@ -100,7 +99,7 @@ pub enum InputsError {
     Number {
         path: PathBuf,
         line: u64,
-        column: &'static str,
+        column: String,
         value: String,
     },
     /// A held position fix is out of its range (as the FMU refuses to hold it).
@@ -112,9 +111,29 @@ pub enum InputsError {
     },
 }
 
-/// Reads an inputs CSV ([`columns`] or [`fix_columns`]; fields may be padded with blanks);
-/// a sample's `log.valid` and `fix.valid` are any non-zero number. Every held fix must pass
-/// the core's `check_fix`, valid or not (the FMU refuses to hold a bad fix).
+/// The inputs of a header after `time,dt`, or why it is not one.
+fn header_inputs(header: &csv::StringRecord) -> Result<Vec<Input>, String> {
+    let names: Vec<&str> = header.iter().collect();
+    if names.len() < 2 || names[..2] != ["time", "dt"] {
+        return Err("it does not start with time,dt".to_owned());
+    }
+    let mut inputs: Vec<Input> = vec![];
+    for name in &names[2..] {
+        let input = Input::from_name(name).ok_or_else(|| format!("{name} is not an input"))?;
+        if inputs.contains(&input) {
+            return Err(format!("{name} twice"));
+        }
+        inputs.push(input);
+    }
+    if let Some(missing) = IMU_INPUTS.iter().find(|i| !inputs.contains(i)) {
+        return Err(format!("no column {}", missing.name()));
+    }
+    Ok(inputs)
+}
+
+/// Reads an inputs CSV (fields may be padded with blanks; a Boolean is any non-zero number).
+/// Every held fix must pass the core's `check_fix`, valid or not (the FMU refuses to hold a
+/// bad fix).
 pub fn read(path: &Path) -> Result<Vec<Row>, InputsError> {
     let csv_err = |source| InputsError::Csv {
         path: path.to_owned(),
@@ -128,68 +147,50 @@ pub fn read(path: &Path) -> Result<Vec<Row>, InputsError> {
         .flexible(true)
         .trim(csv::Trim::All)
         .from_reader(file);
-    let header = r.headers().map_err(csv_err)?;
-    let names = if header == fix_columns().as_slice() {
-        fix_columns()
-    } else if header == columns().as_slice() {
-        columns()
-    } else {
-        return Err(InputsError::Header {
-            path: path.to_owned(),
-        });
-    };
-    let with_fix = names.len() == N_FIX_COLUMNS;
+    let header = r.headers().map_err(csv_err)?.clone();
+    let inputs = header_inputs(&header).map_err(|why| InputsError::Header {
+        path: path.to_owned(),
+        why,
+    })?;
+    let with_fix = inputs.iter().any(|i| i.spec().source == InputSource::Fix);
     let mut rows = vec![];
     for rec in r.records() {
         let rec = rec.map_err(csv_err)?;
         let line = rec.position().map_or(0, |p| p.line());
-        if rec.len() != names.len() {
+        if rec.len() != header.len() {
             return Err(InputsError::Columns {
                 path: path.to_owned(),
                 line,
-                expected: names.len(),
+                expected: header.len(),
                 found: rec.len(),
             });
         }
-        let mut v = [0.0; N_FIX_COLUMNS];
-        for (k, (field, column)) in rec.iter().zip(&names).enumerate() {
-            v[k] = field.parse().map_err(|_| InputsError::Number {
+        let number = |k: usize| -> Result<f64, InputsError> {
+            rec[k].parse().map_err(|_| InputsError::Number {
                 path: path.to_owned(),
                 line,
-                column,
-                value: field.to_owned(),
-            })?;
-        }
-        let sample = Sample {
-            t: v[0],
-            dt: v[1],
-            gyro: [v[2], v[3], v[4]],
-            accel: [v[5], v[6], v[7]],
-            log_speed: v[8],
-            log_valid: v[9] != 0.0,
-            log_speed_lateral: 0.0,
-            log_lateral_valid: false,
+                column: header[k].to_owned(),
+                value: rec[k].to_owned(),
+            })
         };
-        let (fix, fix_valid) = if with_fix {
-            let fix = PositionFix {
-                latitude: v[10],
-                longitude: v[11],
-                sigma: v[12],
-            };
-            check_fix(&fix).map_err(|source| InputsError::Fix {
+        let (t, dt) = (number(0)?, number(1)?);
+        let mut values = InputValues::default();
+        for (k, input) in inputs.iter().enumerate() {
+            let v = number(k + 2)?;
+            if input.spec().is_boolean() {
+                values.set_flag(*input, v != 0.0);
+            } else {
+                values.set(*input, v);
+            }
+        }
+        if with_fix {
+            check_fix(&values.fix()).map_err(|source| InputsError::Fix {
                 path: path.to_owned(),
                 line,
                 source,
             })?;
-            (fix, v[13] != 0.0)
-        } else {
-            (FIX_START, false)
-        };
-        rows.push(Row {
-            sample,
-            fix,
-            fix_valid,
-        });
+        }
+        rows.push(Row { t, dt, values });
     }
     Ok(rows)
 }
@@ -198,6 +199,22 @@ pub fn read(path: &Path) -> Result<Vec<Row>, InputsError> {
 mod tests {
     use super::*;
     use crate::io::CsvOut;
+    use emlog_ins_core::inputs::{FIX_INPUTS, FIX_START};
+
+    /// The row a sample without a fix reads back as.
+    fn row_of(s: &Sample) -> Row {
+        let mut values = InputValues::default();
+        for (i, x) in IMU_INPUTS.iter().zip(s.gyro.iter().chain(&s.accel)) {
+            values.set(*i, *x);
+        }
+        values.set(Input::LogSpeed, s.log_speed);
+        values.set_flag(Input::LogValid, s.log_valid);
+        Row {
+            t: s.t,
+            dt: s.dt,
+            values,
+        }
+    }
 
     fn file(name: &str, text: &str) -> PathBuf {
         let dir = std::env::temp_dir().join(format!("emlog-inputs-{}", std::process::id()));
@@ -245,21 +262,20 @@ mod tests {
             "{text}"
         );
         assert!(text.ends_with(",4.572,0\n"), "{text}");
-        let samples: Vec<Sample> = read(&path).unwrap().iter().map(|r| r.sample).collect();
+        let rows = read(&path).unwrap();
         assert_eq!(
-            samples,
+            rows,
             [
-                s,
-                Sample {
+                row_of(&s),
+                row_of(&Sample {
                     log_valid: false,
                     ..s
-                }
+                })
             ]
         );
-        assert!(read(&path)
-            .unwrap()
+        assert!(rows
             .iter()
-            .all(|r| !r.fix_valid && r.fix == FIX_START));
+            .all(|r| !r.values.flag(Input::FixValid) && r.values.fix() == FIX_START));
     }
 
     #[test]
@@ -269,7 +285,7 @@ mod tests {
             (
                 "header.csv",
                 "time,dt\n1,2\n".to_owned(),
-                "header must be time,dt,imu.gyro_x",
+                "header must be time,dt followed by input names, each once, the IMU's required: no column imu.gyro_x",
             ),
             (
                 "number.csv",
@@ -335,21 +351,12 @@ mod tests {
             "{text}"
         );
         let rows = read(&path).unwrap();
-        assert_eq!(
-            rows,
-            [
-                Row {
-                    sample: s,
-                    fix: FIX_START,
-                    fix_valid: false
-                },
-                Row {
-                    sample: s,
-                    fix,
-                    fix_valid: true
-                }
-            ]
-        );
+        let mut with_fix = row_of(&s);
+        for (i, x) in FIX_INPUTS.iter().zip(fix_values(&fix)) {
+            with_fix.values.set(*i, x);
+        }
+        with_fix.values.set_flag(Input::FixValid, true);
+        assert_eq!(rows, [row_of(&s), with_fix]);
         let head = format!("{HEADER},fix.latitude,fix.longitude,fix.sigma,fix.valid");
         let row = "0,0.02,0,0,0,0,0,9.8,1,1";
         let cases = [
@@ -370,8 +377,8 @@ mod tests {
             ),
             (
                 "fix-header.csv",
-                format!("{HEADER},fix.latitude\n{row},0.6\n"),
-                "(optionally followed by fix.latitude,fix.longitude,fix.sigma,fix.valid)",
+                format!("{HEADER},fix.latitude,fix.latitude\n{row},0.6,0.6\n"),
+                "fix.latitude twice",
             ),
         ];
         for (name, text, want) in cases {

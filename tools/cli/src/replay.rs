@@ -11,6 +11,7 @@ use emlog_ins_core::Filter;
 /// Runs `replay`: after every sample, the time at its end and every output of
 /// [`OUTPUTS`]. A held fix (the fix columns) is applied at the end of a row's step by the
 /// FMU's rule ([`HeldFix`]: once, when valid with values different from the last fix given).
+/// Every input column of the file is used (a dual-axis log's lateral reading too).
 pub fn run(args: &ReplayArgs) -> Result<()> {
     let rows = inputs::read(&args.inputs)?;
     let cfg = read_params(&args.params)?;
@@ -19,15 +20,24 @@ pub fn run(args: &ReplayArgs) -> Result<()> {
     let mut out = CsvOut::create(&args.out, header)?;
     let mut held = HeldFix::new();
     for row in &rows {
-        let s = &row.sample;
-        filter
-            .step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .with_context(|| format!("at t = {}", s.t))?;
-        held.apply(&mut filter, row.fix_valid, &row.fix)
-            .with_context(|| format!("the position fix at t = {}", s.t + s.dt))?;
+        let fix = held.step_fix(&row.values);
+        let x = row.values.step_input(row.dt, fix);
+        // Strict: a recorded sample the filter refuses stops the replay, naming it.
+        filter.step_strict(&x).with_context(|| {
+            if fix.is_some() {
+                format!(
+                    "at t = {} (or its position fix at t = {})",
+                    row.t,
+                    row.t + row.dt
+                )
+            } else {
+                format!("at t = {}", row.t)
+            }
+        })?;
+        held.given(fix);
         let sol = filter.solution();
         let values = OUTPUTS.iter().map(|spec| sci((spec.get)(&sol)));
-        out.record([plain(s.t + s.dt)].into_iter().chain(values))?;
+        out.record([plain(row.t + row.dt)].into_iter().chain(values))?;
     }
     out.finish()?;
     outln!(

@@ -7,7 +7,7 @@ use anyhow::{ensure, Result};
 use emlog_ins_core::aiding::PositionFix;
 use emlog_ins_core::analysis::{draw_scenario_with, scenario_truth, ScenarioOptions};
 use emlog_ins_core::earth::wrap_pi;
-use emlog_ins_core::fix_input::FIX_START;
+use emlog_ins_core::inputs::FIX_START;
 use emlog_ins_core::sim::{draw_fixes, SensorErrors, SensorSim, TruthState};
 
 /// Reads one truth quantity.

@@ -438,9 +438,7 @@ fn simulate_with_fixes_then_replay_applies_each_fix_once_as_the_monte_carlo_does
     let mut filter = Filter::new(&sc.filter_cfg).unwrap();
     let mut fixes = sc.fixes.iter().peekable();
     for s in SensorSim::new(&sc.truth, sc.errors, 50.0, sc.noise_seed).take(1500) {
-        filter
-            .step(s.dt, &s.gyro, &s.accel, s.log_speed, s.log_valid)
-            .unwrap();
+        filter.step_strict(&s.step_input()).unwrap();
         while let Some((_, fix)) = fixes.next_if(|(t, _)| *t <= s.t + s.dt + 1e-9) {
             filter.fix(fix).unwrap();
         }
