@@ -17,7 +17,7 @@ pub fn model_description_xml_for(vars: &[Variable]) -> String {
 
 /// The GUID of a variable table: the 128-bit FNV-1a hash of both its model descriptions,
 /// FMI 2.0 written without the `guid` attribute followed by FMI 3.0 written without the
-/// `instantiationToken` ([`crate::xml3`]), formatted `{8-4-4-4-12}` in lower-case hex. One
+/// `instantiationToken` (the crate's `xml3` module), formatted `{8-4-4-4-12}` in lower-case hex. One
 /// fingerprint of everything either FMU declares: the FMI 2.0 `guid` and the FMI 3.0
 /// `instantiationToken` are this same string.
 pub fn guid_for(vars: &[Variable]) -> String {

@@ -1,7 +1,7 @@
 //! The generic FMI Co-Simulation layer: everything an FMU does whatever its variables, for
 //! FMI 2.0 and FMI 3.0 alike.
 //!
-//! It owns the call discipline ([`call`]: NULL and tag checks, allowed-state masks,
+//! It owns the call discipline (`call`: NULL and tag checks, allowed-state masks,
 //! `catch_unwind`, logging of every refusal, a panic escalated to the Error state), the state
 //! machine ([`FmiState`]), the experiment's times (start, stop, tolerance, the communication
 //! point checked by the step), logging (categories, `fmi*SetDebugLogging`), saved states and
@@ -13,7 +13,7 @@
 //! logger is called, the instances' tag, and the allowed-state masks ([`v2`], [`v3`]). The
 //! `fmi2*` exports (`crate::exports`) and the `fmi3*` exports (`crate::exports3`) convert
 //! their C arguments and call the same generic code; instances of both versions hold the
-//! same [`instance::Sim`], so a saved state has one format.
+//! same `instance::Sim`, so a saved state has one format.
 //!
 //! ## The boundary
 //!

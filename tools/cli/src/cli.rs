@@ -1,4 +1,9 @@
 //! The command line: the subcommands and their options (clap).
+//!
+//! The doc comments of the options are their `--help` texts, which clap prints verbatim: the
+//! units in brackets (`[m]`, `[s]`) stay unescaped there, so rustdoc's link check, which would
+//! read them as links, is off in this module (it has no intra-doc links).
+#![allow(rustdoc::broken_intra_doc_links)]
 
 use crate::summary::DEFAULT_TITLE;
 use anyhow::Result;
