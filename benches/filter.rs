@@ -3,7 +3,7 @@
 //! `cargo bench -p emlog-ins --bench filter`. The real-time factor is
 //! 1500 s / (time of `paper_scenario_1500s_100hz`).
 
-use criterion::{black_box, criterion_group, criterion_main, BatchSize, Criterion};
+use criterion::{black_box, criterion_main, BatchSize, Criterion};
 use emlog_ins_core::aiding::{log_measurement, LogEstimates};
 use emlog_ins_core::analysis::{draw_scenario, paper_truth};
 use emlog_ins_core::config::{Config, QuaternionBlock};
@@ -304,5 +304,10 @@ fn bench_monte_carlo(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(filter, benches, bench_matrix, bench_monte_carlo);
-criterion_main!(filter);
+/// The group that `criterion_main!` runs, in a private module: `criterion_group!` declares a
+/// `pub fn` without documentation.
+mod group {
+    use super::{bench_matrix, bench_monte_carlo, benches};
+    criterion::criterion_group!(filter, benches, bench_matrix, bench_monte_carlo);
+}
+criterion_main!(group::filter);

@@ -42,6 +42,10 @@
 //! checks every part and refuses the string otherwise.
 
 #![allow(non_snake_case)]
+// The workspace denies `unsafe_op_in_unsafe_fn`; the exports and the FMI layer's helpers
+// (`exports*`, `fmi::{call, lifecycle, saved}`) still rely on the body of an `unsafe fn` being
+// an unsafe block (some 160 operations): allowed in this crate until they get their own blocks.
+#![allow(unsafe_op_in_unsafe_fn)]
 
 pub mod fmi;
 pub mod fmi2;

@@ -247,7 +247,7 @@ pub struct StepRecord {
 impl StepRecord {
     /// Decodes a record: a flag byte (bit 0 `log_valid`; when its high nibble is 0xF, bits
     /// 1–3 make the handle, `gyro` and `accel` NULL), then 8 raw doubles.
-    pub fn decode(input: &mut Input) -> StepRecord {
+    pub fn decode(input: &mut Input<'_>) -> StepRecord {
         let flags = input.byte();
         let nulls = flags >> 4 == 0xF;
         let dt = step_size(input.raw_f64(), MAX_DT);

@@ -117,13 +117,18 @@ impl Machine<'_> {
         }
     }
 
+    /// # Safety
+    /// `st` is a live state of this instance.
     unsafe fn serialize(&self, st: State) -> Option<Vec<u8>> {
         let mut n = 0usize;
-        if c3::fmi3SerializedFMUStateSize(self.c, st, &mut n) != OK {
+        // SAFETY: a live instance and state (the caller's promise); one `usize`.
+        if unsafe { c3::fmi3SerializedFMUStateSize(self.c, st, &mut n) } != OK {
             return None;
         }
         let mut b = vec![0u8; n];
-        assert_eq!(c3::fmi3SerializeFMUState(self.c, st, b.as_mut_ptr(), n), OK);
+        // SAFETY: as above; `b` holds the `n` bytes the size call asked for.
+        let s = unsafe { c3::fmi3SerializeFMUState(self.c, st, b.as_mut_ptr(), n) };
+        assert_eq!(s, OK);
         Some(b)
     }
 
