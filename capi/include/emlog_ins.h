@@ -1,6 +1,7 @@
 /*
  * emlog_ins.h: C API of emlog-ins, a strapdown INS aided by an electromagnetic speed log
- * with the 15-state in-motion alignment Kalman filter of Yu & Jeon.
+ * with the in-motion alignment Kalman filter of Yu & Jeon extended to 17 states (the
+ * horizontal position errors).
  *
  * Units are SI everywhere (m, m/s, rad, rad/s, m/s^2). Frames: body b (x forward,
  * y starboard, z down) and local-level NED n.

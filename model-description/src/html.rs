@@ -224,7 +224,8 @@ fn documentation_html_2() -> String {
          </style>\n</head>\n<body>\n<h1>{id}: E.M.-log-aided strapdown INS (FMI 2.0 Co-Simulation)</h1>\n\
          <p>The emlog-ins navigation filter: a strapdown INS aided by an electromagnetic speed \
          log (forward speed through the water), with the 15-state indirect-feedback Kalman \
-         filter of Yu &amp; Jeon for in-motion alignment of an underwater vehicle. \
+         filter of Yu &amp; Jeon for in-motion alignment of an underwater vehicle, extended \
+         by the horizontal position errors (17 states). \
          It estimates the attitude misalignment, the gyro and accelerometer biases, the log's \
          scale factor and bias and the sea current.</p>\n\
          <p>GUID <code>{guid}</code>. Default experiment: 0 to {stop} s, step {step} s. \

@@ -12,7 +12,7 @@ use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
 use quick_xml::Writer;
 
 /// The FMU's description, the root's `description` attribute.
-const DESCRIPTION: &str = "Strapdown INS aided by an electromagnetic speed log, with the 15-state in-motion alignment Kalman filter of Yu & Jeon";
+const DESCRIPTION: &str = "Strapdown INS aided by an electromagnetic speed log, with the in-motion alignment Kalman filter of Yu & Jeon extended to 17 states (the horizontal position errors)";
 
 fn start(name: &str, attrs: &[(&str, &str)]) -> BytesStart<'static> {
     let mut e = BytesStart::new(name.to_owned());
