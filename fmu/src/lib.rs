@@ -1,7 +1,9 @@
-//! # EmLogIns — the emlog-ins navigation filter as an FMI 2.0 Co-Simulation FMU
+//! # EmLogIns — the emlog-ins navigation filter as FMI 2.0 and FMI 3.0 Co-Simulation FMUs
 //!
-//! This crate is the FMU's binary (`libemlog_ins_fmu.so`, packaged as
-//! `binaries/linux64/EmLogIns.so`): the 34 functions of FMI 2.0 Co-Simulation around the
+//! This crate is the FMUs' one binary (`libemlog_ins_fmu.so`, packaged as
+//! `binaries/linux64/EmLogIns.so` in the FMI 2.0 FMU and `binaries/x86_64-linux/EmLogIns.so`
+//! in the FMI 3.0 one): the 34 functions of FMI 2.0 Co-Simulation and every `fmi3*` function
+//! of FMI 3.0 (those of Model Exchange, Scheduled Execution and Event Mode refused) around the
 //! core's [`emlog_ins_core::Filter`]. The variables and their value references come from the
 //! one table of [`emlog_ins_model_description`], which also writes `modelDescription.xml`;
 //! the [`GUID`] is computed from that table at build time (`build.rs`).
@@ -11,7 +13,7 @@
 //! As in the Reference FMUs (`fmi2Functions.c`, `cosimulation.c` / `model.c`, `config.h`),
 //! a generic FMI layer drives a model through a narrow interface:
 //!
-//! - [`fmi2`]: the C types of the standard headers.
+//! - [`fmi2`], [`fmi3`]: the C types of the standard headers.
 //! - [`fmi`]: the generic layer — the call discipline (NULL and tag checks, allowed-state
 //!   masks, `catch_unwind`, status escalation), the state machine ([`fmi::FmiState`]),
 //!   logging, the experiment's times, saved states and their byte strings ([`fmi::blob`]),
@@ -20,15 +22,15 @@
 //! - `model`: the model — parameters, held inputs and the filter; get/set by value reference
 //!   through the model-description table; the step; its part of a serialized state; the
 //!   outputs computed lazily by group.
-//! - `exports`: the `#[no_mangle]` functions, generic code bound to the model by
-//!   `ThisModel` below; re-exported here.
+//! - `exports` (FMI 2.0), `exports3` (FMI 3.0): the `#[no_mangle]` functions, generic code
+//!   bound to the model by `ThisModel` below; re-exported here.
 //!
 //! ## Behaviour
 //!
 //! - A refused call (wrong state, NULL array, unknown value reference, non-finite or
 //!   out-of-range input, parameter set after initialization, bad step, bad state string)
-//!   returns `fmi2Error`, logs why (category `logStatusError`, always), and changes nothing:
-//!   the instance stays in its state and can be used on. Only a caught panic (an internal
+//!   returns `fmi2Error` (`fmi3Error`), logs why (category `logStatusError`, always), and
+//!   changes nothing: the instance stays in its state and can be used on. Only a caught panic (an internal
 //!   error) moves an instance to the Error state.
 //! - Instances share no mutable state; each may be used from its own thread.
 //! - Messages go to the host's logger only, with format `"%s"`.

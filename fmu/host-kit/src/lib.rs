@@ -1,6 +1,6 @@
 //! # emlog-ins-fmi-host
 //!
-//! An in-process FMI 2.0 host for the EmLogIns FMU, shared by the FMU's tests (`fmu/tests`)
+//! An in-process FMI 2.0 and FMI 3.0 host for the EmLogIns FMU, shared by the FMU's tests (`fmu/tests`)
 //! and the cargo-fuzz targets (`fuzz/`): it links the FMU crate and calls its exports
 //! through C declarations, as a C importer would.
 //!
