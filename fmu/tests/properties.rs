@@ -161,8 +161,8 @@ fn write_fuzz_corpus() {
     }
 }
 
-/// Reproducers found by `tools/fuzz` (see `fuzz/README-fragment.md`) must pass the checks of
-/// `fmu_state_deserialize`. `absurd-estimates.bin` is a serialized state whose filter
+/// Reproducers found by `tools/fuzz` (see `docs/fuzzing.md`, "Defects found") must pass the
+/// checks of `fmu_state_deserialize`. `absurd-estimates.bin` is a serialized state whose filter
 /// estimates are finite but absurd (accelerometer bias 4e59 m/s², gyro biases up to 8e164
 /// rad/s, log scale factor 2e180, current -5e303 m/s; checksum valid); once accepted, one
 /// `fmi2DoStep` from it made the outputs NaN. The core's `Filter::from_bytes` now bounds the

@@ -6,8 +6,9 @@ use crate::fmi::v2::mask;
 use crate::fmi::Model;
 use crate::fmi2::*;
 
-/// `fmi2GetReal`: inputs, parameters and Real outputs (outputs in Initialization Mode are
-/// those of the filter built from the current parameters).
+/// `fmi2GetReal`: Real inputs (IMU, log, position fix, lateral log speed), parameters and
+/// outputs (outputs in Initialization Mode are those of the filter built from the current
+/// parameters).
 ///
 /// # Safety
 /// `c` is NULL or a living instance; `vr` and `value` point at `nvr` elements.
@@ -25,7 +26,8 @@ pub unsafe extern "C" fn fmi2GetReal(
     })
 }
 
-/// `fmi2GetInteger`: the Integer outputs (`kf.updates`, `kf.rejected`, `kf.status`).
+/// `fmi2GetInteger`: the Integer parameters (`imu.input`, `input.policy`, `kf.max_rejections`,
+/// `kf.reacquire_rejections`) and outputs (`kf.status` and the `kf.*` counters).
 ///
 /// # Safety
 /// `c` is NULL or a living instance; `vr` and `value` point at `nvr` elements.
@@ -43,7 +45,7 @@ pub unsafe extern "C" fn fmi2GetInteger(
     })
 }
 
-/// `fmi2GetBoolean`: `log.valid`.
+/// `fmi2GetBoolean`: the Boolean inputs `log.valid`, `fix.valid`, `log.lateral_valid`.
 ///
 /// # Safety
 /// `c` is NULL or a living instance; `vr` and `value` point at `nvr` elements.
@@ -80,8 +82,8 @@ pub unsafe extern "C" fn fmi2GetString(
 }
 
 /// `fmi2SetReal`: inputs (finite, within `imu.max_gyro`/`imu.max_accel`) at any time before
-/// termination; parameters (finite) before `fmi2ExitInitializationMode`. All or nothing: a
-/// refused call changes no value.
+/// termination; parameters (finite) before `fmi2ExitInitializationMode`, the tunable ones also
+/// between steps. All or nothing: a refused call changes no value.
 ///
 /// # Safety
 /// `c` is NULL or a living instance; `vr` and `value` point at `nvr` elements.
@@ -99,7 +101,7 @@ pub unsafe extern "C" fn fmi2SetReal(
     })
 }
 
-/// `fmi2SetInteger`: there are no Integer variables that can be set.
+/// `fmi2SetInteger`: the Integer parameters, as the Real ones (outputs cannot be set).
 ///
 /// # Safety
 /// `c` is NULL or a living instance; `vr` and `value` point at `nvr` elements.
@@ -117,7 +119,7 @@ pub unsafe extern "C" fn fmi2SetInteger(
     })
 }
 
-/// `fmi2SetBoolean`: `log.valid`.
+/// `fmi2SetBoolean`: the Boolean inputs `log.valid`, `fix.valid`, `log.lateral_valid`.
 ///
 /// # Safety
 /// `c` is NULL or a living instance; `vr` and `value` point at `nvr` elements.

@@ -125,8 +125,8 @@ pub unsafe extern "C" fn fmi3GetFloat64(
 }
 
 /// `fmi3SetFloat64`: inputs (finite, within `imu.max_gyro`/`imu.max_accel`) at any time
-/// before termination; parameters (finite) before `fmi3ExitInitializationMode`; not `time`
-/// nor outputs. All or nothing: a refused call changes no value.
+/// before termination; parameters (finite) before `fmi3ExitInitializationMode`, the tunable
+/// ones also between steps; not `time` nor outputs. All or nothing: a refused call changes no value.
 ///
 /// # Safety
 /// `instance` is NULL or a living instance; `valueReferences` points at `nValueReferences`
@@ -150,7 +150,8 @@ pub unsafe extern "C" fn fmi3SetFloat64(
     })
 }
 
-/// `fmi3GetInt32`: the Int32 outputs (`kf.*` counters and status).
+/// `fmi3GetInt32`: the Int32 parameters (`imu.input`, `input.policy`, `kf.max_rejections`,
+/// `kf.reacquire_rejections`) and outputs (`kf.status` and the `kf.*` counters).
 ///
 /// # Safety
 /// As [`fmi3GetFloat64`].
@@ -169,7 +170,7 @@ pub unsafe extern "C" fn fmi3GetInt32(
     })
 }
 
-/// `fmi3SetInt32`: there are no Int32 variables that can be set.
+/// `fmi3SetInt32`: the Int32 parameters, as the Float64 ones (outputs cannot be set).
 ///
 /// # Safety
 /// As [`fmi3SetFloat64`].
@@ -188,7 +189,7 @@ pub unsafe extern "C" fn fmi3SetInt32(
     })
 }
 
-/// `fmi3GetBoolean`: `log.valid`.
+/// `fmi3GetBoolean`: the Boolean inputs `log.valid`, `fix.valid`, `log.lateral_valid`.
 ///
 /// # Safety
 /// As [`fmi3GetFloat64`].
@@ -207,7 +208,8 @@ pub unsafe extern "C" fn fmi3GetBoolean(
     })
 }
 
-/// `fmi3SetBoolean`: `log.valid` (any non-zero byte is true).
+/// `fmi3SetBoolean`: the Boolean inputs `log.valid`, `fix.valid`, `log.lateral_valid` (any
+/// non-zero byte is true).
 ///
 /// # Safety
 /// As [`fmi3SetFloat64`].

@@ -84,7 +84,7 @@ impl EmLogIns {
         Ok(())
     }
 
-    /// Reads Boolean variables (`log.valid`, `fix.valid`) into `out`.
+    /// Reads Boolean variables (`log.valid`, `fix.valid`, `log.lateral_valid`) into `out`.
     pub(super) fn get_boolean_into<B: FmiBool>(
         &self,
         at: Phase,
@@ -98,7 +98,7 @@ impl EmLogIns {
             }
         }
         for (o, &vr) in out.iter_mut().zip(vrs) {
-            // The Boolean variables are the inputs log.valid and fix.valid.
+            // The Boolean variables are the inputs log.valid, fix.valid and log.lateral_valid.
             *o = B::from_bool(match role_in(roles, vr) {
                 Some(Role::FixValid) => self.fix_valid,
                 Some(Role::LateralValid) => self.lateral.valid,
@@ -235,7 +235,7 @@ impl EmLogIns {
             .map_err(|e| Refusal::error(format!("{e}; the value is unchanged")))
     }
 
-    /// Writes Boolean variables (`log.valid`, `fix.valid`).
+    /// Writes Boolean variables (`log.valid`, `fix.valid`, `log.lateral_valid`).
     pub(super) fn set_booleans<B: FmiBool>(
         &mut self,
         at: Phase,

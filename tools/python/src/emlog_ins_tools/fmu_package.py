@@ -7,9 +7,8 @@ tree (``PYTHONPATH=tools/python/src``), without the project's venv.
 
 Both FMI versions are packaged the same way; the version is the staged
 ``modelDescription.xml``'s ``fmiVersion``. The archive follows the distribution rules
-(FMI 2.0.5 §2.3, FMI 3.0.2 §2.5, and FMI-NOTES.md):
-deflate compression, forward slashes, no entry that starts with ``.`` or ``/``, no links, no
-directory entries. It is reproducible: entries sorted by name, a fixed timestamp
+(FMI 2.0.5 §2.3, FMI 3.0.2 §2.5): deflate compression, forward slashes, no entry that starts
+with ``.`` or ``/``, no links, no directory entries. It is reproducible: entries sorted by name, a fixed timestamp
 (1980-01-01 00:00:00, the earliest a zip can store), fixed permissions (0644), Unix as the
 creating system, no extra fields; so the same staged files always give the same bytes.
 

@@ -22,7 +22,7 @@ does not).
 Settings: pyins' defaults (``time_step=0.1`` s covariance propagation, ``with_altitude=True``,
 default gyro and accelerometer models, i.e. no sensor-error states: a 9-state filter). With
 ``--with-bias-states`` the sensor models get bias states (sigma0.gyro_bias,
-sigma0.accel_bias) and white noise (noise.gyro, noise.accel): 15 states, emlog-ins' count.
+sigma0.accel_bias) and white noise (noise.gyro, noise.accel): 15 states (emlog-ins has 17).
 
 tools/bench runs it with OPENBLAS_NUM_THREADS=1 (single-threaded like emlog-ins; with
 OpenBLAS' default threads it is up to 3 times slower when the other core is busy, and no
