@@ -264,24 +264,19 @@ def fmt(v, digits=3):
     return f"{v:.{digits}g}"
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--root", required=True)
-    ap.add_argument("--started", default="")
-    ap.add_argument("--elapsed", type=float, default=float("nan"))
-    ap.add_argument("--pyins-seconds", default="")
-    ap.add_argument("--core-step", required=True)
-    args = ap.parse_args()
-    root = args.root
-    out = os.path.join(root, "out", "bench")
-    raw = os.path.join(out, "raw")
+HOW_CRIT = "criterion median, `cargo bench -p emlog-ins --bench filter` ({}); samples pre-generated"
 
-    rows = []  # (section, quantity, value, unit, target, met, how)
-    figures = {}
 
-    def add(section, key, quantity, value, unit, how, target=None, met=None):
-        rows.append((section, quantity, value, unit, target, met, how))
-        figures[key] = {
+class Figures:
+    """The report's rows, in order, and the same figures by key."""
+
+    def __init__(self):
+        self.rows = []  # (section, quantity, value, unit, target, met, how)
+        self.figures = {}
+
+    def add(self, section, key, quantity, value, unit, how, target=None, met=None):
+        self.rows.append((section, quantity, value, unit, target, met, how))
+        self.figures[key] = {
             "section": section,
             "quantity": quantity,
             "value": value,
@@ -291,6 +286,9 @@ def main():
             "how": how,
         }
 
+
+def criterion_results(root):
+    """Criterion's estimates of every benchmark the report uses, by id."""
     crit = {}
     for bid in [
         "strapdown_step",
@@ -313,10 +311,12 @@ def main():
         "monte_carlo/runs_8x300s_threads_2",
     ]:
         crit[bid] = criterion(root, bid)
+    return crit
 
-    how_crit = "criterion median, `cargo bench -p emlog-ins --bench filter` ({}); samples pre-generated"
 
-    # ---- native core: whole filter
+def native_core(add, crit):
+    """Native core: the whole filter on the paper's scenario; returns its real-time factor
+    and samples per second at 100 Hz (None without the benchmark)."""
     native_rtf_100 = None
     native_rate_100 = None
     for bid, seconds, rate, label in [
@@ -335,7 +335,7 @@ def main():
         target_rtf = ">= 200,000" if rate == 100 else None
         met = (rtf >= 200_000) if rate == 100 else None
         add("Native core", key + "_time", f"whole filter, {label}: time", t * 1e3, "ms",
-            how_crit.format(bid))
+            HOW_CRIT.format(bid))
         add("Native core", key + "_rtf", f"whole filter, {label}: real-time factor", rtf,
             "x real time", "simulated s / time", target_rtf, met)
         add("Native core", key + "_sps", f"whole filter, {label}: IMU samples per second",
@@ -346,8 +346,11 @@ def main():
             t / (seconds * rate) * 1e9, "ns", "time / samples")
         if bid == "scenario/paper_scenario_1500s_100hz":
             native_rtf_100, native_rate_100 = rtf, sps
+    return native_rtf_100, native_rate_100
 
-    # ---- native core: pieces
+
+def native_pieces(add, crit):
+    """Native core: the filter's pieces."""
     pieces = [
         ("strapdown_step", "one mechanization step (strapdown::step_cached), independent steps",
          1.0, "criterion `strapdown_step` (iter_batched_ref: a fresh state each iteration, "
@@ -373,7 +376,9 @@ def main():
         if c is not None:
             add("Native core", bid + "_ns", label, c["median_s"] * scale * 1e9, "ns", how)
 
-    # ---- C ABI
+
+def c_abi(add, raw, native_rtf_100):
+    """The C ABI from C."""
     for name, rate in [("capi_100hz", 100), ("capi_50hz", 50)]:
         r = load(os.path.join(raw, name + ".json"))
         if r is None:
@@ -400,7 +405,9 @@ def main():
                 "native criterion median vs C best (different seeds' draws of the same "
                 "scenario: seed 5 in the bench, seed 1 here)")
 
-    # ---- FMU via C host
+
+def fmu(add, raw):
+    """The FMU through a C host and through fmpy; returns their raw measurements."""
     fh = load(os.path.join(raw, "fmu_host.json"))
     fmu_host_step_s = None
     if fh is not None:
@@ -451,8 +458,11 @@ def main():
         add("FMU", "fmpy_null_us", "Python floor: 5 ctypes calls of a trivial C function",
             fp["null"]["best_s"] / fp["samples"] * 1e6, "us",
             "fmi2GetTypesPlatform x 5 per step")
+    return fh, fp
 
-    # ---- the FMU against the C ABI (the issue's targets), wall time and instructions
+
+def fmu_vs_c_abi(add, raw, fh):
+    """The FMU against the C ABI (the issue's targets), wall time and instructions."""
     capi = load(os.path.join(raw, "capi_100hz.json"))
     mixes = {k: load(os.path.join(raw, f"mix_{k}.json"))
              for k in ("fmu", "fmu_ten", "fmu_none", "capi", "capi_solution")}
@@ -508,7 +518,9 @@ def main():
             add("FMU vs C ABI", key, label, ips(k), "instructions",
                 "callgrind over the first 300 s at 100 Hz")
 
-    # ---- python-ins
+
+def python_ins(add, raw, native_rtf_100):
+    """The peer, python-ins; returns its raw measurement."""
     pi = load(os.path.join(raw, "pyins.json"))
     if pi is not None:
         for r in pi.get("runs", [pi]):
@@ -533,8 +545,12 @@ def main():
                 "prefix)", ratio, "ratio",
                 "real-time factors, same machine, same run; python-ins' best prefix",
                 ">= 10,000", ratio >= 10_000)
+    return pi
 
-    # ---- limit
+
+def limit(add, raw, native_rate_100):
+    """The limit: flop counts against the machine's peak; returns the raw peak and the
+    core's instruction mix."""
     peak = load(os.path.join(raw, "peak.json"))
     fl_mech = flop_total("mechanization")
     fl_prop = flop_total("propagation")
@@ -587,8 +603,11 @@ def main():
         add("Limit", "gflops_needed_for_target",
             "GFLOP/s the 20 M samples/s target needs with today's flop count", need, "GFLOP/s",
             "flops per sample x 20e6")
+    return peak, mix
 
-    # ---- scaling
+
+def scaling(add, crit):
+    """Scaling with the duration and with Monte Carlo threads."""
     pts = []
     for s in [375, 750, 1500, 3000, 6000]:
         c = crit[f"scaling/duration_{s}s_100hz"]
@@ -607,7 +626,7 @@ def main():
         spread = 100 * (max(per) - min(per)) / (sum(per) / n)
         for s, t in pts:
             add("Scaling", f"scaling_{s}", f"time for {s} s at 100 Hz", t * 1e3, "ms",
-                how_crit.format(f"scaling/duration_{s}s_100hz") + ", prefixes of one draw")
+                HOW_CRIT.format(f"scaling/duration_{s}s_100hz") + ", prefixes of one draw")
         add("Scaling", "scaling_slope", "fitted time per simulated second", slope * 1e6,
             "us/s", f"least squares over {n} durations; intercept {icpt * 1e3:.3f} ms")
         r2 = 1 - ss_res / ss_tot
@@ -626,7 +645,9 @@ def main():
         add("Scaling", "mc_speedup", "Monte Carlo speed-up, 2 threads", mc1["median_s"] /
             mc2["median_s"], "x", "time(1 thread) / time(2 threads); 2 cores")
 
-    # ---- memory
+
+def memory(add, raw):
+    """Memory: the filter's size and the allocations per step; returns the raw measurement."""
     al = load(os.path.join(raw, "alloc.json"))
     if al is not None:
         if "filter_bytes" in al:
@@ -639,8 +660,12 @@ def main():
             "tests/alloc.rs: counting #[global_allocator], 10,000 steps after 300 s warm-up "
             "(+ outage, rejections, sub-steps, NaN input) — " + al["summary"], "0",
             bool(al["test_passed"]))
+    return al
 
-    # ---- profiles (emlog_ins_tools.bench.mix over the callgrind profiles)
+
+def profiles_section(add, raw, core_step, peak, mix, native_rate_100):
+    """The callgrind profiles (emlog_ins_tools.bench.mix over them) and the figures drawn
+    from them; returns the profiles."""
     profiles = {}
     roots = re.compile(r"^(\(below main\)|main|__libc_start_main.*|0x[0-9a-f]+|emlog_ins_step)$")
     for k, title in [
@@ -668,7 +693,7 @@ def main():
             "inclusive": inclusive,
             "self": [row(f["function"], f["self"], f["self_per_sample"]) for f in own][:14],
         }
-        step_names = sorted(fnmatch.filter(m["self_by_file"], args.core_step))
+        step_names = sorted(fnmatch.filter(m["self_by_file"], core_step))
         step_files = m["self_by_file"][step_names[0]] if len(step_names) == 1 else None
         if k == "core" and step_files:
             prof["step_by_file"] = [
@@ -721,8 +746,11 @@ def main():
         add("Profile", "fmu_instr_per_sample", "instructions per step, FMU (5 calls)",
             profiles["fmu"]["instructions_per_sample"], "instructions",
             "callgrind, the 5 FMI calls")
+    return profiles
 
-    # ---- machine and write
+
+def machine_info(args, raw):
+    """The machine and the run; returns it with the toolchain's version."""
     uname = " ".join(platform.uname())
     try:
         uname = subprocess.run(["uname", "-a"], capture_output=True, text=True).stdout.strip()
@@ -743,6 +771,11 @@ def main():
         "loadavg_before": read_text(os.path.join(raw, "loadavg_before.txt")).strip(),
         "loadavg_after": read_text(os.path.join(raw, "loadavg_after.txt")).strip(),
     }
+    return machine, rustc
+
+
+def write_json(out, raw, machine, figures, crit, fh, fp, pi, peak, al, profiles):
+    """Writes report.json: the figures, flop counts, profiles and every raw measurement."""
     report = {
         "machine": machine,
         "figures": figures,
@@ -762,9 +795,12 @@ def main():
     with open(os.path.join(out, "report.json"), "w") as f:
         json.dump(report, f, indent=1)
 
+
+def markdown(machine, elapsed, rustc, rows, figures, mix, profiles):
+    """The lines of report.md."""
     md = []
     md.append("# emlog-ins performance report (`tools/bench`)\n")
-    md.append(f"- date: {machine['date']} (run took {args.elapsed:.0f} s)")
+    md.append(f"- date: {machine['date']} (run took {elapsed:.0f} s)")
     md.append(f"- machine: {machine['cpu']}, {machine['cores']} cores; `{machine['uname']}`")
     md.append(f"- toolchain: {rustc}; load average before / after: "
               f"{machine['loadavg_before']} / {machine['loadavg_after']}")
@@ -836,9 +872,41 @@ def main():
                     md.append(f"| {r['instructions']:,} | {r['percent']:.1f} % | "
                               f"{r['per_sample']:,.0f} | `{r['where']}` |")
                 md.append("")
+    return md
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--root", required=True)
+    ap.add_argument("--started", default="")
+    ap.add_argument("--elapsed", type=float, default=float("nan"))
+    ap.add_argument("--pyins-seconds", default="")
+    ap.add_argument("--core-step", required=True)
+    args = ap.parse_args()
+    root = args.root
+    out = os.path.join(root, "out", "bench")
+    raw = os.path.join(out, "raw")
+
+    fig = Figures()
+    add = fig.add
+    crit = criterion_results(root)
+    native_rtf_100, native_rate_100 = native_core(add, crit)
+    native_pieces(add, crit)
+    c_abi(add, raw, native_rtf_100)
+    fh, fp = fmu(add, raw)
+    fmu_vs_c_abi(add, raw, fh)
+    pi = python_ins(add, raw, native_rtf_100)
+    peak, mix = limit(add, raw, native_rate_100)
+    scaling(add, crit)
+    al = memory(add, raw)
+    profiles = profiles_section(add, raw, args.core_step, peak, mix, native_rate_100)
+
+    machine, rustc = machine_info(args, raw)
+    write_json(out, raw, machine, fig.figures, crit, fh, fp, pi, peak, al, profiles)
+    md = markdown(machine, args.elapsed, rustc, fig.rows, fig.figures, mix, profiles)
     with open(os.path.join(out, "report.md"), "w") as f:
         f.write("\n".join(md) + "\n")
-    print("\n".join(md[: 8 + len(rows)]))
+    print("\n".join(md[: 8 + len(fig.rows)]))
 
 
 if __name__ == "__main__":
