@@ -131,7 +131,7 @@ trait Codec {
     /// Writes exactly [`Codec::WORDS`] words.
     fn put(v: &Self::Value, w: &mut Writer);
     /// Reads exactly [`Codec::WORDS`] words into `v`.
-    fn take(v: &mut Self::Value, r: &mut Reader) -> Result<(), NotAValue>;
+    fn take(v: &mut Self::Value, r: &mut Reader<'_>) -> Result<(), NotAValue>;
 }
 
 /// A floating-point word, bit for bit (NaN included).
@@ -141,7 +141,7 @@ impl Codec for f64 {
     fn put(v: &f64, w: &mut Writer) {
         w.f(*v);
     }
-    fn take(v: &mut f64, r: &mut Reader) -> Result<(), NotAValue> {
+    fn take(v: &mut f64, r: &mut Reader<'_>) -> Result<(), NotAValue> {
         *v = r.f();
         Ok(())
     }
@@ -154,7 +154,7 @@ impl Codec for u64 {
     fn put(v: &u64, w: &mut Writer) {
         w.u(*v);
     }
-    fn take(v: &mut u64, r: &mut Reader) -> Result<(), NotAValue> {
+    fn take(v: &mut u64, r: &mut Reader<'_>) -> Result<(), NotAValue> {
         *v = r.u();
         Ok(())
     }
@@ -169,7 +169,7 @@ impl<const K: usize> Codec for [f64; K] {
             w.f(x);
         }
     }
-    fn take(v: &mut [f64; K], r: &mut Reader) -> Result<(), NotAValue> {
+    fn take(v: &mut [f64; K], r: &mut Reader<'_>) -> Result<(), NotAValue> {
         for x in v {
             *x = r.f();
         }
@@ -187,7 +187,7 @@ impl<const R: usize, const C: usize> Codec for SMatrix<f64, R, C> {
             w.f(x);
         }
     }
-    fn take(v: &mut Self::Value, r: &mut Reader) -> Result<(), NotAValue> {
+    fn take(v: &mut Self::Value, r: &mut Reader<'_>) -> Result<(), NotAValue> {
         for x in v.iter_mut() {
             *x = r.f();
         }
@@ -203,7 +203,7 @@ impl Codec for Flag {
     fn put(v: &bool, w: &mut Writer) {
         w.u(u64::from(*v));
     }
-    fn take(v: &mut bool, r: &mut Reader) -> Result<(), NotAValue> {
+    fn take(v: &mut bool, r: &mut Reader<'_>) -> Result<(), NotAValue> {
         *v = match r.u() {
             0 => false,
             1 => true,
@@ -221,7 +221,7 @@ impl Codec for KfStatus {
     fn put(v: &i32, w: &mut Writer) {
         w.u(*v as u64);
     }
-    fn take(v: &mut i32, r: &mut Reader) -> Result<(), NotAValue> {
+    fn take(v: &mut i32, r: &mut Reader<'_>) -> Result<(), NotAValue> {
         let word = r.u();
         *v = *KF_STATUS_VALUES
             .iter()
@@ -252,7 +252,7 @@ impl Codec for AidStatus {
             w.f(x);
         }
     }
-    fn take(v: &mut AidStatus, r: &mut Reader) -> Result<(), NotAValue> {
+    fn take(v: &mut AidStatus, r: &mut Reader<'_>) -> Result<(), NotAValue> {
         v.used = r.u();
         v.refused = r.u();
         let word = r.u();
@@ -280,7 +280,7 @@ impl Codec for QuaternionBlock {
             QuaternionBlock::AsPrinted => 1,
         });
     }
-    fn take(v: &mut QuaternionBlock, r: &mut Reader) -> Result<(), NotAValue> {
+    fn take(v: &mut QuaternionBlock, r: &mut Reader<'_>) -> Result<(), NotAValue> {
         *v = match r.u() {
             0 => QuaternionBlock::Derived,
             1 => QuaternionBlock::AsPrinted,
@@ -301,7 +301,7 @@ impl Codec for Parameters {
             w.f((p.get)(v));
         }
     }
-    fn take(v: &mut Config, r: &mut Reader) -> Result<(), NotAValue> {
+    fn take(v: &mut Config, r: &mut Reader<'_>) -> Result<(), NotAValue> {
         for p in PARAMETERS {
             p.assign(v, r.f()).map_err(|_| NotAValue)?;
         }
@@ -345,7 +345,7 @@ macro_rules! saved_fields {
             })+
         }
 
-        fn take_config(cfg: &mut Config, r: &mut Reader) -> Result<(), DecodeError> {
+        fn take_config(cfg: &mut Config, r: &mut Reader<'_>) -> Result<(), DecodeError> {
             $({
                 let $c = &mut *cfg;
                 <$ct as Codec>::take(&mut $ce, r).map_err(|_| DecodeError::Invalid($cl))?;
@@ -363,7 +363,7 @@ macro_rules! saved_fields {
         }
 
         impl Filter {
-            fn take_state(&mut self, r: &mut Reader) -> Result<(), DecodeError> {
+            fn take_state(&mut self, r: &mut Reader<'_>) -> Result<(), DecodeError> {
                 $({
                     let $s = &mut *self;
                     <$st as Codec>::take(&mut $se, r).map_err(|_| DecodeError::Invalid($sl))?;
