@@ -6,7 +6,6 @@
 //! at grid points; any other mutable access to the filter invalidates every group.
 
 use crate::fmi::{Outcome, Phase, Refusal};
-use crate::model::variables::Wanted;
 use emlog_ins_core::config::Config;
 use emlog_ins_core::solution::{Group, OUTPUTS};
 use emlog_ins_core::{Filter, Solution};
@@ -37,8 +36,26 @@ static GROUP_BITS: [u8; OUTPUTS.len()] = {
 
 /// The cache bit of output `i`'s group.
 #[inline]
-pub(super) fn group_bit(i: usize) -> u8 {
+fn group_bit(i: usize) -> u8 {
     GROUP_BITS[i]
+}
+
+/// Which outputs a call reads (their groups are what must be computed).
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Wanted {
+    /// Bit `g` set: an output of group `g` is read.
+    pub groups: u8,
+}
+
+impl Wanted {
+    /// Adds output `output` ([`OUTPUTS`] order): its group is wanted.
+    pub(super) fn add(&mut self, output: usize) {
+        self.groups |= group_bit(output);
+    }
+    /// Whether any output is wanted.
+    pub(super) fn any(self) -> bool {
+        self.groups != 0
+    }
 }
 
 const SIGMA: u8 = 1 << Group::Sigma.index();

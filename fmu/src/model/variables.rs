@@ -3,7 +3,7 @@
 //! all or nothing: each reference is resolved (and each value checked) before anything is
 //! written.
 
-use super::outputs::output;
+use super::outputs::{output, Wanted};
 use super::{check_held, check_held_lateral, EmLogIns, N_FIX, N_INPUTS};
 use crate::fmi::{FmiBool, FmiState, Outcome, Phase, Refusal, ValueReference};
 use emlog_ins_core::config::{Config, PARAMETERS};
@@ -262,22 +262,6 @@ impl EmLogIns {
         self.fix_valid = fix_valid;
         self.lateral.valid = lateral_valid;
         Ok(())
-    }
-}
-
-/// Which outputs a call reads (their groups are what must be computed).
-#[derive(Clone, Copy, Debug, Default)]
-pub(super) struct Wanted {
-    /// Bit `g` set: an output of group `g` is read.
-    pub groups: u8,
-}
-
-impl Wanted {
-    fn add(&mut self, output: usize) {
-        self.groups |= super::outputs::group_bit(output);
-    }
-    fn any(self) -> bool {
-        self.groups != 0
     }
 }
 
