@@ -1,6 +1,6 @@
 //! Criterion benchmarks of the filter's pieces and of the whole paper scenario at 100 Hz.
 //!
-//! `cargo bench -p emlog-ins --bench filter`. The real-time factor is
+//! `cargo bench -p emlog-ins-core --bench filter`. The real-time factor is
 //! 1500 s / (time of `paper_scenario_1500s_100hz`).
 
 use criterion::{black_box, criterion_group, criterion_main, BatchSize, Criterion};

@@ -7,7 +7,7 @@
 //! outage, a run of gate rejections up to the recovery re-inflation, steps split into several
 //! sub-steps, a rejected (NaN) sample and `solution()`.
 //!
-//! `cargo test --release -p emlog-ins --test alloc -- --nocapture` also prints a
+//! `cargo test --release -p emlog-ins-core --test alloc -- --nocapture` also prints a
 //! `BENCH_MEMORY {...}` line that `tools/bench` puts into its report.
 
 use emlog_ins_core::analysis::draw_scenario;

@@ -1,6 +1,6 @@
 //! # emlog-ins C ABI
 //!
-//! The navigation filter of the `emlog-ins` core crate for C and C++ programs: the library
+//! The navigation filter of the `emlog-ins-core` core crate for C and C++ programs: the library
 //! `libemlog_ins` (`.a` and `.so`) and the header `capi/include/emlog_ins.h`, generated from
 //! this crate by cbindgen (see `tests/header.rs`).
 //!

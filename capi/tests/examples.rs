@@ -34,7 +34,7 @@ fn lib_dir() -> PathBuf {
     for lib in ["libemlog_ins.a", "libemlog_ins.so"] {
         assert!(
             dir.join(lib).is_file(),
-            "{} is missing: run `cargo test --release -p emlog-ins-capi`, which builds it",
+            "{} is missing: run `cargo test --release -p emlog-ins`, which builds it",
             dir.join(lib).display()
         );
     }

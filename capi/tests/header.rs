@@ -261,7 +261,7 @@ fn committed_header_is_up_to_date() {
             .unwrap_or(committed.lines().count().min(fresh.lines().count()));
         panic!(
             "{} differs from a fresh cbindgen generation (first difference at line {}); \
-             regenerate with EMLOG_INS_BLESS=1 cargo test --release -p emlog-ins-capi --test header",
+             regenerate with EMLOG_INS_BLESS=1 cargo test --release -p emlog-ins --test header",
             path.display(),
             line + 1
         );

@@ -6,7 +6,7 @@
 //! run's bit for bit.
 //!
 //! Ignored by default (minutes); run by `tools/soak`, or
-//! `cargo test --release -p emlog-ins-capi --test soak -- --ignored --nocapture`.
+//! `cargo test --release -p emlog-ins --test soak -- --ignored --nocapture`.
 //! `EMLOG_INS_SOAK_SECONDS` shortens the simulated duration. The non-ignored
 //! `eight_threads_equal_serial_runs_short` runs the same checks for 120 s.
 

@@ -8,7 +8,7 @@
 //! - [`fmu_state`]: `fmi2DeSerializeFMUstate` with arbitrary bytes.
 //! - [`sequence`]: arbitrary FMI 2.0 call sequences; [`sequence3`]: arbitrary FMI 3.0 ones.
 //!
-//! The FMU is called through the in-process FMI host `emlog_ins_fmi_host` (`fmu/host-kit`):
+//! The FMU is called through the in-process FMI host `emlog_ins_fmi_host` (`fmu/fmi-host`):
 //! the exports declared as a C host declares them, and a logger that checks every message.
 
 pub mod capi_step;

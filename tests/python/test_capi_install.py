@@ -50,7 +50,7 @@ def api_version() -> int:
 
 
 def crate_version() -> str:
-    pkgid = run(["cargo", "pkgid", "-p", "emlog-ins-capi"], capture_output=True, text=True).stdout.strip()
+    pkgid = run(["cargo", "pkgid", "-p", "emlog-ins"], capture_output=True, text=True).stdout.strip()
     return re.split(r"[#@]", pkgid)[-1]
 
 
@@ -86,7 +86,7 @@ def solve(exe: Path, inputs: tuple[Path, Path]) -> str:
 @pytest.fixture(scope="module")
 def reference(example_inputs, tmp_path_factory) -> str:
     """The C example linked in the source tree with the release build's static library."""
-    run(["cargo", "build", "--release", "--quiet", "-p", "emlog-ins-capi"])
+    run(["cargo", "build", "--release", "--quiet", "-p", "emlog-ins"])
     exe = tmp_path_factory.mktemp("capi-ref") / "paper"
     run([tool("cc"), "-std=c99", *STRICT, "-I", HEADER.parent, EXAMPLES / "paper.c",
          TARGET / "release" / "libemlog_ins.a", "-lpthread", "-ldl", "-lm", "-o", exe])  # fmt: skip

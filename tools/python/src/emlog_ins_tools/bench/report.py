@@ -314,7 +314,7 @@ def main():
     ]:
         crit[bid] = criterion(root, bid)
 
-    how_crit = "criterion median, `cargo bench -p emlog-ins --bench filter` ({}); samples pre-generated"
+    how_crit = "criterion median, `cargo bench -p emlog-ins-core --bench filter` ({}); samples pre-generated"
 
     # ---- native core: whole filter
     native_rtf_100 = None
