@@ -11,7 +11,9 @@
 //! As in the Reference FMUs (`fmi2Functions.c`, `cosimulation.c` / `model.c`, `config.h`),
 //! a generic FMI layer drives a model through a narrow interface:
 //!
-//! - [`fmi2`]: the C types of the standard headers.
+//! - [`fmi2`], [`fmi3`]: one folder per version, everything version-specific — the C types
+//!   of the standard headers, the callbacks, status conversion and allowed-state masks
+//!   (`fmi2::api`, `fmi3::api`), and the exports.
 //! - [`fmi`]: the generic layer — the call discipline (NULL and tag checks, allowed-state
 //!   masks, `catch_unwind`, status escalation), the state machine ([`fmi::FmiState`]),
 //!   logging, the experiment's times, saved states and their byte strings ([`fmi::blob`]),
@@ -20,8 +22,8 @@
 //! - `model`: the model — parameters, held inputs and the filter; get/set by value reference
 //!   through the model-description table; the step; its part of a serialized state; the
 //!   outputs computed lazily by group.
-//! - `exports`: the `#[no_mangle]` functions, generic code bound to the model by
-//!   `ThisModel` below; re-exported here.
+//! - `fmi2::exports`, `fmi3::exports`: the `#[no_mangle]` functions, generic code bound to
+//!   the model by `ThisModel` below; re-exported here.
 //!
 //! ## Behaviour
 //!
@@ -48,11 +50,8 @@ pub mod fmi2;
 pub mod fmi3;
 mod model;
 
-mod exports;
-mod exports3;
-
-pub use exports::*;
-pub use exports3::*;
+pub use fmi2::exports::*;
+pub use fmi3::exports::*;
 
 /// The GUID of this FMU, `{xxxxxxxx-xxxx-xxxx-xxxx-xxxxxxxxxxxx}`: that of the packaged
 /// `modelDescription.xml` ([`emlog_ins_model_description::guid`]), computed at build time.

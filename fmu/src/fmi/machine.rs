@@ -1,6 +1,6 @@
 //! The states an instance can be in, common to FMI 2.0 and FMI 3.0 Co-Simulation as this FMU
 //! implements them, and their names in each version. The allowed-state masks of the
-//! functions are version-specific: [`crate::fmi::v2::mask`] and [`crate::fmi::v3::mask`].
+//! functions are version-specific: [`crate::fmi2::api::mask`] and [`crate::fmi3::api::mask`].
 //!
 //! FMI 3.0's Co-Simulation state machine has more states (Event Mode, Configuration Mode,
 //! Reconfiguration Mode, Intermediate Update Mode, Step Discarded); this FMU never enters

@@ -10,8 +10,9 @@
 //! `model.c` through `model.h`.
 //!
 //! What differs between the versions is behind [`Api`]: the host's callbacks and how the
-//! logger is called, the instances' tag, and the allowed-state masks ([`v2`], [`v3`]). The
-//! `fmi2*` exports (`crate::exports`) and the `fmi3*` exports (`crate::exports3`) convert
+//! logger is called, the instances' tag, and the allowed-state masks ([`crate::fmi2::api`],
+//! [`crate::fmi3::api`]). The `fmi2*` exports (`crate::fmi2::exports`) and the `fmi3*` exports
+//! (`crate::fmi3::exports`) convert
 //! their C arguments and call the same generic code; instances of both versions hold the
 //! same [`instance::Sim`], so a saved state has one format.
 //!
@@ -37,8 +38,6 @@ pub(crate) mod lifecycle;
 pub(crate) mod machine;
 mod refusal;
 pub(crate) mod saved;
-pub mod v2;
-pub mod v3;
 
 pub use blob::{Reader, Writer};
 pub use machine::{FmiState, Phase};
@@ -52,8 +51,8 @@ pub type ValueReference = u32;
 /// A string value as C passes it (`fmi2String`, `fmi3String`).
 pub type StringPtr = *const c_char;
 
-/// What is version-specific in the generic layer (implemented by [`v2::Fmi2`] and
-/// [`v3::Fmi3`]).
+/// What is version-specific in the generic layer (implemented by
+/// [`crate::fmi2::api::Fmi2`] and [`crate::fmi3::api::Fmi3`]).
 pub trait Api: 'static {
     /// The version.
     const VERSION: FmiVersion;

@@ -3,8 +3,8 @@
 //! each checks its instance, logs why it refuses and returns `fmi3Error`, in every state.
 
 use super::call;
-use crate::fmi::v3::mask;
 use crate::fmi::Refusal;
+use crate::fmi3::api::mask;
 use crate::fmi3::*;
 
 const EVENT_MODE: &str =

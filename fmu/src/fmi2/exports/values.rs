@@ -2,8 +2,8 @@
 
 use super::call;
 use crate::fmi::call::{slice, slice_mut};
-use crate::fmi::v2::mask;
 use crate::fmi::Model;
+use crate::fmi2::api::mask;
 use crate::fmi2::*;
 
 /// `fmi2GetReal`: inputs, parameters and Real outputs (outputs in Initialization Mode are

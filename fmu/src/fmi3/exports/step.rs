@@ -1,8 +1,8 @@
 //! Stepping.
 
 use super::call;
-use crate::fmi::v3::mask;
 use crate::fmi::Refusal;
+use crate::fmi3::api::mask;
 use crate::fmi3::*;
 
 /// `fmi3DoStep`: integrates from `currentCommunicationPoint` (which must be the FMU's time)

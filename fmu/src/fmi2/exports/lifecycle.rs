@@ -3,7 +3,7 @@
 use super::{call, M};
 use crate::fmi::call::opt_str;
 use crate::fmi::lifecycle;
-use crate::fmi::v2::{mask, Fmi2};
+use crate::fmi2::api::{mask, Fmi2};
 use crate::fmi2::*;
 use std::ffi::c_char;
 use std::panic::{catch_unwind, AssertUnwindSafe};

@@ -20,8 +20,8 @@ pub use values::*;
 type M = crate::ThisModel;
 
 use crate::fmi::instance::Instance;
-use crate::fmi::v2::{self, Fmi2};
 use crate::fmi::Outcome;
+use crate::fmi2::api::{self, Fmi2};
 use crate::fmi2::{fmi2Component, fmi2Status};
 
 /// The generic call discipline ([`crate::fmi::call::call`]) for an FMI 2.0 instance, with the
@@ -35,7 +35,7 @@ unsafe fn call(
     allowed: u32,
     body: impl FnOnce(&mut Instance<M, Fmi2>) -> Outcome,
 ) -> fmi2Status {
-    v2::status(crate::fmi::call::call::<M, Fmi2>(
+    api::status(crate::fmi::call::call::<M, Fmi2>(
         c, function, allowed, body,
     ))
 }

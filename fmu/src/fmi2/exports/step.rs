@@ -1,8 +1,8 @@
 //! Stepping, the status queries, and the functions this FMU does not support.
 
 use super::call;
-use crate::fmi::v2::mask;
 use crate::fmi::Refusal;
+use crate::fmi2::api::mask;
 use crate::fmi2::*;
 
 /// `fmi2DoStep`: integrates from `currentCommunicationPoint` (which must be the FMU's time)

@@ -1,8 +1,7 @@
 //! What is FMI 2.0-specific in the generic layer: the callbacks and how the logger is called,
 //! the status conversion, and the allowed-state masks of the `fmi2*` functions.
 
-use super::refusal::Status;
-use super::Api;
+use crate::fmi::{Api, Status};
 use crate::fmi2::{fmi2CallbackFunctions, fmi2Status};
 use emlog_ins_model_description::FmiVersion;
 use std::ffi::{c_int, CStr};

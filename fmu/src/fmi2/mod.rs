@@ -1,5 +1,7 @@
-//! The FMI 2.0 C types, written by hand after the standard's `fmi2TypesPlatform.h` and
-//! `fmi2FunctionTypes.h` (v2.0.5).
+//! Everything FMI 2.0-specific: the C types (this module), written by hand after the
+//! standard's `fmi2TypesPlatform.h` and `fmi2FunctionTypes.h` (v2.0.5); what is FMI
+//! 2.0-specific in the generic layer ([`api`]: callbacks, status, allowed-state masks); and
+//! the `fmi2*` exports (`exports`, re-exported at the crate root).
 //!
 //! Enumerations that the host passes *in* (`fmi2Type`, `fmi2StatusKind`) are plain `c_int`s
 //! with constants, so that an out-of-range value from C is an ordinary number, not undefined
@@ -8,6 +10,9 @@
 #![allow(non_camel_case_types, non_upper_case_globals, non_snake_case)]
 
 use std::ffi::{c_char, c_int, c_uint, c_void};
+
+pub mod api;
+pub(crate) mod exports;
 
 /// An FMU instance (`void*`).
 pub type fmi2Component = *mut c_void;

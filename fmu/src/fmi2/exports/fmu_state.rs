@@ -3,7 +3,7 @@
 
 use super::{call, M};
 use crate::fmi::saved::{self, Names};
-use crate::fmi::v2::mask;
+use crate::fmi2::api::mask;
 use crate::fmi2::*;
 
 /// The FMI 2.0 names of the FMU-state functions.

@@ -3,7 +3,7 @@
 //! generic over the [`Model`](crate::fmi::Model) bound in `lib.rs` ([`crate::ThisModel`]).
 //!
 //! Each is a thin shell: argument conversion, then `call` (validity, allowed states of
-//! [`crate::fmi::v3::mask`], `catch_unwind`, logging) around the generic layer or the model,
+//! [`crate::fmi3::api::mask`], `catch_unwind`, logging) around the generic layer or the model,
 //! the same code as the FMI 2.0 exports drive.
 
 #![allow(non_snake_case, non_upper_case_globals)]
@@ -24,8 +24,8 @@ pub use values::*;
 type M = crate::ThisModel;
 
 use crate::fmi::instance::Instance;
-use crate::fmi::v3::{self, Fmi3};
 use crate::fmi::Outcome;
+use crate::fmi3::api::{self, Fmi3};
 use crate::fmi3::{fmi3Instance, fmi3Status};
 
 /// The generic call discipline ([`crate::fmi::call::call`]) for an FMI 3.0 instance, with the
@@ -39,7 +39,7 @@ unsafe fn call(
     allowed: u32,
     body: impl FnOnce(&mut Instance<M, Fmi3>) -> Outcome,
 ) -> fmi3Status {
-    v3::status(crate::fmi::call::call::<M, Fmi3>(
+    api::status(crate::fmi::call::call::<M, Fmi3>(
         c, function, allowed, body,
     ))
 }

@@ -1,5 +1,7 @@
-//! The FMI 3.0 C types, written by hand after the standard's `fmi3PlatformTypes.h` and
-//! `fmi3FunctionTypes.h` (v3.0.2).
+//! Everything FMI 3.0-specific: the C types (this module), written by hand after the
+//! standard's `fmi3PlatformTypes.h` and `fmi3FunctionTypes.h` (v3.0.2); what is FMI
+//! 3.0-specific in the generic layer ([`api`]: callbacks, status, allowed-state masks); and
+//! the `fmi3*` exports (`exports`, re-exported at the crate root).
 //!
 //! As for FMI 2.0, what the host passes *in* is taken as plain integers: enumerations
 //! (`fmi3DependencyKind`, `fmi3IntervalQualifier`) as `c_int`, and `fmi3Boolean` (C's
@@ -10,6 +12,9 @@
 #![allow(non_camel_case_types, non_upper_case_globals, non_snake_case)]
 
 use std::ffi::{c_char, c_int, c_void};
+
+pub mod api;
+pub(crate) mod exports;
 
 /// An FMU instance (`void*`).
 pub type fmi3Instance = *mut c_void;

@@ -6,8 +6,8 @@
 
 use super::call;
 use crate::fmi::call::{slice, slice_mut};
-use crate::fmi::v3::mask;
 use crate::fmi::{Model, Outcome, Refusal};
+use crate::fmi3::api::mask;
 use crate::fmi3::*;
 use emlog_ins_model_description::{self as md, fmi3_type_name, INDEPENDENT_NAME, INDEPENDENT_VR};
 

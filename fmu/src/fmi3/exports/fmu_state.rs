@@ -4,7 +4,7 @@
 
 use super::{call, M};
 use crate::fmi::saved::{self, Names};
-use crate::fmi::v3::mask;
+use crate::fmi3::api::mask;
 use crate::fmi3::*;
 
 /// The FMI 3.0 names of the FMU-state functions.

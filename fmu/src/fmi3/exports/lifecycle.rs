@@ -3,7 +3,7 @@
 use super::{call, M};
 use crate::fmi::call::{opt_str, slice};
 use crate::fmi::lifecycle;
-use crate::fmi::v3::{mask, Fmi3};
+use crate::fmi3::api::{mask, Fmi3};
 use crate::fmi3::*;
 use emlog_ins_model_description as md;
 use std::ffi::{c_char, CStr};

@@ -9,8 +9,7 @@
 //! belong to those states, or to Model Exchange and Scheduled Execution, are refused in
 //! every state with a message saying why.
 
-use super::refusal::Status;
-use super::Api;
+use crate::fmi::{Api, Status};
 use crate::fmi3::{fmi3Callbacks, fmi3Status};
 use emlog_ins_model_description::FmiVersion;
 use std::ffi::CStr;
