@@ -3,17 +3,12 @@
 //! `emlog_ins_load_state`. A refused call must leave the saved state bytes exactly as before
 //! and set a message; an accepted step must leave every solution field finite.
 //!
-//! The checks are the ones of the cargo-fuzz target `capi_step` (`fuzz/src/capi_step.rs`,
-//! included here), which runs the long campaigns (`tools/fuzz`).
-
-#[path = "../../fuzz/src/input.rs"]
-mod input;
-
-#[path = "../../fuzz/src/capi_step.rs"]
-mod capi_step;
+//! The checks are the ones of the cargo-fuzz target `capi_step` (`fuzz/harness/src/capi_step.rs`,
+//! a dev-dependency), which runs the long campaigns (`tools/fuzz`).
 
 use capi_step::{check_load_state, check_mutated_state, run_records, warm_state};
 use capi_step::{StepRecord, MAX_DT, RECORD};
+use emlog_ins_fuzz_harness::{capi_step, input};
 use proptest::prelude::*;
 use proptest::test_runner::{Config as PtConfig, RngAlgorithm, TestRng, TestRunner};
 

@@ -2,21 +2,13 @@
 //! mutated bytes into `fmi2DeSerializeFMUstate`, and arbitrary FMI call sequences.
 //!
 //! The checks are those of the cargo-fuzz targets `fmu_state_deserialize` and
-//! `fmi_call_sequence` (`fuzz/src/*.rs`, included here; the FMI host is the dev-dependency
-//! `emlog_ins_fmi_host`), which run the long campaigns
+//! `fmi_call_sequence` (the dev-dependency `emlog_ins_fuzz_harness`, `fuzz/harness/`; the
+//! FMI host is the dev-dependency `emlog_ins_fmi_host`), which run the long campaigns
 //! (`tools/fuzz`). With `EMLOG_INS_WRITE_CORPUS=DIR`, `write_fuzz_corpus` also writes their
 //! seed corpora into `DIR/fmu_state_deserialize/valid-*.bin` and
 //! `DIR/fmi_call_sequence/seed-*.bin`.
 
-#[path = "../../fuzz/src/input.rs"]
-mod input;
-
-#[path = "../../fuzz/src/fmu_state.rs"]
-mod fmu_state;
-
-#[path = "../../fuzz/src/sequence.rs"]
-mod sequence;
-
+use emlog_ins_fuzz_harness::{fmu_state, sequence};
 use proptest::prelude::*;
 use proptest::test_runner::{Config as PtConfig, RngAlgorithm, TestRng, TestRunner};
 use std::cell::{Cell, RefCell};

@@ -1,14 +1,9 @@
 //! Property tests of the FMI 3.0 exports (bounded): arbitrary FMI 3.0 call sequences, the
-//! checks of the cargo-fuzz target `fmi3_call_sequence` (`fuzz/src/sequence3.rs`, included
-//! here), which runs the long campaign (`tools/fuzz`). With `EMLOG_INS_WRITE_CORPUS=DIR`,
+//! checks of the cargo-fuzz target `fmi3_call_sequence` (`fuzz/harness/src/sequence3.rs`, a
+//! dev-dependency), which runs the long campaign (`tools/fuzz`). With `EMLOG_INS_WRITE_CORPUS=DIR`,
 //! `write_fuzz_corpus3` writes its seed into `DIR/fmi3_call_sequence/seed-simulation.bin`.
 
-#[path = "../../fuzz/src/input.rs"]
-mod input;
-
-#[path = "../../fuzz/src/sequence3.rs"]
-mod sequence3;
-
+use emlog_ins_fuzz_harness::sequence3;
 use proptest::prelude::*;
 use proptest::test_runner::{Config as PtConfig, RngAlgorithm, TestRng, TestRunner};
 use std::cell::{Cell, RefCell};

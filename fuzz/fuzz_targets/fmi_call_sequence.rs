@@ -1,5 +1,5 @@
 //! Arbitrary FMI 2.0 call sequences on one instance (an opcode byte and its arguments per
-//! call; `emlog_ins_fuzz::sequence`): no crash, every status an `fmi2Status`, refused calls
+//! call; `emlog_ins_fuzz_harness::sequence`): no crash, every status an `fmi2Status`, refused calls
 //! change nothing, every logged message well-formed.
 
 #![no_main]
@@ -7,5 +7,5 @@
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    emlog_ins_fuzz::sequence::run(data);
+    emlog_ins_fuzz_harness::sequence::run(data);
 });

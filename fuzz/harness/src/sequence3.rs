@@ -9,8 +9,6 @@
 //!
 //! Shared by the fuzz target `fmi3_call_sequence` and `fmu/tests/properties3.rs`.
 
-#![allow(dead_code)]
-
 use crate::input::{allow_nonfinite, or_null, or_null_mut, step_size, Input};
 use emlog_ins_fmi_host::c3::{self, Inst, State, Vr};
 use emlog_ins_fmi_host::{log_category_names, real_outputs, value_references, vr};

@@ -3,10 +3,7 @@
 //! left the saved state bytes exactly as before (with a message in `emlog_ins_last_error`)
 //! and that an accepted one left every field of `EmLogInsSolution` finite.
 //!
-//! Shared by the fuzz target `capi_step` and by `capi/tests/properties.rs` (included by path;
-//! the includer depends on `emlog_ins` (the C ABI) and `emlog_ins_core` and provides `crate::input`).
-
-#![allow(dead_code)]
+//! Shared by the fuzz target `capi_step` and by `capi/tests/properties.rs`.
 
 use crate::input::{allow_nonfinite, step_size, Input};
 use emlog_ins::EmLogInsStatus::{self, *};

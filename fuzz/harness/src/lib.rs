@@ -1,7 +1,7 @@
-//! Harnesses of the emlog-ins fuzz targets (`fuzz_targets/`), shared with the bounded
-//! property tests of `capi` and `fmu`, which include these files by path (each file uses
-//! its crates by their own names: `emlog_ins`, `emlog_ins_core`, `emlog_ins_fmi_host`,
-//! `emlog_ins_model_description`, all dependencies of the includers too).
+//! Harnesses of the emlog-ins fuzz targets (`fuzz/fuzz_targets/`), shared with the bounded
+//! property tests of `capi` and `fmu` (`tests/properties*.rs`), which have this crate as a
+//! dev-dependency. A member of the main workspace, excluded from the cargo-fuzz one
+//! (`fuzz/Cargo.toml`), which depends on it by path.
 //!
 //! - [`input`]: decoding the fuzz bytes.
 //! - [`capi_step`]: the C ABI's `emlog_ins_step` (and `emlog_ins_load_state`).

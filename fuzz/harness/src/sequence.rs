@@ -9,8 +9,6 @@
 //!
 //! Shared by the fuzz target `fmi_call_sequence` and `fmu/tests/properties.rs`.
 
-#![allow(dead_code)]
-
 use crate::input::{allow_nonfinite, or_null, or_null_mut, step_size, Input};
 use emlog_ins_fmi_host::{c, header, snapshot_bytes, status, value_references, vr, with_checksum};
 use emlog_ins_fmi_host::{callbacks, FmiState, Fmu, Log, DISCARD, ERROR, GUID, OK, WARNING};
@@ -108,7 +106,6 @@ struct Machine<'a> {
     blobs: Vec<Vec<u8>>,
     vrs: Vec<c_uint>,
     outputs: HashSet<c_uint>,
-    log_speed: c_uint,
     finite_expected: bool,
     counts: Counts,
     names: Vec<CString>,
@@ -130,7 +127,6 @@ pub fn run(data: &[u8]) -> Counts {
         slots: [ptr::null_mut(); SLOTS],
         vrs: value_references(),
         outputs,
-        log_speed: vr("log.speed"),
         finite_expected: true,
         counts: Counts::default(),
         names: log_category_names(&["noSuchCategory", ""]),

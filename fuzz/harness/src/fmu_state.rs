@@ -11,8 +11,6 @@
 //!
 //! Shared by the fuzz target `fmu_state_deserialize` and `fmu/tests/properties.rs`.
 
-#![allow(dead_code)]
-
 use crate::input::allow_nonfinite;
 use emlog_ins_fmi_host::{c, header, real_outputs, snapshot_bytes, status, with_checksum};
 use emlog_ins_fmi_host::{FmiState, Fmu, ERROR, OK};

@@ -2,9 +2,7 @@
 //! input is a complete program), and doubles that hit the awkward values often.
 //!
 //! Shared by the fuzz targets and by the bounded property tests (`capi/tests/properties.rs`,
-//! `fmu/tests/properties.rs` include this file by path).
-
-#![allow(dead_code)]
+//! `fmu/tests/properties.rs`).
 
 /// Reads values off the front of a byte string; past its end every read gives zeros.
 #[derive(Clone, Debug)]
@@ -42,11 +40,6 @@ impl<'a> Input<'a> {
     /// Whether every byte has been read.
     pub fn is_empty(&self) -> bool {
         self.pos >= self.data.len()
-    }
-
-    /// The bytes not read yet.
-    pub fn rest(&self) -> &'a [u8] {
-        &self.data[self.pos.min(self.data.len())..]
     }
 
     /// The next byte (0 past the end).
