@@ -264,7 +264,7 @@ def fmt(v, digits=3):
     return f"{v:.{digits}g}"
 
 
-HOW_CRIT = "criterion median, `cargo bench -p emlog-ins --bench filter` ({}); samples pre-generated"
+HOW_CRIT = "criterion median, `cargo bench -p emlog-ins-core --bench filter` ({}); samples pre-generated"
 
 
 class Figures:
