@@ -82,9 +82,9 @@ pub struct InputSpec {
     pub start: f64,
     /// How it varies.
     pub variability: InputVariability,
-    /// Smallest valid value, where it is fixed (not a parameter) [SI].
+    /// Smallest valid value, where it is fixed (not a parameter) (SI).
     pub min: Option<f64>,
-    /// Largest valid value, where it is fixed (not a parameter) [SI].
+    /// Largest valid value, where it is fixed (not a parameter) (SI).
     pub max: Option<f64>,
     /// The source it belongs to.
     pub source: InputSource,

@@ -22,7 +22,7 @@ use std::sync::OnceLock;
 /// ones are folded, see [`step_size`]).
 pub const MAX_DT: f64 = 60.0;
 
-/// Bytes of one step record: a flag byte and 8 raw doubles (dt, gyro[3], accel[3],
+/// Bytes of one step record: a flag byte and 8 raw doubles (dt, gyro\[3\], accel\[3\],
 /// log_speed).
 pub const RECORD: usize = 1 + 8 * 8;
 
@@ -227,7 +227,7 @@ fn expected_status(
 /// One step record.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepRecord {
-    /// Step size [s] (see [`step_size`]).
+    /// Step size \[s\] (see [`step_size`]).
     pub dt: f64,
     /// Gyro sample [rad/s].
     pub gyro: [f64; 3],
