@@ -210,10 +210,15 @@ fn parse_output(text: &str) -> BTreeMap<String, f64> {
         .collect()
 }
 
-/// Checks an example's output against the reference: every quantity of the core's table,
-/// within 1e-12 relative; returns how many are bit-identical.
+/// Checks an example's output against the reference: every quantity of the core's table
+/// (but the aiding sources' records, which the examples do not print), within 1e-12
+/// relative; returns how many are bit-identical.
 fn compare(what: &str, got: &BTreeMap<String, f64>, want: &EmLogInsSolution) -> usize {
-    let names: Vec<&str> = QUANTITIES.iter().map(|q| q.name).collect();
+    let names: Vec<&str> = QUANTITIES
+        .iter()
+        .filter(|q| q.group != emlog_ins_core::solution::Group::Aid)
+        .map(|q| q.name)
+        .collect();
     assert_eq!(got.len(), names.len(), "{what}: {:?}", got.keys());
     let mut identical = 0;
     for name in names {

@@ -481,6 +481,11 @@ fn note(
             .try_inverse()
             .map_or(f64::INFINITY, |si| (z.transpose() * si * z)[(0, 0)] / gate);
     }
+    count(rec, fused, now);
+}
+
+/// Counts a reading fused or refused at `now` in a source's record.
+fn count(rec: &mut AidStatus, fused: bool, now: f64) {
     if fused {
         rec.used += 1;
         rec.status = AID_STATUS_FUSED;
@@ -523,14 +528,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             rec.innovation_sigma_east = sigma_y[1];
             rec.test_ratio = self.aid.log.test_ratio;
         }
-        if fused {
-            rec.used += 1;
-            rec.status = AID_STATUS_FUSED;
-            rec.time_since_used = now;
-        } else {
-            rec.refused += 1;
-            rec.status = AID_STATUS_REFUSED;
-        }
+        count(rec, fused, now);
     }
 
     /// Records a due log update without a valid log reading.
