@@ -766,6 +766,22 @@ mod tests {
             fix_rejected: next() as u64,
             bad_inputs: next() as u64,
         };
+        let mut record = || AidStatus {
+            used: next() as u64,
+            refused: next() as u64,
+            status: next() as i32,
+            innovation_north: next(),
+            innovation_east: next(),
+            innovation_sigma_north: next(),
+            innovation_sigma_east: next(),
+            test_ratio: next(),
+            time_since_used: next(),
+        };
+        s.aid = AidSolution {
+            log: record(),
+            log_lateral: record(),
+            fix: record(),
+        };
         let values: Vec<f64> = QUANTITIES.iter().map(|q| (q.get)(&s)).collect();
         let distinct: HashSet<u64> = values.iter().map(|v| v.to_bits()).collect();
         assert_eq!(distinct.len(), QUANTITIES.len());
@@ -775,7 +791,8 @@ mod tests {
         let slots = (size_of::<NavSolution>()
             + size_of::<EstimateSolution>()
             + size_of::<SigmaSolution>()
-            + size_of::<KfSolution>())
+            + size_of::<KfSolution>()
+            + size_of::<AidSolution>())
             / 8;
         assert_eq!(slots, QUANTITIES.len() - 1);
     }

@@ -201,8 +201,10 @@ fn truncated_corrupted_and_foreign_states_are_rejected() {
     // The integer words (a NaN's bits are some count) and the smoothed log (NaN: none yet).
     // The last twenty words are the previous IMU step (seven), the aiding history (five),
     // kf.bad_inputs (an integer), the last accepted IMU sample (six) and the first refused
-    // innovation of the aiding history (one).
-    let tail = words - 7 - 5 - 7 - 1;
+    // innovation of the aiding history (one); then come the three aiding sources' records
+    // (nine words each, the first three integers).
+    let aid = words - 3 * 9;
+    let tail = aid - 7 - 5 - 7 - 1;
     let skip = [
         0,
         grid_counter,
@@ -216,6 +218,8 @@ fn truncated_corrupted_and_foreign_states_are_rejected() {
         tail - 1,
         tail + 7 + 5,
     ];
+    let aid_counts = (0..3).flat_map(|k| (0..3).map(move |j| aid + 9 * k + j));
+    let skip: Vec<usize> = skip.into_iter().chain(aid_counts).collect();
     for word in (0..words).filter(|w| !skip.contains(w)) {
         let mut v = bytes.clone();
         let at = 8 + 8 * word;

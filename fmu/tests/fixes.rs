@@ -160,22 +160,27 @@ fn a_fix_two_kilometres_off_is_gated_counted_once_and_changes_no_navigation_outp
     let last = run_against_core(&params, &samples, &plan, &|k| k == 300);
     assert_eq!(integer(&last, "kf.fix_rejected"), 1);
     assert_eq!(integer(&last, "kf.fix_updates"), 0);
-    // The solution is the one without any fix, but for the fix counter (and, until the next
-    // log update, the status).
+    assert_eq!(integer(&last, "aid.fix.refused"), 1);
+    assert_eq!(integer(&last, "aid.fix.used"), 0);
+    // The solution is the one without any fix, but for the fix counter, the fix source's
+    // record (and, until the next log update, the status).
     let mut core = Filter::new(&config_of(&params)).unwrap();
     for s in &samples {
         core.step_strict(&s.step_input()).unwrap();
     }
     let plain = solution_values(&core.solution());
-    assert_eq!(bits(&last.0), bits(&plain.0));
-    for (k, o) in OUTPUTS
-        .iter()
-        .filter(|o| o.kind == QuantityKind::Integer)
-        .enumerate()
-    {
-        if o.name != "kf.fix_rejected" {
-            assert_eq!(last.1[k], plain.1[k], "{}", o.name);
-        }
+    let of_kind = |integer: bool| {
+        OUTPUTS
+            .iter()
+            .filter(move |o| (o.kind == QuantityKind::Integer) == integer)
+            .enumerate()
+            .filter(|(_, o)| o.name != "kf.fix_rejected" && !o.name.starts_with("aid.fix."))
+    };
+    for (k, o) in of_kind(false) {
+        assert_eq!(last.0[k].to_bits(), plain.0[k].to_bits(), "{}", o.name);
+    }
+    for (k, o) in of_kind(true) {
+        assert_eq!(last.1[k], plain.1[k], "{}", o.name);
     }
     // Right after the gated step, kf.status says so.
     let f = Fmu::new("gated");

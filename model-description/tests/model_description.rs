@@ -259,7 +259,16 @@ fn the_interface_is_the_issues_and_derived_from_the_core_tables() {
             "kf.repairs",
             "kf.fix_updates",
             "kf.fix_rejected",
-            "kf.bad_inputs"
+            "kf.bad_inputs",
+            "aid.log.used",
+            "aid.log.refused",
+            "aid.log.status",
+            "aid.log_lateral.used",
+            "aid.log_lateral.refused",
+            "aid.log_lateral.status",
+            "aid.fix.used",
+            "aid.fix.refused",
+            "aid.fix.status"
         ]
     );
 }

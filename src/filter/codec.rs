@@ -233,7 +233,7 @@ impl Codec for KfStatus {
 
 /// An aiding source's status record ([`crate::solution::AidStatus`], its `time_since_used`
 /// holding the time of the last fused reading): its nine words, the status one of
-/// [`AID_STATUS_VALUES`].
+/// [`AID_STATUS_VALUES`], the innovations, sigmas and time finite, the test ratio ≥ 0.
 impl Codec for AidStatus {
     type Value = AidStatus;
     const WORDS: usize = 9;
@@ -266,6 +266,19 @@ impl Codec for AidStatus {
         v.innovation_sigma_east = r.f();
         v.test_ratio = r.f();
         v.time_since_used = r.f();
+        let finite = [
+            v.innovation_north,
+            v.innovation_east,
+            v.innovation_sigma_north,
+            v.innovation_sigma_east,
+            v.time_since_used,
+        ]
+        .iter()
+        .all(|x| x.is_finite());
+        // (A test ratio may be infinite: an innovation with a singular covariance.)
+        if !finite || !(v.test_ratio >= 0.0) {
+            return Err(NotAValue);
+        }
         Ok(())
     }
 }

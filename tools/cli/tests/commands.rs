@@ -163,7 +163,8 @@ fn simulate_then_replay() {
     let header = out.lines().next().unwrap();
     assert!(header.starts_with("time,nav.latitude,"), "{header}");
     assert!(
-        header.ends_with(",kf.consecutive_rejections,kf.repairs,sigma.position_north,sigma.position_east,sigma.position_horizontal,kf.fix_updates,kf.fix_rejected,kf.bad_inputs"),
+        header.contains(",kf.consecutive_rejections,kf.repairs,sigma.position_north,sigma.position_east,sigma.position_horizontal,kf.fix_updates,kf.fix_rejected,kf.bad_inputs,aid.log.used,")
+            && header.ends_with(",aid.fix.test_ratio,aid.fix.time_since_used"),
         "{header}"
     );
     assert_eq!(out.lines().count(), 1001);
