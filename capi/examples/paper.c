@@ -5,9 +5,9 @@
  *
  *     paper INPUTS.csv PARAMS.txt [T_END]
  *
- * INPUTS.csv has the header
+ * INPUTS.csv has a header naming its columns, among them
  *     time,dt,imu.gyro_x,imu.gyro_y,imu.gyro_z,imu.accel_x,imu.accel_y,imu.accel_z,log.speed,log.valid
- * and one sample per row, held over [time, time + dt] (SI units: s, rad/s, m/s^2, m/s;
+ * in any order (other columns, such as a position fix's, are ignored), and one sample per row, held over [time, time + dt] (SI units: s, rad/s, m/s^2, m/s;
  * log.valid 0 or 1). PARAMS.txt has one parameter per line, "name value" or "name=value"
  * with the dotted parameter name (init.latitude ...) and the value in SI units; '#' starts a
  * comment. Rows with time >= T_END (default 600 s) are not used.
@@ -26,10 +26,12 @@
 #include <string.h>
 
 #define N_COLUMNS 10
+#define MAX_COLUMNS 64
 
-static const char EXPECTED_HEADER[] =
-    "time,dt,imu.gyro_x,imu.gyro_y,imu.gyro_z,imu.accel_x,imu.accel_y,imu.accel_z,"
-    "log.speed,log.valid";
+/* The columns the example uses, in the order of v[] below. */
+static const char *const COLUMNS[N_COLUMNS] = {
+    "time",        "dt",          "imu.gyro_x",  "imu.gyro_y", "imu.gyro_z",
+    "imu.accel_x", "imu.accel_y", "imu.accel_z", "log.speed",  "log.valid"};
 
 /* Prints why a call failed; returns 1 (the exit status). */
 static int fail(const char *what, EmLogInsStatus status, const EmLogIns *ins) {
@@ -98,16 +100,49 @@ static int read_params(const char *path, EmLogInsConfig *cfg) {
 }
 
 /* Parses one CSV row of N_COLUMNS numbers; 0 on success. */
-static int parse_row(const char *line, double v[N_COLUMNS]) {
+/* Finds the column of each name of COLUMNS in the header `line` (modified): at[k] is the
+ * header position of COLUMNS[k]; returns the number of header columns, or -1 (a name
+ * missing, or more than MAX_COLUMNS columns). */
+static int parse_header(char *line, int at[N_COLUMNS]) {
+    int n = 0;
+    int k;
+    char *name = strtok(line, ",");
+    for (k = 0; k < N_COLUMNS; ++k) {
+        at[k] = -1;
+    }
+    while (name != NULL) {
+        if (n == MAX_COLUMNS) {
+            return -1;
+        }
+        for (k = 0; k < N_COLUMNS; ++k) {
+            if (strcmp(name, COLUMNS[k]) == 0) {
+                at[k] = n;
+            }
+        }
+        ++n;
+        name = strtok(NULL, ",");
+    }
+    for (k = 0; k < N_COLUMNS; ++k) {
+        if (at[k] < 0) {
+            return -1;
+        }
+    }
+    return n;
+}
+
+/* Reads the `n` numbers of a row and picks the used ones into v (COLUMNS order); 0 on
+ * success. */
+static int parse_row(const char *line, int n, const int at[N_COLUMNS], double v[N_COLUMNS]) {
+    double all[MAX_COLUMNS];
     const char *p = line;
     int k;
-    for (k = 0; k < N_COLUMNS; ++k) {
+    for (k = 0; k < n; ++k) {
         char *end;
-        v[k] = strtod(p, &end);
+        all[k] = strtod(p, &end);
         if (end == p) {
             return -1;
         }
-        if (k < N_COLUMNS - 1) {
+        if (k < n - 1) {
             if (*end != ',') {
                 return -1;
             }
@@ -115,6 +150,9 @@ static int parse_row(const char *line, double v[N_COLUMNS]) {
         } else if (*end != '\0') {
             return -1;
         }
+    }
+    for (k = 0; k < N_COLUMNS; ++k) {
+        v[k] = all[at[k]];
     }
     return 0;
 }
@@ -217,6 +255,8 @@ int main(int argc, char **argv) {
     char line[1024];
     double t_end = 600.0;
     double v[N_COLUMNS];
+    int at[N_COLUMNS];
+    int n_columns = 0;
     long row = 0;
     int checkpointed = 0;
     FILE *csv;
@@ -267,8 +307,11 @@ int main(int argc, char **argv) {
         return 1;
     }
     if (fgets(line, sizeof line, csv) == NULL ||
-        (strip_eol(line), strcmp(line, EXPECTED_HEADER) != 0)) {
-        fprintf(stderr, "%s: the header must be %s\n", argv[1], EXPECTED_HEADER);
+        (strip_eol(line), (n_columns = parse_header(line, at)) < 0)) {
+        fprintf(stderr,
+                "%s: the header must name the columns time, dt, imu.gyro_x ... imu.accel_z, "
+                "log.speed and log.valid (at most %d columns)\n",
+                argv[1], MAX_COLUMNS);
         fclose(csv);
         emlog_ins_free(ins);
         return 1;
@@ -276,8 +319,8 @@ int main(int argc, char **argv) {
     while (fgets(line, sizeof line, csv) != NULL) {
         row++;
         strip_eol(line);
-        if (parse_row(line, v) != 0) {
-            fprintf(stderr, "%s: row %ld: expected %d numbers\n", argv[1], row, N_COLUMNS);
+        if (parse_row(line, n_columns, at, v) != 0) {
+            fprintf(stderr, "%s: row %ld: expected %d numbers\n", argv[1], row, n_columns);
             fclose(csv);
             emlog_ins_free(ins);
             return 1;

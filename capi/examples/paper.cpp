@@ -114,9 +114,10 @@ class Ins {
 
 namespace {
 
-const char *const kExpectedHeader =
-    "time,dt,imu.gyro_x,imu.gyro_y,imu.gyro_z,imu.accel_x,imu.accel_y,imu.accel_z,"
-    "log.speed,log.valid";
+// The columns the example uses, in the order of v below (others are ignored).
+const std::array<const char *, 10> kColumns = {
+    "time",        "dt",          "imu.gyro_x",  "imu.gyro_y", "imu.gyro_z",
+    "imu.accel_x", "imu.accel_y", "imu.accel_z", "log.speed",  "log.valid"};
 
 std::string strip_eol(std::string s) {
     while (!s.empty() && (s.back() == '\r' || s.back() == '\n')) {
@@ -247,8 +248,28 @@ int run(int argc, char **argv) {
         throw std::runtime_error("cannot open " + path);
     }
     std::string line;
-    if (!std::getline(csv, line) || strip_eol(line) != kExpectedHeader) {
-        throw std::runtime_error(path + ": the header must be " + kExpectedHeader);
+    if (!std::getline(csv, line)) {
+        throw std::runtime_error(path + ": no header");
+    }
+    // The header position of each of kColumns.
+    std::vector<std::string> header;
+    {
+        std::istringstream names(strip_eol(line));
+        std::string name;
+        while (std::getline(names, name, ',')) {
+            header.push_back(name);
+        }
+    }
+    std::array<std::size_t, 10> at{};
+    for (std::size_t k = 0; k < kColumns.size(); ++k) {
+        std::size_t i = 0;
+        while (i < header.size() && header[i] != kColumns[k]) {
+            ++i;
+        }
+        if (i == header.size()) {
+            throw std::runtime_error(path + ": the header has no column " + kColumns[k]);
+        }
+        at[k] = i;
     }
     bool checkpointed = false;
     long row = 0;
@@ -256,16 +277,18 @@ int run(int argc, char **argv) {
         ++row;
         const std::string where = path + ": row " + std::to_string(row);
         std::istringstream fields(strip_eol(line));
-        std::array<double, 10> v{};
+        std::vector<double> all;
         std::string text;
-        for (double &x : v) {
-            if (!std::getline(fields, text, ',')) {
-                throw std::runtime_error(where + ": expected 10 numbers");
-            }
-            x = number(text, where);
+        while (std::getline(fields, text, ',')) {
+            all.push_back(number(text, where));
         }
-        if (std::getline(fields, text, ',')) {
-            throw std::runtime_error(where + ": more than 10 columns");
+        if (all.size() != header.size()) {
+            throw std::runtime_error(where + ": expected " + std::to_string(header.size()) +
+                                     " numbers");
+        }
+        std::array<double, 10> v{};
+        for (std::size_t k = 0; k < v.size(); ++k) {
+            v[k] = all[at[k]];
         }
         if (v[0] >= t_end) {
             break;

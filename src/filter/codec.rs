@@ -276,7 +276,7 @@ impl Codec for AidStatus {
         .iter()
         .all(|x| x.is_finite());
         // (A test ratio may be infinite: an innovation with a singular covariance.)
-        if !finite || !(v.test_ratio >= 0.0) {
+        if !finite || v.test_ratio.is_nan() || v.test_ratio < 0.0 {
             return Err(NotAValue);
         }
         Ok(())

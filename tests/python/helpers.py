@@ -140,7 +140,7 @@ def make_scenario(
     )
     scenario = emlog_fmu.read_scenario(out / "scenario.json")
     names, ref = emlog_fmu.read_table(out / "replay.csv")
-    columns = emlog_fmu.TIME_COLUMNS + emlog_fmu.table_inputs(model().names("input"))
+    columns = emlog_fmu.TIME_COLUMNS + tuple(model().names("input"))
     inputs = emlog_fmu.read_inputs(out / "inputs.csv", columns)
     return Scenario(out, inputs, scenario["parameters"], scenario, names, ref)
 

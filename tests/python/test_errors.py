@@ -31,8 +31,9 @@ N_AFTER = 300  # steps run after it, compared with the core's run
 #: The FMU's Real inputs but the position fix's and the lateral log's (model-description
 #: order: the columns of a log-only inputs.csv after time, dt); the fix's refusals:
 #: test_fixes.py; the lateral reading's: test_a_bad_lateral_reading_is_refused.
-REAL_INPUTS = list(emlog_fmu.table_inputs(emlog_fmu.without_fix(model().names("input", "Real"))))
-INPUTS = list(emlog_fmu.table_inputs(emlog_fmu.without_fix(model().names("input"))))
+LATERAL = ("log.speed_lateral", "log.lateral_valid")
+REAL_INPUTS = [n for n in emlog_fmu.without_fix(model().names("input", "Real")) if n not in LATERAL]
+INPUTS = [n for n in emlog_fmu.without_fix(model().names("input")) if n not in LATERAL]
 #: The Real inputs whose description bounds them by a parameter ("|value| <= imu.max_gyro"),
 #: with that parameter.
 BOUNDED = [

@@ -31,7 +31,7 @@ FIX_INPUTS = {
 
 
 def _fix_columns(package) -> list[int]:
-    """The columns of fix.latitude, fix.longitude, fix.sigma, fix.valid in a 14-column row."""
+    """The columns of fix.latitude, fix.longitude, fix.sigma, fix.valid in a row."""
     cols = list(package.input_columns)
     return [cols.index(n) for n in (*FIX_REALS, "fix.valid")]
 
@@ -71,7 +71,7 @@ def test_the_fix_inputs_are_in_both_model_descriptions(package, package3, versio
         for sv in ET.parse(Path(p.unzipdir) / "modelDescription.xml").getroot().find("ModelVariables")
     }
     # After the existing inputs, which keep their value references.
-    assert p.inputs[:8] == list(emlog_fmu.without_fix(p.table_inputs))
+    assert p.inputs[:8] == list(emlog_fmu.without_fix(p.inputs))[:8]
     assert p.inputs[8:12] == list(FIX_INPUTS)
     assert p.vr("log.valid") == 7
     for name, (vr, t2, t3, unit, start_value) in FIX_INPUTS.items():
@@ -98,7 +98,7 @@ def test_a_fix_scenario_through_the_fmu_is_the_cores_replay(package, fix_scenari
     """simulate --fix writes the fix columns; the FMU applies each held fix once, as the
     core's replay does (the same shared rule): every output after every step matches."""
     sc = fix_scenario
-    assert sc.inputs.shape[1] == len(package.input_columns) == 14
+    assert sc.inputs.shape[1] == len(package.input_columns) == 16
     with start(package, sc) as inst:
         got = emlog_fmu.run_inputs(inst, sc.inputs)
     assert_matches(got, sc.ref_outputs(package.outputs), package.outputs, "fix scenario")
@@ -242,7 +242,7 @@ def test_simulate_fmu_holds_the_fixes_and_applies_each_once(fmu_path, package, f
     sc = fix_scenario
     n = 4000  # 80 s
     rows = sc.inputs[:n]
-    signals = input_signals(package, rows, package.table_inputs)
+    signals = input_signals(package, rows, package.inputs)
     messages = []
     result = simulate_rows(fmu_path, sc, rows, signals, package.outputs, lambda *a, m=messages: m.append(a))
     assert not [m for m in messages if m[2] >= FMI2_ERROR], messages

@@ -161,7 +161,7 @@ def test_simulate_fmu_runs_it_like_the_fmi2_fmu(fmu_path, fmu3_path, package, sh
     rows = sc.inputs[:n]
     # The table's inputs: a log-only scenario has no fix columns (the fix inputs keep their
     # start values: fix.valid false).
-    signals = input_signals(package, rows, without_fix(package.table_inputs))
+    signals = input_signals(package, rows, without_fix(package.inputs))
     results = []
     for path in (fmu_path, fmu3_path):
         messages = []

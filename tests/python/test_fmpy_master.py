@@ -14,7 +14,7 @@ def test_simulate_fmu_runs_the_scenario(fmu_path, package, short_scenario):
     rows = sc.inputs[:n]
     # The table's inputs: a log-only scenario has no fix columns (the fix inputs keep their
     # start values: fix.valid false).
-    signals = input_signals(package, rows, without_fix(package.table_inputs))
+    signals = input_signals(package, rows, without_fix(package.inputs))
     messages = []
 
     def logger(component, instance_name, status, category, message):

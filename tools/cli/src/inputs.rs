@@ -2,8 +2,8 @@
 //! step), `dt`, then columns named after the filter's inputs (the core's table of inputs,
 //! [`INPUTS`], the FMU's input variables of the same names; a Boolean as 0 or 1). The IMU's
 //! six inputs are required; any other input may be left out and keeps its start value (no
-//! log: `log.valid` 0; no fix: `fix.valid` 0; a single-axis log). [`columns`] (IMU and log)
-//! and [`fix_columns`] (and a held position fix) are what `simulate` writes. A held fix is
+//! log: `log.valid` 0; no fix: `fix.valid` 0; a single-axis log). [`columns`] (every input
+//! but the fix's) and [`fix_columns`] (every input) are what `simulate` writes. A held fix is
 //! applied once, at the end of the first row's step in which it is valid with values
 //! different from the last fix applied ([`emlog_ins_core::fix_input`]).
 
@@ -11,30 +11,37 @@ use crate::io::plain;
 use emlog_ins_core::aiding::PositionFix;
 use emlog_ins_core::filter::{check_fix, InputError};
 use emlog_ins_core::fix_input::fix_values;
-use emlog_ins_core::inputs::{Input, InputSource, InputValues, IMU_INPUTS, INPUTS};
+use emlog_ins_core::inputs::{
+    Input, InputSource, InputSpec, InputValues, FIX_INPUTS, IMU_INPUTS, INPUTS,
+};
 use emlog_ins_core::sim::Sample;
 use std::path::{Path, PathBuf};
 
-/// The inputs of the sources `sources`, in table order.
-fn inputs_of(sources: &[InputSource]) -> impl Iterator<Item = &'static str> + '_ {
+/// The sources a file without a position fix carries: every one but the fix.
+const SOURCES: [InputSource; 3] = [InputSource::Imu, InputSource::Log, InputSource::LogLateral];
+
+/// The inputs a file carries, in table order: those of [`SOURCES`], and the fix's with one.
+fn carried(with_fix: bool) -> impl Iterator<Item = &'static InputSpec> {
     INPUTS
         .iter()
-        .filter(|i| sources.contains(&i.source))
-        .map(|i| i.name)
+        .filter(move |i| SOURCES.contains(&i.source) || (with_fix && i.source == InputSource::Fix))
 }
 
-/// The column names of an IMU-and-log file: `time`, `dt`, the IMU's and the log's inputs.
+/// The column names without a position fix: `time`, `dt`, then every input but the fix's,
+/// in table order.
 pub fn columns() -> Vec<&'static str> {
-    let mut c = vec!["time", "dt"];
-    c.extend(inputs_of(&[InputSource::Imu, InputSource::Log]));
-    c
+    ["time", "dt"]
+        .into_iter()
+        .chain(carried(false).map(|i| i.name))
+        .collect()
 }
 
-/// The column names with a held position fix: [`columns`], then the fix's inputs.
+/// The column names with a held position fix: `time`, `dt`, every input in table order.
 pub fn fix_columns() -> Vec<&'static str> {
-    let mut c = columns();
-    c.extend(inputs_of(&[InputSource::Fix]));
-    c
+    ["time", "dt"]
+        .into_iter()
+        .chain(carried(true).map(|i| i.name))
+        .collect()
 }
 
 /// One row: the start and length of its step, and every input held over it.
@@ -48,23 +55,39 @@ pub struct Row {
     pub values: InputValues,
 }
 
-/// The fields of a row with its fix, in [`fix_columns`] order.
-pub fn record_with_fix(s: &Sample, fix: &PositionFix, valid: bool) -> Vec<String> {
-    let mut r = record(s);
-    r.extend(fix_values(fix).map(plain));
-    r.push((valid as u8).to_string());
-    r
+/// A simulated sample's inputs, with the held position fix (`None`: the fix inputs at their
+/// start values).
+pub fn sample_values(s: &Sample, fix: Option<(&PositionFix, bool)>) -> InputValues {
+    let mut v = InputValues::default();
+    for (i, x) in IMU_INPUTS.iter().zip(s.gyro.iter().chain(&s.accel)) {
+        v.set(*i, *x);
+    }
+    v.set(Input::LogSpeed, s.log_speed);
+    v.set_flag(Input::LogValid, s.log_valid);
+    v.set(Input::LogSpeedLateral, s.log_speed_lateral);
+    v.set_flag(Input::LogLateralValid, s.log_lateral_valid);
+    if let Some((fix, valid)) = fix {
+        for (i, x) in FIX_INPUTS.iter().zip(fix_values(fix)) {
+            v.set(*i, x);
+        }
+        v.set_flag(Input::FixValid, valid);
+    }
+    v
 }
 
-/// The fields of a sample, in [`columns`] order.
-pub fn record(s: &Sample) -> Vec<String> {
-    let [gx, gy, gz] = s.gyro;
-    let [ax, ay, az] = s.accel;
-    let mut r: Vec<String> = [s.t, s.dt, gx, gy, gz, ax, ay, az, s.log_speed]
-        .map(plain)
-        .into();
-    r.push((s.log_valid as u8).to_string());
-    r
+/// The fields of a row, in [`columns`] order (with `with_fix`, [`fix_columns`] order): a
+/// Boolean as 0 or 1.
+pub fn record(t: f64, dt: f64, values: &InputValues, with_fix: bool) -> Vec<String> {
+    [plain(t), plain(dt)]
+        .into_iter()
+        .chain(carried(with_fix).map(|i| {
+            if i.is_boolean() {
+                (values.flag(i.id) as u8).to_string()
+            } else {
+                plain(values.get(i.id))
+            }
+        }))
+        .collect()
 }
 
 /// Why an inputs CSV cannot be read.
@@ -203,16 +226,10 @@ mod tests {
 
     /// The row a sample without a fix reads back as.
     fn row_of(s: &Sample) -> Row {
-        let mut values = InputValues::default();
-        for (i, x) in IMU_INPUTS.iter().zip(s.gyro.iter().chain(&s.accel)) {
-            values.set(*i, *x);
-        }
-        values.set(Input::LogSpeed, s.log_speed);
-        values.set_flag(Input::LogValid, s.log_valid);
         Row {
             t: s.t,
             dt: s.dt,
-            values,
+            values: sample_values(s, None),
         }
     }
 
@@ -227,9 +244,16 @@ mod tests {
     const HEADER: &str =
         "time,dt,imu.gyro_x,imu.gyro_y,imu.gyro_z,imu.accel_x,imu.accel_y,imu.accel_z,log.speed,log.valid";
 
+    /// What `simulate` writes without a fix: [`HEADER`] and the lateral log's inputs.
+    const WRITTEN: &str = concat!(
+        "time,dt,imu.gyro_x,imu.gyro_y,imu.gyro_z,imu.accel_x,imu.accel_y,imu.accel_z,",
+        "log.speed,log.valid,log.speed_lateral,log.lateral_valid"
+    );
+
     #[test]
     fn the_columns_are_the_filters_inputs_framed_by_time_and_validity() {
-        assert_eq!(columns().join(","), HEADER);
+        assert_eq!(columns().join(","), WRITTEN);
+        assert!(WRITTEN.starts_with(HEADER));
     }
 
     #[test]
@@ -253,15 +277,16 @@ mod tests {
                 ..s
             },
         ] {
-            out.record(record(&s)).unwrap();
+            out.record(record(s.t, s.dt, &sample_values(&s, None), false))
+                .unwrap();
         }
         out.finish().unwrap();
         let text = std::fs::read_to_string(&path).unwrap();
         assert!(
-            text.starts_with(&format!("{HEADER}\n0.1,0.02,0.00001,")),
+            text.starts_with(&format!("{WRITTEN}\n0.1,0.02,0.00001,")),
             "{text}"
         );
-        assert!(text.ends_with(",4.572,0\n"), "{text}");
+        assert!(text.ends_with(",4.572,0,0,0\n"), "{text}");
         let rows = read(&path).unwrap();
         assert_eq!(
             rows,
@@ -336,18 +361,20 @@ mod tests {
         };
         let path = file("fix.csv", "");
         let mut out = CsvOut::create(&path, fix_columns()).unwrap();
-        out.record(record_with_fix(&s, &FIX_START, false)).unwrap();
-        out.record(record_with_fix(&s, &fix, true)).unwrap();
+        for held in [(&FIX_START, false), (&fix, true)] {
+            let values = sample_values(&s, Some(held));
+            out.record(record(s.t, s.dt, &values, true)).unwrap();
+        }
         out.finish().unwrap();
         let text = std::fs::read_to_string(&path).unwrap();
         assert!(
             text.starts_with(&format!(
-                "{HEADER},fix.latitude,fix.longitude,fix.sigma,fix.valid\n"
+                "{HEADER},fix.latitude,fix.longitude,fix.sigma,fix.valid,log.speed_lateral,log.lateral_valid\n"
             )),
             "{text}"
         );
         assert!(
-            text.ends_with(",0.6457718232379019,-2.2165681500327987,5,1\n"),
+            text.ends_with(",0.6457718232379019,-2.2165681500327987,5,1,0,0\n"),
             "{text}"
         );
         let rows = read(&path).unwrap();

@@ -84,9 +84,11 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
                 fixes_held += 1;
             }
             let fix = held.unwrap_or(FIX_START);
-            inputs_out.record(inputs::record_with_fix(&s, &fix, held.is_some()))?;
+            let values = inputs::sample_values(&s, Some((&fix, held.is_some())));
+            inputs_out.record(inputs::record(s.t, s.dt, &values, true))?;
         } else {
-            inputs_out.record(inputs::record(&s))?;
+            let values = inputs::sample_values(&s, None);
+            inputs_out.record(inputs::record(s.t, s.dt, &values, false))?;
         }
         let t = s.t + s.dt;
         let ts = truth.state(t);

@@ -385,20 +385,19 @@ fn simulate_with_fixes_then_replay_applies_each_fix_once_as_the_monte_carlo_does
         read(&plain.join("inputs.csv")),
         read(&fixed.join("inputs.csv")),
     );
-    // The samples are those without fixes; the fix columns follow them.
+    // The samples are those without fixes; the fix columns follow the log's (in the table
+    // of inputs' order, before the lateral log's).
     assert_eq!(a.lines().count(), b.lines().count());
     for (x, y) in a.lines().zip(b.lines()) {
         let fields: Vec<&str> = y.split(',').collect();
-        assert_eq!(fields.len(), 14);
-        assert_eq!(fields[..10].join(","), x);
+        assert_eq!(fields.len(), 16);
+        assert_eq!([&fields[..10], &fields[14..]].concat().join(","), x);
     }
-    assert!(b
-        .lines()
-        .next()
-        .unwrap()
-        .ends_with(",log.valid,fix.latitude,fix.longitude,fix.sigma,fix.valid"));
+    assert!(b.lines().next().unwrap().ends_with(
+        ",log.valid,fix.latitude,fix.longitude,fix.sigma,fix.valid,log.speed_lateral,log.lateral_valid"
+    ));
     // Valid from the first fix (at 0 s: due by the end of the first step) on.
-    assert!(b.lines().nth(1).unwrap().ends_with(",4,1"));
+    assert!(b.lines().nth(1).unwrap().ends_with(",4,1,0,0"));
     assert_eq!(
         read(&plain.join("truth.csv")),
         read(&fixed.join("truth.csv"))

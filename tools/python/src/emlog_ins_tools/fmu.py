@@ -9,13 +9,11 @@
   A failing FMI call raises ``fmpy.fmi1.FMICallException`` (``.status`` is the fmi2Status);
   a NULL from ``fmi2Instantiate`` raises :class:`InstantiateError`.
 * :func:`read_inputs` / :func:`read_scenario` read what ``emlog-ins-tools simulate`` writes
-  (an ``inputs.csv`` has the columns ``time``, ``dt`` and every input of the FMU but the
-  dual-axis log's lateral reading (:data:`LATERAL_LOG_INPUTS`), in model-description order:
-  :attr:`Package.input_columns`; or, without position fixes, also without the ``fix.*`` ones:
-  :attr:`Package.input_columns_without_fix`);
+  (an ``inputs.csv`` has the columns ``time``, ``dt`` and every input of the FMU, in
+  model-description order: :attr:`Package.input_columns`; or, without position fixes,
+  without the ``fix.*`` ones: :attr:`Package.input_columns_without_fix`);
   :func:`run_inputs` runs a whole input table through an instance (a table without the fix
-  columns leaves the fix inputs at their start values: ``fix.valid`` false, no fix; the
-  lateral log inputs always keep theirs: ``log.lateral_valid`` false, a single-axis log).
+  columns leaves the fix inputs at their start values: ``fix.valid`` false, no fix).
 
 Units are SI throughout (rad, rad/s, m/s, m/s²), as in the FMU's interface.
 """
@@ -57,23 +55,12 @@ TIME_COLUMNS = ("time", "dt")
 #: ``fix.sigma``, ``fix.valid``), which an ``inputs.csv`` without fixes omits.
 FIX_PREFIX = "fix."
 
-#: The dual-axis log's lateral reading, which no ``inputs.csv`` carries (the simulator writes a
-#: single-axis log): a table run leaves them at their start values (``log.speed_lateral`` 0,
-#: ``log.lateral_valid`` false), so the FMU uses the zero-lateral-speed constraint.
-LATERAL_LOG_INPUTS = ("log.speed_lateral", "log.lateral_valid")
-
 FMI2_STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 
 
 def without_fix(names: Sequence[str]) -> tuple[str, ...]:
     """``names`` without the position fix's inputs (:data:`FIX_PREFIX`)."""
     return tuple(n for n in names if not n.startswith(FIX_PREFIX))
-
-
-def table_inputs(names: Sequence[str]) -> tuple[str, ...]:
-    """``names`` without the dual-axis log's lateral inputs (:data:`LATERAL_LOG_INPUTS`): the
-    inputs an ``inputs.csv`` carries."""
-    return tuple(n for n in names if n not in LATERAL_LOG_INPUTS)
 
 
 def accepted_headers(columns: Sequence[str]) -> tuple[tuple[str, ...], ...]:
@@ -239,10 +226,9 @@ class PackageBase:
         other = [n for n in self.inputs if n not in self.real_inputs and n not in self.boolean_inputs]
         if other:
             raise ValueError(f"inputs of unsupported type: {other}")
-        #: The inputs an ``inputs.csv`` carries: all but :data:`LATERAL_LOG_INPUTS`.
-        self.table_inputs = list(table_inputs(self.inputs))
-        #: The columns of an ``inputs.csv`` for this FMU.
-        self.input_columns = TIME_COLUMNS + tuple(self.table_inputs)
+        #: The columns of an ``inputs.csv`` for this FMU: every input (the table of inputs
+        #: that ``emlog-ins-tools simulate`` writes, in model-description order).
+        self.input_columns = TIME_COLUMNS + tuple(self.inputs)
         #: The columns of an ``inputs.csv`` without position fixes.
         self.input_columns_without_fix = without_fix(self.input_columns)
 

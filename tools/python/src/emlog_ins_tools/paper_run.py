@@ -107,7 +107,7 @@ def _drive(fmu: Path, unzipdir: Path, params: dict, duration: float, inputs: np.
 def run(fmu: Path, scenario_dir: Path, out_dir: Path, figures: bool = True, tools: Path | None = None) -> dict:
     """Runs the scenario through the FMU and writes OUT, the summary with ``tools``
     (emlog-ins-tools, :func:`default_tools` by default); prints the table; returns the summary."""
-    columns = emlog_fmu.TIME_COLUMNS + emlog_fmu.table_inputs(model_description.read(fmu).names("input"))
+    columns = emlog_fmu.TIME_COLUMNS + tuple(model_description.read(fmu).names("input"))
     inputs = emlog_fmu.read_inputs(scenario_dir / "inputs.csv", columns)
     scenario = emlog_fmu.read_scenario(scenario_dir / "scenario.json")
     params = scenario["parameters"]

@@ -53,10 +53,9 @@ def main():
     max_samples = int(sys.argv[5]) if len(sys.argv) > 5 else 0
     md = model_description.read(fmu_dir)
     guid, ident = md.guid, md.model_identifier
-    # The bench's scenario has no position fixes and a single-axis log: the fix inputs and the
-    # lateral log inputs keep their start values.
+    # The bench's scenario has no position fixes: the fix inputs keep their start values.
     def table(names):
-        return emlog_fmu.table_inputs(emlog_fmu.without_fix(names))
+        return emlog_fmu.without_fix(names)
 
     inputs = table(md.names("input"))
     columns = emlog_fmu.TIME_COLUMNS + tuple(inputs)
