@@ -415,21 +415,6 @@ pub const AID_SOURCES: [AidSourceSpec; 3] = [
     },
 ];
 
-/// Field `k` of an [`AidStatus`] as an `f64` (integers exact).
-const fn aid_field(a: &AidStatus, k: usize) -> f64 {
-    match k {
-        0 => a.used as f64,
-        1 => a.refused as f64,
-        2 => a.status as f64,
-        3 => a.innovation_north,
-        4 => a.innovation_east,
-        5 => a.innovation_sigma_north,
-        6 => a.innovation_sigma_east,
-        7 => a.test_ratio,
-        _ => a.time_since_used,
-    }
-}
-
 /// The reported quantities of the aiding sources: `aid.<source>.<field>`, source by source
 /// in [`AidSolution`]'s field order, each in [`AidStatus`]'s field order; their FMU outputs
 /// follow those of [`BASE_QUANTITIES`].
@@ -439,6 +424,7 @@ macro_rules! aid_quantities {
     };
     (@sources [$($s:ident),+] $fields:tt) => {
         /// Every aiding source's quantities (see [`AID_SOURCES`], [`AID_STATUS_FIELDS`]).
+        #[allow(clippy::unnecessary_cast)]
         const AID_QUANTITIES: [QuantitySpec; AID_SOURCES.len() * N_AID_FIELDS] =
             aid_rows([$(aid_quantities!(@getters $s $fields)),+]);
         /// Every aiding source's quantity names.
@@ -453,38 +439,11 @@ macro_rules! aid_quantities {
         [$(concat!(stringify!($s), ".", stringify!($f))),+]
     };
     (@getters $s:ident [$($f:ident),+]) => {
-        [$(|s: &Solution| aid_field(&s.aid.$s, aid_field_index(stringify!($f)))),+]
+        [$(|s: &Solution| s.aid.$s.$f as f64),+]
     };
     (@names $s:ident [$($f:ident),+]) => {
         [$(concat!("aid.", stringify!($s), ".", stringify!($f))),+]
     };
-}
-
-/// The index of an [`AidStatus`] field by name.
-const fn aid_field_index(name: &str) -> usize {
-    let mut k = 0;
-    while k < N_AID_FIELDS {
-        if const_str_eq(AID_STATUS_FIELDS[k].0, name) {
-            return k;
-        }
-        k += 1;
-    }
-    panic!("not a field of AidStatus");
-}
-
-const fn const_str_eq(a: &str, b: &str) -> bool {
-    let (a, b) = (a.as_bytes(), b.as_bytes());
-    if a.len() != b.len() {
-        return false;
-    }
-    let mut i = 0;
-    while i < a.len() {
-        if a[i] != b[i] {
-            return false;
-        }
-        i += 1;
-    }
-    true
 }
 
 aid_quantities!(
@@ -824,6 +783,17 @@ mod tests {
         assert_eq!(OUTPUTS[43].name, "kf.repairs");
         let not: Vec<_> = QUANTITIES.iter().filter(|q| q.fmu.is_none()).collect();
         assert!(not.iter().all(|q| !q.not_in_fmu.is_empty()));
+    }
+
+    #[test]
+    fn the_aiding_quantities_follow_the_record_and_the_sources() {
+        for (s, source) in AID_SOURCES.iter().enumerate() {
+            for (k, (field, ..)) in AID_STATUS_FIELDS.iter().enumerate() {
+                let q = &AID_QUANTITIES[s * N_AID_FIELDS + k];
+                assert_eq!(q.name, format!("aid.{}.{field}", source.name));
+                assert_eq!(q.field, format!("{}.{field}", source.name));
+            }
+        }
     }
 
     #[test]

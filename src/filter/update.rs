@@ -139,12 +139,12 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
     ) -> i32 {
         let mut tested = None;
         let status = self.log_update_gated(log_speed, lateral, omega_ib_b, &mut tested);
-        if let Some((z, s, gate)) = tested {
+        if let Some(t) = tested {
             let fused = matches!(
                 status,
                 KF_STATUS_NORMAL | KF_STATUS_INFLATED | KF_STATUS_REACQUIRED
             );
-            self.note_log(Some((&z, &s, gate)), lateral.is_some(), fused, self.time());
+            self.note_log(Some(&t), lateral.is_some(), fused, self.time());
         }
         status
     }
@@ -156,7 +156,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         log_speed: f64,
         lateral: Option<f64>,
         omega_ib_b: &Vector3<f64>,
-        tested: &mut Option<(Vector2<f64>, nalgebra::Matrix2<f64>, f64)>,
+        tested: &mut Option<Tested>,
     ) -> i32 {
         let est = LogEstimates {
             scale_factor: self.est.log_scale_factor,
@@ -200,7 +200,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         } else {
             self.cfg.kf_gate
         };
-        *tested = Some((m.z, u.s, gate));
+        *tested = Some(Tested::of(&m, &u, gate));
         if u.nis <= gate {
             self.accept(&u, &m, now, true);
             return KF_STATUS_NORMAL;
@@ -223,7 +223,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         if self.aiding.drift_run && c + 1.0 >= f64::from(self.cfg.kf_reacquire_rejections) {
             if let Some(v) = self.reacquire(&m) {
                 self.kf.nis = v.nis;
-                *tested = Some((m.z, v.s, self.cfg.kf_gate));
+                *tested = Some(Tested::of(&m, &v, self.cfg.kf_gate));
                 // (Not an aiding that ends the drift: `last_aided` stays before the gap.)
                 self.accept(&v, &m, now, false);
                 return KF_STATUS_REACQUIRED;
@@ -233,7 +233,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         if c >= max && (c - max) % max == 0.0 {
             if let Some((p, v)) = self.recover(&m) {
                 self.kf.nis = v.nis;
-                *tested = Some((m.z, v.s, self.cfg.kf_gate));
+                *tested = Some(Tested::of(&m, &v, self.cfg.kf_gate));
                 self.p = p;
                 self.accept(&v, &m, now, true);
                 return KF_STATUS_INFLATED;
@@ -410,20 +410,15 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             let nis = refused.as_ref().map_or(f64::INFINITY, |u| u.nis);
             self.kf.fix_rejected += 1;
             self.kf.status = KF_STATUS_FIX_REJECTED;
-            let gate = self.cfg.fix_gate;
-            let tested = refused.as_ref().map(|u| (&m.z, &u.s, gate));
-            note(&mut self.aid.fix, tested, false, next.time());
+            let tested = refused.map(|u| Tested::of(&m, &u, self.cfg.fix_gate));
+            note(&mut self.aid.fix, tested.as_ref(), false, next.time());
             return Ok(FixOutcome::Rejected { nis });
         };
         next.apply(&u, &m);
         next.kf.fix_updates += 1;
         let now = next.time();
-        note(
-            &mut next.aid.fix,
-            Some((&m.z, &u.s, next.cfg.fix_gate)),
-            true,
-            now,
-        );
+        let tested = Tested::of(&m, &u, next.cfg.fix_gate);
+        note(&mut next.aid.fix, Some(&tested), true, now);
         next.mark_aided(now);
         if !nav_in_domain(&next.nav) || !(0..crate::state::N).all(|k| next.p[(k, k)].is_finite()) {
             return Err(InputError::Diverged {
@@ -463,23 +458,36 @@ pub fn check_fix(fix: &PositionFix) -> Result<(), InputError> {
     Ok(())
 }
 
-/// Records a reading of a source in its status record: `tested` the innovation, its
-/// covariance and the gate it was tested against (`None`: no innovation could be formed, the
-/// last one stays), whether it was fused, at time `now` \[s\].
-fn note(
-    rec: &mut AidStatus,
-    tested: Option<(&Vector2<f64>, &nalgebra::Matrix2<f64>, f64)>,
-    fused: bool,
-    now: f64,
-) {
-    if let Some((z, s, gate)) = tested {
-        rec.innovation_north = z[0];
-        rec.innovation_east = z[1];
-        rec.innovation_sigma_north = s[(0, 0)].max(0.0).sqrt();
-        rec.innovation_sigma_east = s[(1, 1)].max(0.0).sqrt();
-        rec.test_ratio = s
-            .try_inverse()
-            .map_or(f64::INFINITY, |si| (z.transpose() * si * z)[(0, 0)] / gate);
+/// A reading's innovation as its gate tested it: `z`, its covariance `S`, its NIS and the
+/// gate.
+pub(super) struct Tested {
+    z: Vector2<f64>,
+    s: nalgebra::Matrix2<f64>,
+    nis: f64,
+    gate: f64,
+}
+
+impl Tested {
+    /// The innovation of `m` with the gain `u` (its `S` and NIS), tested against `gate`.
+    fn of(m: &Measurement, u: &Gain, gate: f64) -> Self {
+        Tested {
+            z: m.z,
+            s: u.s,
+            nis: u.nis,
+            gate,
+        }
+    }
+}
+
+/// Records a reading of a source in its status record: `tested` its innovation (`None`: no
+/// innovation could be formed, the last one stays), whether it was fused, at time `now` \[s\].
+fn note(rec: &mut AidStatus, tested: Option<&Tested>, fused: bool, now: f64) {
+    if let Some(t) = tested {
+        rec.innovation_north = t.z[0];
+        rec.innovation_east = t.z[1];
+        rec.innovation_sigma_north = t.s[(0, 0)].max(0.0).sqrt();
+        rec.innovation_sigma_east = t.s[(1, 1)].max(0.0).sqrt();
+        rec.test_ratio = t.nis / t.gate;
     }
     count(rec, fused, now);
 }
@@ -500,28 +508,22 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
     /// Records a log update in the log's record and, when `with_lateral`, in the lateral
     /// reading's (the part of the innovation along the body's starboard axis, with its σ;
     /// the update's test ratio); without, the lateral reading was not there when due.
-    fn note_log(
-        &mut self,
-        tested: Option<(&Vector2<f64>, &nalgebra::Matrix2<f64>, f64)>,
-        with_lateral: bool,
-        fused: bool,
-        now: f64,
-    ) {
+    fn note_log(&mut self, tested: Option<&Tested>, with_lateral: bool, fused: bool, now: f64) {
         note(&mut self.aid.log, tested, fused, now);
         if !with_lateral {
             self.aid.log_lateral.status = AID_STATUS_NO_READING;
             return;
         }
-        let lateral = tested.map(|(z, s, gate)| {
+        let lateral = tested.map(|t| {
             // The body's starboard axis in the horizontal plane, as a unit N, E vector.
             let c = crate::attitude::dcm(&self.nav.q_bn);
             let y = Vector2::new(c[(0, 1)], c[(1, 1)]);
             let y = y / y.norm().max(f64::MIN_POSITIVE);
-            let (z_y, var_y) = (y.dot(z), (y.transpose() * s * y)[(0, 0)]);
-            (y * z_y, y.abs() * var_y.max(0.0).sqrt(), gate, s)
+            let (z_y, var_y) = (y.dot(&t.z), (y.transpose() * t.s * y)[(0, 0)]);
+            (y * z_y, y.abs() * var_y.max(0.0).sqrt())
         });
         let rec = &mut self.aid.log_lateral;
-        if let Some((z_y, sigma_y, _, _)) = lateral {
+        if let Some((z_y, sigma_y)) = lateral {
             rec.innovation_north = z_y[0];
             rec.innovation_east = z_y[1];
             rec.innovation_sigma_north = sigma_y[0];

@@ -197,14 +197,14 @@ def test_model_description_contract(package, short_scenario):
             assert v.type == "Real" and v.unit is not None, name
 
     # Outputs: exactly the core's OUTPUTS, in its order; Integer for the counters and status
-    # (kf.*, no unit), Real with a unit for everything else.
+    # (kf.*, aid.*.used/refused/status; no unit), Real with a unit for everything else.
     assert package.outputs == short_scenario.ref_names[1:]
     integers = {n for n in package.outputs if package.var(n).type == "Integer"}
     assert integers >= INTEGER_OUTPUTS
     for name in package.outputs:
         v = package.var(name)
         if name in integers:
-            assert name.startswith("kf.") and v.unit is None, name
+            assert name.startswith(("kf.", "aid.")) and v.unit is None, name
         else:
             assert v.type == "Real" and v.unit is not None, name
         assert raw[name].get("initial", "calculated") == "calculated" and v.start is None, name
