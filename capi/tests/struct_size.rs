@@ -1,0 +1,61 @@
+//! `EmLogInsSolution` grows by appending: a caller built against the version-7 header (whose
+//! solution ends with `kf`) passes that smaller `struct_size` and gets those members, and no
+//! byte beyond them is written.
+
+mod common;
+
+use common::*;
+use emlog_ins::solution::SOLUTION_SIZE_V7;
+use emlog_ins::EmLogInsStatus::*;
+use emlog_ins::*;
+use std::mem::{offset_of, size_of};
+
+#[test]
+fn a_version_7_solution_is_filled_up_to_kf_and_nothing_beyond() {
+    let (cfg, samples) = scenario(5, 20.0);
+    let ins = new_handle(&cfg);
+    for s in &samples {
+        let st = unsafe {
+            emlog_ins_step(
+                ins,
+                s.dt,
+                s.gyro.as_ptr(),
+                s.accel.as_ptr(),
+                s.log_speed,
+                s.log_valid,
+            )
+        };
+        assert_eq!(st, EMLOG_INS_OK);
+    }
+    let full = solution(ins);
+    assert!(full.aid.log.used > 0, "the log was fused");
+    assert_eq!(SOLUTION_SIZE_V7 as usize, offset_of!(EmLogInsSolution, aid));
+    assert!((SOLUTION_SIZE_V7 as usize) < size_of::<EmLogInsSolution>());
+    // A buffer of the full size, marked, given the version-7 size.
+    let mut buf = vec![0xA5u8; size_of::<EmLogInsSolution>()];
+    buf[..4].copy_from_slice(&SOLUTION_SIZE_V7.to_ne_bytes());
+    let st = unsafe { emlog_ins_solution(ins, buf.as_mut_ptr().cast()) };
+    assert_eq!(st, EMLOG_INS_OK);
+    let n = SOLUTION_SIZE_V7 as usize;
+    assert!(
+        buf[n..].iter().all(|&b| b == 0xA5),
+        "written beyond the v7 struct"
+    );
+    assert_eq!(&buf[..4], &SOLUTION_SIZE_V7.to_ne_bytes());
+    // SAFETY: the buffer holds a full solution's bytes; only its first n are the library's.
+    let got: EmLogInsSolution = unsafe { std::ptr::read_unaligned(buf.as_ptr().cast()) };
+    assert_eq!(
+        (got.time, got.nav, got.est),
+        (full.time, full.nav, full.est)
+    );
+    assert_eq!((got.sigma, got.kf), (full.sigma, full.kf));
+    // Any other size is still refused, and nothing is written.
+    for size in [SOLUTION_SIZE_V7 - 8, SOLUTION_SIZE_V7 + 8] {
+        let mut buf = vec![0u8; size_of::<EmLogInsSolution>()];
+        buf[..4].copy_from_slice(&size.to_ne_bytes());
+        let st = unsafe { emlog_ins_solution(ins, buf.as_mut_ptr().cast()) };
+        assert_eq!(st, EMLOG_INS_ERROR_VERSION_MISMATCH);
+        assert!(buf[4..].iter().all(|&b| b == 0));
+    }
+    unsafe { emlog_ins_free(ins) };
+}
