@@ -14,7 +14,8 @@
 #include <string.h>
 #include <time.h>
 
-/* The columns of inputs.csv (emlog-ins-tools simulate). */
+/* The first columns of inputs.csv (emlog-ins-tools simulate writes every input in the order of
+ * the core's table of inputs: the IMU's and the log's first); later columns are ignored. */
 #define BENCH_N_COLUMNS 10
 static const char BENCH_HEADER[] =
     "time,dt,imu.gyro_x,imu.gyro_y,imu.gyro_z,imu.accel_x,imu.accel_y,imu.accel_z,"
@@ -65,7 +66,8 @@ static int bench_read_inputs(const char *path, BenchSample **out, size_t *n) {
         return -1;
     }
     bench_strip_eol(line);
-    if (strcmp(line, BENCH_HEADER) != 0) {
+    if (strncmp(line, BENCH_HEADER, sizeof BENCH_HEADER - 1) != 0 ||
+        (line[sizeof BENCH_HEADER - 1] != '\0' && line[sizeof BENCH_HEADER - 1] != ',')) {
         fprintf(stderr, "%s: unexpected header \"%s\"\n", path, line);
         fclose(f);
         return -1;
@@ -88,7 +90,7 @@ static int bench_read_inputs(const char *path, BenchSample **out, size_t *n) {
             char *end;
             v[k] = strtod(p, &end);
             if (end == p || (k < BENCH_N_COLUMNS - 1 && *end != ',') ||
-                (k == BENCH_N_COLUMNS - 1 && *end != '\0')) {
+                (k == BENCH_N_COLUMNS - 1 && *end != '\0' && *end != ',')) {
                 fprintf(stderr, "%s:%ld: bad row\n", path, lineno);
                 free(rows);
                 fclose(f);

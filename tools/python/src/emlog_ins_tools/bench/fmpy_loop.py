@@ -30,6 +30,10 @@ from .. import fmu as emlog_fmu
 from .. import model_description
 
 
+#: The dual-axis log's inputs, which the bench's host does not connect.
+LATERAL_LOG = ("log.speed_lateral", "log.lateral_valid")
+
+
 def read_inputs(path, columns, max_samples):
     data = emlog_fmu.read_inputs(path, columns)
     return data[:max_samples] if max_samples else data
@@ -53,13 +57,14 @@ def main():
     max_samples = int(sys.argv[5]) if len(sys.argv) > 5 else 0
     md = model_description.read(fmu_dir)
     guid, ident = md.guid, md.model_identifier
-    # The bench's scenario has no position fixes: the fix inputs keep their start values.
-    def table(names):
-        return emlog_fmu.without_fix(names)
-
-    inputs = table(md.names("input"))
-    columns = emlog_fmu.TIME_COLUMNS + tuple(inputs)
+    # The bench's scenario has no position fixes (its inputs.csv has every other input); its
+    # host connects the IMU and a single-axis log: the fix and lateral log inputs keep their
+    # start values.
+    columns = emlog_fmu.TIME_COLUMNS + tuple(emlog_fmu.without_fix(md.names("input")))
     data = read_inputs(inputs_path, columns, max_samples)
+
+    def table(names):
+        return tuple(n for n in emlog_fmu.without_fix(names) if n not in LATERAL_LOG)
     params = read_params(params_path)
     real_in = table(md.names("input", "Real"))
     bool_in = table(md.names("input", "Boolean"))
