@@ -139,6 +139,8 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
     /// so a caller that catches it keeps a usable filter.
     ///
     /// [`Config::input_policy`]: crate::config::Config::input_policy
+    // (Not inlined: the entry that profiles and the benchmarks name, in every caller's crate.)
+    #[inline(never)]
     pub fn step(&mut self, x: &StepInput) -> Result<StepReport, InputError> {
         if self.cfg.input_policy == INPUT_POLICY_STRICT {
             return self.step_strict(x);
@@ -175,6 +177,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
 
     /// [`Filter::step`] under `input.policy` = 1 (strict) whatever the configuration says: an
     /// implausible or non-finite input refuses the step (the C library's step).
+    #[inline(never)]
     pub fn step_strict(&mut self, x: &StepInput) -> Result<StepReport, InputError> {
         self.step_checked(x, Substituted::default())
     }
