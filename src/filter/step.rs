@@ -139,8 +139,6 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
     /// so a caller that catches it keeps a usable filter.
     ///
     /// [`Config::input_policy`]: crate::config::Config::input_policy
-    // (Not inlined: the entry that profiles and the benchmarks name, in every caller's crate.)
-    #[inline(never)]
     pub fn step(&mut self, x: &StepInput) -> Result<StepReport, InputError> {
         if self.cfg.input_policy == INPUT_POLICY_STRICT {
             return self.step_strict(x);
@@ -172,27 +170,30 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         if substituted.imu.contains(&true) {
             y.imu = ImuSample::from_values(s);
         }
-        self.step_checked(&y, substituted)
+        self.step_checked::<true>(&y, substituted)
     }
 
     /// [`Filter::step`] under `input.policy` = 1 (strict) whatever the configuration says: an
     /// implausible or non-finite input refuses the step (the C library's step).
-    #[inline(never)]
+    #[inline]
     pub fn step_strict(&mut self, x: &StepInput) -> Result<StepReport, InputError> {
-        self.step_checked(x, Substituted::default())
+        self.step_checked::<false>(x, Substituted::default())
     }
 
     /// The step of `x` (inputs substituted as `substituted` says) and its fix, as one
-    /// transaction; a substitution is counted once the step is done, before its fix.
+    /// transaction; with `COUNT`, a substitution is counted once the step is done, before its
+    /// fix (without, `substituted` is none: the strict step).
     #[inline(always)]
-    fn step_checked(
+    fn step_checked<const COUNT: bool>(
         &mut self,
         x: &StepInput,
         substituted: Substituted,
     ) -> Result<StepReport, InputError> {
         let Some(fix) = x.fix else {
             self.step_dispatch(Held::of(x))?;
-            self.note_substitution(&substituted);
+            if COUNT {
+                self.note_substitution(&substituted);
+            }
             return Ok(StepReport {
                 substituted,
                 fix: None,
@@ -200,7 +201,9 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         };
         let mut next = self.clone();
         next.step_dispatch(Held::of(x))?;
-        next.note_substitution(&substituted);
+        if COUNT {
+            next.note_substitution(&substituted);
+        }
         let outcome = next.fix(&fix)?;
         *self = next;
         Ok(StepReport {
