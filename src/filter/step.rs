@@ -143,6 +143,16 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         if self.cfg.input_policy == INPUT_POLICY_STRICT {
             return self.step_strict(x);
         }
+        // The common case: nothing to substitute (a bad dt is the transaction's to refuse).
+        let h = Held::of(x);
+        let lateral_plausible = h
+            .lateral
+            .map_or(true, |s| s.abs() <= self.cfg.log_max_speed);
+        if inputs_plausible(1.0, h.gyro, h.accel, h.log_speed, h.log_valid, &self.cfg)
+            && lateral_plausible
+        {
+            return self.step_checked::<false>(x, Substituted::default());
+        }
         let mut s = x.imu.values();
         let mut substituted = Substituted::default();
         for (k, v) in s.iter_mut().enumerate() {

@@ -7,7 +7,8 @@ use super::outputs::{output, Wanted};
 use super::EmLogIns;
 use crate::fmi::{FmiBool, FmiState, Outcome, Phase, Refusal, ValueReference};
 use emlog_ins_core::config::{Config, PARAMETERS};
-use emlog_ins_core::inputs::{IMU_INPUTS, INPUTS, N_INPUTS};
+use emlog_ins_core::filter::INPUT_POLICY_STRICT;
+use emlog_ins_core::inputs::{InputLimit, IMU_INPUTS, INPUTS, N_INPUTS};
 use emlog_ins_model_description::{
     self as md, lookup, Causality, FmiVersion, Role, VarType, Variable,
 };
@@ -123,6 +124,21 @@ impl EmLogIns {
                 return Err(why_not(VarType::Real, vr, v));
             }
         }
+        // The common call, every step: inputs only, none of them checked when set (not a fix's
+        // value, input.policy = 0): written in place.
+        let unchecked = |vr: ValueReference| matches!(role_in(roles, vr), Some(Role::Input(k)) if INPUTS[k].limit != InputLimit::Fix);
+        if self.config.input_policy != INPUT_POLICY_STRICT && vrs.iter().all(|&vr| unchecked(vr)) {
+            let mut imu_changed = false;
+            for (&vr, &x) in vrs.iter().zip(values) {
+                if let Some(Role::Input(k)) = role_in(roles, vr) {
+                    imu_changed |=
+                        k < IMU_INPUTS.len() && x.to_bits() != self.inputs.0[k].to_bits();
+                    self.inputs.0[k] = x;
+                }
+            }
+            self.imu_changed |= imu_changed;
+            return Ok(());
+        }
         // The configuration is copied only when a parameter is set (the common call sets
         // inputs only, every step).
         let mut config: Option<Config> = None;
@@ -224,16 +240,16 @@ impl EmLogIns {
                 return Err(why_not(VarType::Boolean, vr, at.version));
             }
         }
-        let mut inputs = self.inputs;
-        for (&vr, &b) in vrs.iter().zip(values) {
-            match role_in(roles, vr) {
-                Some(Role::Input(k)) if INPUTS[k].is_boolean() => {
-                    inputs.set_flag(INPUTS[k].id, b.is_true())
-                }
-                _ => return Err(not_settable(var(VarType::Boolean, vr, at.version)?)),
+        for &vr in vrs {
+            if !matches!(role_in(roles, vr), Some(Role::Input(k)) if INPUTS[k].is_boolean()) {
+                return Err(not_settable(var(VarType::Boolean, vr, at.version)?));
             }
         }
-        self.inputs = inputs;
+        for (&vr, &b) in vrs.iter().zip(values) {
+            if let Some(Role::Input(k)) = role_in(roles, vr) {
+                self.inputs.set_flag(INPUTS[k].id, b.is_true());
+            }
+        }
         Ok(())
     }
 }
