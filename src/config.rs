@@ -40,18 +40,22 @@ pub enum Quantity {
     Ratio,
     /// Time \[s\].
     Time,
-    /// A count or a code (an Integer parameter or output), dimensionless.
+    /// A count, a code or a flag (an Integer or Boolean parameter or output), dimensionless.
     Count,
 }
 
 /// The value type of a parameter: what [`Config`] stores, what the FMU declares
-/// (`Real`/`Float64` or `Integer`/`Int32`) and what the C config holds (`double` or `int32_t`).
+/// (`Real`/`Float64`, `Integer`/`Int32` or `Boolean`) and what the C config holds (`double`,
+/// `int32_t` or `bool`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ParamType {
     /// A real number (`f64`).
     Real,
     /// An integer (`i32`); its accessors carry it as an exactly representable `f64`.
     Integer,
+    /// A flag (`bool`); its accessors carry it as `0.0` (false) or `1.0` (true), and
+    /// [`ParamSpec::assign`] refuses any other value.
+    Boolean,
 }
 
 /// When a parameter may change.
@@ -84,10 +88,11 @@ pub struct ParamSpec<T: 'static = Config> {
     pub min: f64,
     /// Largest valid value (inclusive).
     pub max: f64,
-    /// Reads the field (an Integer exactly, as `f64`).
+    /// Reads the field (an Integer exactly, as `f64`; a Boolean as `0.0` or `1.0`).
     pub get: fn(&T) -> f64,
-    /// Writes the field, unchecked (an Integer parameter takes `value as i32`, saturating;
-    /// [`ParamSpec::assign`] refuses a value that is not an integer).
+    /// Writes the field, unchecked (an Integer parameter takes `value as i32`, saturating, a
+    /// Boolean `value != 0.0`; [`ParamSpec::assign`] refuses a value that is not an integer,
+    /// or not 0 or 1).
     pub set: fn(&mut T, f64),
 }
 
@@ -148,8 +153,15 @@ impl<T> ParamSpec<T> {
     }
 
     /// Writes the field, refusing for an Integer parameter a value that is not an integer
-    /// representable as `i32` (no range check: [`Config::validate`] does that).
+    /// representable as `i32`, for a Boolean one a value other than 0 and 1 (no range check:
+    /// [`Config::validate`] does that).
     pub fn assign(&self, c: &mut T, value: f64) -> Result<(), ConfigError> {
+        if self.ty == ParamType::Boolean && !(value == 0.0 || value == 1.0) {
+            return Err(ConfigError::NotBoolean {
+                name: self.name,
+                value,
+            });
+        }
         if self.ty == ParamType::Integer
             && !(value.fract() == 0.0
                 && value >= f64::from(i32::MIN)
@@ -196,7 +208,8 @@ pub const CHI2_2DOF_999: f64 = 13.815_510_557_964_274;
 /// `(field, "dotted.name", Type, Quantity, variability, min, max, default, "description"),`
 ///
 /// where `field` is the dotted name with `_` for `.`, `Type` a variant of [`ParamType`]
-/// (`Real`: the field is an `f64`; `Integer`: an `i32`), `Quantity` a variant of
+/// (`Real`: the field is an `f64`; `Integer`: an `i32`; `Boolean`: a `bool`, `min` `false`
+/// and `max` `true`), `Quantity` a variant of
 /// [`Quantity`], `variability` `fixed` or `tunable` ([`ParamVariability`]), and `min`, `max`
 /// and `default` SI values of the type (expressions of this crate). The helper macros
 /// [`param_type!`](crate::param_type) (the Rust type of a `Type`) and
@@ -252,11 +265,14 @@ macro_rules! parameter_table {
             (kf_plausibility, "kf.plausibility", Real, Ratio, fixed, 1.0, 1e3, 5.0, "plausibility bound in sigmas: the recovery rule lets the log in only if the log bias and current needed to explain it are within this many prior sigmas; re-acquisition scales the INS sigmas by at most this factor"),
             (input_policy, "input.policy", Integer, Count, fixed, 0, 1, 0, "what the FMU does with an implausible or non-finite input: 0 substitute (an IMU value is replaced by the last accepted one, or before any by its start value, a log reading is treated as invalid; the call returns a warning and kf.bad_inputs counts the step), 1 strict (the value is refused with an error); the C library is always strict"),
             (noise_log_lateral, "noise.log_lateral", Real, Velocity, tunable, 1e-4, 10.0, 1.0 * $crate::units::FOOT, "white noise of a dual-axis log's lateral (athwartships) reading, 1-sigma per update; used instead of noise.log for the lateral axis while log.lateral_valid"),
+            (init_heading_unknown, "init.heading_unknown", Boolean, Count, fixed, false, true, false, "no knowledge of the initial heading at all: init.heading is ignored and the filter starts from every heading"),
+            (align_heading_sigma, "align.heading_sigma", Real, Angle, fixed, 1e-6, ::core::f64::consts::PI, 1.0 * $crate::units::DEG, "the heading 1-sigma below which kf.aligned is true"),
         }
     };
 }
 
-/// The Rust type of a parameter type of [`parameter_table!`]: `Real` is `f64`, `Integer` `i32`.
+/// The Rust type of a parameter type of [`parameter_table!`]: `Real` is `f64`, `Integer`
+/// `i32`, `Boolean` `bool`.
 #[macro_export]
 #[doc(hidden)]
 macro_rules! param_type {
@@ -266,9 +282,13 @@ macro_rules! param_type {
     (Integer) => {
         i32
     };
+    (Boolean) => {
+        bool
+    };
 }
 
-/// A value of a parameter type of [`parameter_table!`] as `f64` (exact for `Integer`).
+/// A value of a parameter type of [`parameter_table!`] as `f64` (exact for `Integer`; `0.0`
+/// or `1.0` for `Boolean`).
 #[macro_export]
 #[doc(hidden)]
 macro_rules! param_to_f64 {
@@ -279,10 +299,14 @@ macro_rules! param_to_f64 {
         let x: i32 = $e;
         x as f64
     }};
+    (Boolean, $e:expr) => {{
+        let x: bool = $e;
+        x as u8 as f64
+    }};
 }
 
 /// An `f64` as a value of a parameter type of [`parameter_table!`] (`Integer`: `as i32`,
-/// saturating; [`ParamSpec::assign`] checks first).
+/// saturating; `Boolean`: `!= 0.0`; [`ParamSpec::assign`] checks first).
 #[macro_export]
 #[doc(hidden)]
 macro_rules! param_from_f64 {
@@ -291,6 +315,9 @@ macro_rules! param_from_f64 {
     };
     (Integer, $e:expr) => {
         ($e) as i32
+    };
+    (Boolean, $e:expr) => {
+        ($e) != 0.0
     };
 }
 
@@ -373,6 +400,13 @@ pub enum ConfigError {
         /// The offending value.
         value: f64,
     },
+    /// A Boolean parameter was given a value other than 0 (false) and 1 (true).
+    NotBoolean {
+        /// Parameter name.
+        name: &'static str,
+        /// The offending value.
+        value: f64,
+    },
     /// A parameter that is not tunable was to be changed in a running filter.
     NotTunable {
         /// Parameter name.
@@ -397,6 +431,9 @@ impl fmt::Display for ConfigError {
             ConfigError::NotInteger { name, value } => {
                 write!(f, "parameter {name} = {value} is not an integer")
             }
+            ConfigError::NotBoolean { name, value } => {
+                write!(f, "parameter {name} = {value} is not a Boolean (0 or 1)")
+            }
             ConfigError::NotTunable { name } => write!(
                 f,
                 "parameter {name} is fixed: it cannot change once the filter is built"
@@ -420,7 +457,8 @@ impl Config {
     }
 
     /// Sets a parameter by name (no range check: [`Config::validate`] does that; an Integer
-    /// parameter refuses a value that is not an integer, [`ParamSpec::assign`]).
+    /// parameter refuses a value that is not an integer, a Boolean one a value other than 0
+    /// and 1, [`ParamSpec::assign`]).
     pub fn set(&mut self, name: &str, value: f64) -> Result<(), ConfigError> {
         let p =
             find_parameter(name).ok_or_else(|| ConfigError::UnknownParameter(name.to_owned()))?;
@@ -544,6 +582,51 @@ mod tests {
     }
 
     #[test]
+    fn boolean_parameters_take_0_and_1_only() {
+        let p = find_parameter("init.heading_unknown").unwrap();
+        assert_eq!(p.ty, ParamType::Boolean);
+        assert_eq!((p.min, p.max, p.default_value()), (0.0, 1.0, 0.0));
+        assert!(!p.is_tunable());
+        let mut c = Config::default();
+        assert!(!c.init_heading_unknown);
+        c.set("init.heading_unknown", 1.0).unwrap();
+        assert!(c.init_heading_unknown);
+        assert_eq!(c.get("init.heading_unknown"), Some(1.0));
+        c.validate().unwrap();
+        c.set("init.heading_unknown", 0.0).unwrap();
+        assert!(!c.init_heading_unknown);
+        assert_eq!(c.get("init.heading_unknown"), Some(0.0));
+        for bad in [0.5, 2.0, -1.0, f64::NAN, f64::INFINITY] {
+            let mut d = Config::default();
+            let e = d.set("init.heading_unknown", bad).unwrap_err();
+            assert!(matches!(e, ConfigError::NotBoolean { .. }), "{bad}: {e}");
+            assert!(e.to_string().contains("init.heading_unknown"), "{e}");
+            assert_eq!(d, Config::default(), "{bad} changed the config");
+        }
+        // Validation of a Boolean: its accessor is 0 or 1, within [false, true].
+        let mut c = Config::default();
+        (p.set)(&mut c, 1.0);
+        assert_eq!(p.check(&c), Ok(()));
+    }
+
+    #[test]
+    fn the_alignment_threshold_is_an_angle_in_0_pi() {
+        let p = find_parameter("align.heading_sigma").unwrap();
+        assert_eq!((p.ty, p.quantity), (ParamType::Real, Quantity::Angle));
+        assert_eq!(p.default_value(), crate::units::DEG);
+        assert!(p.min > 0.0 && p.max == std::f64::consts::PI);
+        let mut c = Config::default();
+        c.set("align.heading_sigma", 0.0).unwrap();
+        assert!(matches!(
+            c.validate(),
+            Err(ConfigError::OutOfRange {
+                name: "align.heading_sigma",
+                ..
+            })
+        ));
+    }
+
+    #[test]
     fn the_noise_densities_and_the_gate_are_tunable_and_nothing_else() {
         let tunable: Vec<&str> = PARAMETERS
             .iter()
@@ -614,6 +697,9 @@ mod tests {
             let mut v = 0.5 * (p.min + p.max) + 1e-3 * i as f64;
             if p.ty == ParamType::Integer {
                 v = v.round();
+            }
+            if p.ty == ParamType::Boolean {
+                v = 1.0 - p.default_value();
             }
             (p.set)(&mut c, v);
             assert_eq!((p.get)(&c), v, "{}", p.name);

@@ -54,15 +54,42 @@ pub enum QuantityKind {
     Real(Quantity),
     /// An integer counter or code (exact in an `f64`).
     Integer,
+    /// A flag (a `bool` field; `0.0` or `1.0` as an `f64`).
+    Boolean,
 }
 
 impl QuantityKind {
-    /// The SI unit string (`"1"` for integers).
+    /// The SI unit string (`"1"` for integers and flags).
     pub fn unit(self) -> &'static str {
         match self {
             QuantityKind::Real(q) => q.unit(),
-            QuantityKind::Integer => "1",
+            QuantityKind::Integer | QuantityKind::Boolean => "1",
         }
+    }
+}
+
+/// A field of a group struct as `f64` (integers exact, a flag `0.0` or `1.0`): the
+/// quantities' accessors.
+trait AsF64: Copy {
+    fn as_f64(self) -> f64;
+}
+
+macro_rules! as_f64_by_cast {
+    ($($t:ty),+) => {
+        $(impl AsF64 for $t {
+            #[inline(always)]
+            fn as_f64(self) -> f64 {
+                self as f64
+            }
+        })+
+    };
+}
+as_f64_by_cast!(f64, u64, i32);
+
+impl AsF64 for bool {
+    #[inline(always)]
+    fn as_f64(self) -> f64 {
+        u8::from(self) as f64
     }
 }
 
@@ -76,7 +103,7 @@ pub struct QuantitySpec {
     pub group: Group,
     /// The field of the group struct that holds it, as written in C (`latitude`, `q[0]`).
     pub field: &'static str,
-    /// Real (with its quantity) or integer.
+    /// Real (with its quantity), integer or Boolean.
     pub kind: QuantityKind,
     /// One-line description (frame and convention).
     pub description: &'static str,
@@ -120,7 +147,7 @@ impl QuantitySpec {
 pub struct FieldSpec {
     /// The field's name.
     pub name: &'static str,
-    /// Its Rust type as written in the table (`f64`, `u64`, `i32`, `[f64; 4]`).
+    /// Its Rust type as written in the table (`f64`, `u64`, `i32`, `bool`, `[f64; 4]`).
     pub rust_type: &'static str,
     /// The names of the quantities it holds (one, or one per array element).
     pub quantities: &'static [&'static str],
@@ -144,6 +171,9 @@ pub struct GroupSpec {
 macro_rules! kind {
     (Integer) => {
         QuantityKind::Integer
+    };
+    (Boolean) => {
+        QuantityKind::Boolean
     };
     ($q:ident) => {
         QuantityKind::Real(Quantity::$q)
@@ -189,7 +219,6 @@ macro_rules! reported_quantities {
 
         /// The quantities of the groups of this table (the aiding sources' follow,
         /// [`AID_QUANTITIES`]).
-        #[allow(clippy::unnecessary_cast)]
         const BASE_QUANTITIES: &[QuantitySpec] = &[
             QuantitySpec {
                 name: "time",
@@ -211,7 +240,7 @@ macro_rules! reported_quantities {
                 fmu: Some($ord),
                 not_in_fmu: "",
                 state_group: state_group!($sg),
-                get: |s| s.$prefix.$field$([$idx])? as f64,
+                get: |s| AsF64::as_f64(s.$prefix.$field$([$idx])?),
             },)+)+)+
         ];
 
@@ -300,6 +329,8 @@ reported_quantities! {
         fix_updates: u64 => [(fix_updates, 47, Integer, -, "number of position fixes applied")],
         fix_rejected: u64 => [(fix_rejected, 48, Integer, -, "number of position fixes refused by the fix gate")],
         bad_inputs: u64 => [(bad_inputs, 49, Integer, -, "number of steps in which an implausible or non-finite input was substituted (input.policy = 0: an IMU value by the last accepted one, a log reading treated as invalid)")],
+        heading_hypotheses: u64 => [(heading_hypotheses, 77, Integer, -, "number of live heading hypotheses (1 when a single filter runs)")],
+        aligned: bool => [(aligned, 78, Boolean, -, "the heading 1-sigma is below align.heading_sigma")],
     }
 }
 
@@ -424,7 +455,6 @@ macro_rules! aid_quantities {
     };
     (@sources [$($s:ident),+] $fields:tt) => {
         /// Every aiding source's quantities (see [`AID_SOURCES`], [`AID_STATUS_FIELDS`]).
-        #[allow(clippy::unnecessary_cast)]
         const AID_QUANTITIES: [QuantitySpec; AID_SOURCES.len() * N_AID_FIELDS] =
             aid_rows([$(aid_quantities!(@getters $s $fields)),+]);
         /// Every aiding source's quantity names.
@@ -439,7 +469,7 @@ macro_rules! aid_quantities {
         [$(concat!(stringify!($s), ".", stringify!($f))),+]
     };
     (@getters $s:ident [$($f:ident),+]) => {
-        [$(|s: &Solution| s.aid.$s.$f as f64),+]
+        [$(|s: &Solution| AsF64::as_f64(s.aid.$s.$f)),+]
     };
     (@names $s:ident [$($f:ident),+]) => {
         [$(concat!("aid.", stringify!($s), ".", stringify!($f))),+]
@@ -452,15 +482,27 @@ aid_quantities!(
     innovation_sigma_north, innovation_sigma_east, test_ratio, time_since_used
 );
 
-/// The FMU output index of the first aiding-source quantity (after the base table's).
-const AID_FIRST_OUTPUT: usize = count_base_outputs();
+/// The FMU output index of the first aiding-source quantity: their outputs are 50 … 76 (value
+/// references 2050 … 2076, a contract); the base table's outputs are the indices below it
+/// and, appended later, those after the aiding sources' (77 on).
+const AID_FIRST_OUTPUT: usize = 50;
 
-const fn count_base_outputs() -> usize {
+// The base table's outputs fill 0 … AID_FIRST_OUTPUT - 1 (a gap or a repeated index anywhere
+// fails `fmu_outputs`; this names the aiding block's place).
+const _: () = assert!(
+    count_base_outputs_below(AID_FIRST_OUTPUT) == AID_FIRST_OUTPUT,
+    "the base outputs must fill the indices below the aiding sources' block"
+);
+
+/// The number of the base table's outputs with an index below `end`.
+const fn count_base_outputs_below(end: usize) -> usize {
     let mut n = 0;
     let mut k = 0;
     while k < BASE_QUANTITIES.len() {
-        if BASE_QUANTITIES[k].fmu.is_some() {
-            n += 1;
+        if let Some(i) = BASE_QUANTITIES[k].fmu {
+            if i < end {
+                n += 1;
+            }
         }
         k += 1;
     }
@@ -629,7 +671,7 @@ pub fn quantities_of(group: Group) -> impl Iterator<Item = &'static QuantitySpec
 }
 
 impl Solution {
-    /// The value of a quantity by its dotted name (integers exact), or `None`.
+    /// The value of a quantity by its dotted name (integers exact, flags 0 or 1), or `None`.
     pub fn get(&self, name: &str) -> Option<f64> {
         find_quantity(name).map(|q| (q.get)(self))
     }
@@ -724,6 +766,8 @@ mod tests {
             fix_updates: next() as u64,
             fix_rejected: next() as u64,
             bad_inputs: next() as u64,
+            heading_hypotheses: next() as u64,
+            aligned: true,
         };
         let mut record = || AidStatus {
             used: next() as u64,
@@ -741,9 +785,22 @@ mod tests {
             log_lateral: record(),
             fix: record(),
         };
-        let values: Vec<f64> = QUANTITIES.iter().map(|q| (q.get)(&s)).collect();
+        // The flags read their field (true), the other quantities distinct values.
+        let flags: Vec<_> = QUANTITIES
+            .iter()
+            .filter(|q| q.kind == QuantityKind::Boolean)
+            .collect();
+        assert_eq!(flags.len(), 1);
+        assert!(flags.iter().all(|q| (q.get)(&s) == 1.0));
+        s.kf.aligned = false;
+        assert!(flags.iter().all(|q| (q.get)(&s) == 0.0));
+        let values: Vec<f64> = QUANTITIES
+            .iter()
+            .filter(|q| q.kind != QuantityKind::Boolean)
+            .map(|q| (q.get)(&s))
+            .collect();
         let distinct: HashSet<u64> = values.iter().map(|v| v.to_bits()).collect();
-        assert_eq!(distinct.len(), QUANTITIES.len());
+        assert_eq!(distinct.len(), QUANTITIES.len() - flags.len());
         // In field (memory) order, the values count up.
         assert!(values.windows(2).all(|w| w[1] > w[0]), "{values:?}");
         // Every 8-byte slot of the group structs holds one quantity.
@@ -781,6 +838,13 @@ mod tests {
         }
         assert_eq!(OUTPUTS[42].name, "kf.consecutive_rejections");
         assert_eq!(OUTPUTS[43].name, "kf.repairs");
+        // The aiding sources' block 50 … 76, then the outputs appended after it.
+        assert_eq!(OUTPUTS[50].name, "aid.log.used");
+        assert_eq!(OUTPUTS[76].name, "aid.fix.time_since_used");
+        assert_eq!(OUTPUTS[77].name, "kf.heading_hypotheses");
+        assert_eq!(OUTPUTS[78].name, "kf.aligned");
+        assert_eq!(OUTPUTS[78].kind, QuantityKind::Boolean);
+        assert_eq!(N_OUTPUTS, 79);
         let not: Vec<_> = QUANTITIES.iter().filter(|q| q.fmu.is_none()).collect();
         assert!(not.iter().all(|q| !q.not_in_fmu.is_empty()));
     }

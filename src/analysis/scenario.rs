@@ -151,7 +151,13 @@ pub fn draw_scenario_with(
     filter_cfg.init_v_east = t0.v_n[1] + cfg.sigma0_velocity * rng.normal();
     filter_cfg.init_roll = t0.euler[0] + cfg.sigma0_roll * rng.normal();
     filter_cfg.init_pitch = t0.euler[1] + cfg.sigma0_pitch * rng.normal();
-    let heading_draw = cfg.sigma0_heading * rng.normal();
+    // With init.heading_unknown, the heading error is uniform in (-pi, pi] instead, drawn in
+    // the normal deviate's place (the other draws stay those of the same seed).
+    let heading_draw = if cfg.init_heading_unknown {
+        wrap_pi(std::f64::consts::PI * (2.0 * rng.uniform_for_normal() - 1.0))
+    } else {
+        cfg.sigma0_heading * rng.normal()
+    };
     filter_cfg.init_heading = wrap_pi(t0.euler[2] + options.heading_error.unwrap_or(heading_draw));
     if cfg.sigma0_position > 0.0 {
         // (Drawn only when asked for, so that the default campaigns keep their streams.)
@@ -175,5 +181,45 @@ pub fn draw_scenario_with(
         log_outages: options.log_outages.clone(),
         log_faults: options.log_faults.clone(),
         use_lateral_log: options.use_lateral_log,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_unknown_heading_is_drawn_uniformly_in_the_normal_draws_place() {
+        let known = Config::default();
+        let unknown = Config {
+            init_heading_unknown: true,
+            ..known
+        };
+        let (n, mut sum, mut sum2, mut beyond_90) = (200, 0.0, 0.0, 0);
+        for seed in 0..n {
+            let a = draw_scenario(&known, seed, 60.0);
+            let b = draw_scenario(&unknown, seed, 60.0);
+            // Every other draw is the same: the sensor errors, the other initial errors, the
+            // noise stream.
+            assert_eq!(a.noise_seed, b.noise_seed);
+            assert_eq!(format!("{:?}", a.errors), format!("{:?}", b.errors));
+            let same = Config {
+                init_heading: a.filter_cfg.init_heading,
+                init_heading_unknown: false,
+                ..b.filter_cfg
+            };
+            assert_eq!(same, a.filter_cfg);
+            let e = wrap_pi(b.filter_cfg.init_heading - b.truth.state(0.0).euler[2]);
+            sum += e;
+            sum2 += e * e;
+            beyond_90 += usize::from(e.abs() > std::f64::consts::FRAC_PI_2);
+        }
+        // Uniform in (-pi, pi]: mean 0, variance pi^2/3, half of them beyond 90 degrees.
+        let mean = sum / n as f64;
+        let var = sum2 / n as f64 - mean * mean;
+        let pi2_3 = std::f64::consts::PI.powi(2) / 3.0;
+        assert!(mean.abs() < 0.5, "{mean}");
+        assert!((var / pi2_3 - 1.0).abs() < 0.25, "{var}");
+        assert!((60..140).contains(&beyond_90), "{beyond_90}");
     }
 }

@@ -45,7 +45,8 @@ use std::fmt;
 // State serialisation.
 
 const MAGIC: &[u8; 4] = b"EMLI";
-/// The format version: 9 since the aiding sources' status records (`aid.*`, nine words per
+/// The format version: 10 since `init.heading_unknown` and `align.heading_sigma` (two more
+/// configuration words, the last two before the state); 9 since the aiding sources' status records (`aid.*`, nine words per
 /// source, the last 27 words); 8 since the drift test of a run of refusals (the first refused
 /// innovation's norm, the last word); 7 since the dual-axis log's `noise.log_lateral` (one more
 /// configuration word); 6 since the input policy (`kf.bad_inputs` and the last accepted IMU
@@ -54,7 +55,7 @@ const MAGIC: &[u8; 4] = b"EMLI";
 /// increments (`imu.input` and the previous step's means, seven words); 3 since the IMU's
 /// mounting and the log's lever arm (`imu.mount_*`, `log.lever_arm_*`, six more configuration
 /// words); 2 since the position states and fixes (version 1 had 15 states).
-pub const FORMAT_VERSION: u32 = 9;
+pub const FORMAT_VERSION: u32 = 10;
 
 /// A byte string that is not a filter state.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -656,19 +657,26 @@ mod tests {
     /// The format-8 bytes of [`known_filter`], recorded from the codec before it was
     /// restructured around its field table: the byte format must not move.
     #[test]
-    fn format_9_bytes_are_format_8_and_the_sources_status() {
+    fn format_10_bytes_are_format_8_the_two_parameters_and_the_sources_status() {
         let f = known_filter();
         let bytes = f.to_bytes();
+        // Format 10 is format 9 with the configuration words of init.heading_unknown and
+        // align.heading_sigma (the last two parameters) after the others'.
+        let new_params = HEADER + 8 * (1 + PARAMETERS.len() - 2);
+        assert_eq!(PARAMETERS[PARAMETERS.len() - 2].name, "init.heading_unknown");
+        let words = |k: usize| f64::from_le_bytes(bytes[k..k + 8].try_into().unwrap());
+        assert_eq!((words(new_params), words(new_params + 8)), (0.0, crate::units::DEG));
+        let v9: Vec<u8> = [&bytes[..new_params], &bytes[new_params + 16..]].concat();
         // Format 9 is format 8 (recorded from the format-8 codec) with the sources' status
         // records appended (all zero in a filter that never stepped).
-        let mut v8 = bytes[..bytes.len() - 27 * 8].to_vec();
+        let mut v8 = v9[..v9.len() - 27 * 8].to_vec();
         v8[4..8].copy_from_slice(&8u32.to_le_bytes());
         assert_eq!(
             (v8.len(), fnv1a(&v8)),
             (3176, 10_694_945_830_617_177_550),
             "the format-8 part of the byte string changed"
         );
-        assert!(bytes[v8.len()..].iter().all(|&b| b == 0));
+        assert!(v9[v8.len()..].iter().all(|&b| b == 0));
         assert_eq!(Filter::from_bytes(&bytes).unwrap(), f);
     }
 

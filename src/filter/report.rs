@@ -81,9 +81,10 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
 
     /// A counter of the changes of the covariance, the estimates and the Kalman status:
     /// between two states of this filter with the same epoch (steps that stay inside a grid
-    /// interval), [`Filter::estimate_solution`], [`Filter::kf_solution`] and the sigmas other
-    /// than the attitude's are the same, so a cache of them may be kept, the attitude sigmas
-    /// (which follow the attitude) refreshed by [`Filter::refresh_attitude_sigmas`].
+    /// interval), [`Filter::estimate_solution`], [`Filter::kf_solution`] but for `kf.aligned`
+    /// (which follows the heading sigma) and the sigmas other than the attitude's are the
+    /// same, so a cache of them may be kept, the attitude sigmas (which follow the attitude)
+    /// refreshed by [`Filter::refresh_attitude_sigmas`].
     pub fn grid_epoch(&self) -> u64 {
         self.grid_index
     }
@@ -118,18 +119,31 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
     /// Writes the attitude sigmas (roll, pitch, heading) of the current state into `s`.
     pub fn refresh_attitude_sigmas(&self, s: &mut SigmaSolution) {
         let j = euler_jacobian(&self.nav.q_bn);
-        let p_qq = self.p.fixed_view::<4, 4>(Q0, Q0);
-        let sa = |k: usize| {
-            let jk = j.row(k);
-            (jk * p_qq * jk.transpose())[(0, 0)].max(0.0).sqrt()
-        };
-        s.roll = sa(0);
-        s.pitch = sa(1);
-        s.heading = sa(2);
+        s.roll = self.attitude_sigma(&j, 0);
+        s.pitch = self.attitude_sigma(&j, 1);
+        s.heading = self.attitude_sigma(&j, 2);
     }
 
-    /// The Kalman filter's counters, status and last innovation.
+    /// The 1σ of Euler angle `k` (0 roll, 1 pitch, 2 heading) from the Jacobian `j` of the
+    /// Euler angles by the quaternion: √(j_k P_qq j_kᵀ).
+    #[inline]
+    fn attitude_sigma(&self, j: &nalgebra::Matrix3x4<f64>, k: usize) -> f64 {
+        let p_qq = self.p.fixed_view::<4, 4>(Q0, Q0);
+        let jk = j.row(k);
+        (jk * p_qq * jk.transpose())[(0, 0)].max(0.0).sqrt()
+    }
+
+    /// The Kalman filter's counters, status and last innovation, with what is derived from
+    /// the state: one heading hypothesis (this filter), and whether the heading 1σ
+    /// (`sigma.heading`, exactly as [`Filter::sigma_solution`] gives it) is below
+    /// `align.heading_sigma`. The attitude moves it at every step, so unlike the counters
+    /// `kf.aligned` may change inside a grid interval.
     pub fn kf_solution(&self) -> KfSolution {
-        self.kf
+        let heading_sigma = self.attitude_sigma(&euler_jacobian(&self.nav.q_bn), 2);
+        KfSolution {
+            heading_hypotheses: 1,
+            aligned: heading_sigma < self.cfg.align_heading_sigma,
+            ..self.kf
+        }
     }
 }

@@ -54,6 +54,36 @@ impl Rng {
         self.spare = Some(r * s);
         r * c
     }
+
+    /// A uniform deviate in \[0, 1\] that takes the place of one normal deviate in the stream:
+    /// Φ(z), the standard normal distribution function at the next normal deviate z (the one
+    /// [`Rng::normal`] would return), so that every draw after it is the one after a
+    /// [`Rng::normal`] (a stream that draws one quantity either way keeps all its others).
+    /// Φ is the Chebyshev fit of erfc of Numerical Recipes (relative error below 1.2e-7).
+    pub fn uniform_for_normal(&mut self) -> f64 {
+        0.5 * erfc(-self.normal() / std::f64::consts::SQRT_2)
+    }
+}
+
+/// The complementary error function (Numerical Recipes' `erfcc`, relative error below
+/// 1.2e-7 everywhere).
+fn erfc(x: f64) -> f64 {
+    let z = x.abs();
+    let t = 1.0 / (1.0 + 0.5 * z);
+    let poly = -z * z - 1.265_512_23
+        + t * (1.000_023_68
+            + t * (0.374_091_96
+                + t * (0.096_784_18
+                    + t * (-0.186_288_06
+                        + t * (0.278_868_07
+                            + t * (-1.135_203_98
+                                + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
+    let r = t * poly.exp();
+    if x >= 0.0 {
+        r
+    } else {
+        2.0 - r
+    }
 }
 
 #[cfg(test)]
@@ -74,6 +104,37 @@ mod tests {
         let var = s2 / n as f64 - mean * mean;
         assert!(mean.abs() < 0.01, "{mean}");
         assert!((var - 1.0).abs() < 0.01, "{var}");
+    }
+
+    #[test]
+    fn the_uniform_for_a_normal_is_uniform_and_keeps_the_stream() {
+        assert!((erfc(0.0) - 1.0).abs() < 1e-7);
+        assert!((erfc(1.0) - 0.157_299_207_050_285_1).abs() < 1e-7 * 0.16);
+        assert!((erfc(-2.0) - 1.995_322_265_018_952_7).abs() < 1e-7);
+        let mut rng = Rng::new(11);
+        let n = 200_000;
+        let mut bins = [0usize; 10];
+        for _ in 0..n {
+            let u = rng.uniform_for_normal();
+            assert!((0.0..=1.0).contains(&u), "{u}");
+            bins[((u * 10.0) as usize).min(9)] += 1;
+        }
+        // Each decile within 4 sigma of n/10 (binomial sigma ≈ 134).
+        for b in bins {
+            assert!((b as f64 - 20_000.0).abs() < 540.0, "{bins:?}");
+        }
+        // The draws after it are those after a normal deviate, whether a spare is held or not.
+        for skip in 0..2 {
+            let (mut a, mut b) = (Rng::new(5), Rng::new(5));
+            for _ in 0..skip {
+                a.normal();
+                b.normal();
+            }
+            a.normal();
+            b.uniform_for_normal();
+            assert_eq!(a.normal().to_bits(), b.normal().to_bits());
+            assert_eq!(a.next_u64(), b.next_u64());
+        }
     }
 
     #[test]
