@@ -26,6 +26,7 @@ pub mod earth;
 pub mod error_model;
 pub mod filter;
 pub mod fix_input;
+pub mod heading;
 pub mod inputs;
 pub mod kalman;
 pub mod sim;
@@ -36,5 +37,6 @@ pub mod units;
 
 pub use config::{Config, ConfigError};
 pub use filter::{Filter, InputError, StepReport};
+pub use heading::Navigator;
 pub use inputs::StepInput;
 pub use solution::Solution;

@@ -202,8 +202,8 @@ fn truncated_corrupted_and_foreign_states_are_rejected() {
     // The last twenty words are the previous IMU step (seven), the aiding history (five),
     // kf.bad_inputs (an integer), the last accepted IMU sample (six) and the first refused
     // innovation of the aiding history (one); then come the three aiding sources' records
-    // (nine words each, the first three integers).
-    let aid = words - 3 * 9;
+    // (nine words each, the first three integers) and the log-likelihood (one).
+    let aid = words - 3 * 9 - 1;
     let tail = aid - 7 - 5 - 7 - 1;
     let skip = [
         0,

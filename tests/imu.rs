@@ -320,11 +320,12 @@ fn the_previous_increment_is_saved_and_restored() {
     }
     assert_eq!(a.to_bytes(), b.to_bytes());
     // The previous step's length is the state's word before the aiding history's five, the
-    // input policy's seven, the drift test's one and the aiding sources' records (3 × 9):
+    // input policy's seven, the drift test's one, the aiding sources' records (3 × 9) and the
+    // log-likelihood (one):
     // restored without it (as before a first step), the next step has no coning term and the
     // attitude differs.
     let mut no_previous = before.clone();
-    let end = no_previous.len() - (5 + 7 + 1 + 3 * 9) * 8;
+    let end = no_previous.len() - (5 + 7 + 1 + 3 * 9 + 1) * 8;
     no_previous[end - 8..end].copy_from_slice(&0f64.to_le_bytes());
     let mut c = Filter::from_bytes(&no_previous).unwrap();
     let mut d = Filter::from_bytes(&before).unwrap();

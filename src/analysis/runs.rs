@@ -7,7 +7,7 @@ use crate::attitude::{euler_from_quat, euler_jacobian};
 use crate::config::{Config, ConfigError};
 use crate::earth;
 use crate::earth::wrap_pi;
-use crate::filter::Filter;
+use crate::heading::Navigator;
 use crate::sim::{SensorErrors, TruthState};
 use crate::solution::{Group, NavSolution, Solution, QUANTITIES};
 use crate::state::StateGroup;
@@ -102,7 +102,7 @@ pub fn run_scenario(
     record_every: f64,
 ) -> Result<Vec<McRecord>, ConfigError> {
     let cfg = &sc.filter_cfg;
-    let mut filter = Filter::new(cfg)?;
+    let mut filter = Navigator::new(cfg)?;
     let rate = 1.0 / cfg.imu_max_step;
     let every = (record_every * rate).round().max(1.0) as u64;
     let total = (duration * rate).round() as u64;
@@ -172,22 +172,41 @@ pub fn position_error(n: &NavSolution, truth: &TruthState) -> Vector2<f64> {
     )
 }
 
-fn mc_record(filter: &Filter, sc: &McScenario, t: f64) -> McRecord {
+fn mc_record(nav: &Navigator, sc: &McScenario, t: f64) -> McRecord {
     let truth = sc.truth.state(t);
-    let sol = filter.solution();
-    let q = filter.nav().q_bn;
-    let att = euler_from_quat(&q);
+    let sol = nav.solution();
+    let single = nav.single();
+    let att = match single {
+        Some(f) => euler_from_quat(&f.nav().q_bn),
+        None => Vector3::new(sol.nav.roll, sol.nav.pitch, sol.nav.heading),
+    };
     let mut error = [0.0; MC_N];
     let mut sigma = [0.0; MC_N];
     for (k, spec) in sigma_quantities().enumerate() {
         error[k] = error_of(spec.short_name(), &sol, &truth, &sc.errors, &att);
         sigma[k] = (spec.get)(&sol);
     }
+    let mut nees = [0.0; MC_GROUPS_N];
+    let Some(filter) = single else {
+        // A mixture has no single error-state covariance: the NEES of its sigmas (the groups'
+        // correlations left out).
+        for (g, (_, idx)) in mc_groups().into_iter().enumerate() {
+            nees[g] = idx.iter().map(|&i| (error[i] / sigma[i]).powi(2)).sum();
+        }
+        return McRecord {
+            t,
+            error,
+            sigma,
+            nees,
+            consecutive_rejections: sol.kf.consecutive_rejections,
+            status: sol.kf.status,
+        };
+    };
     // NEES of each group with its full covariance: the P block of its states, for the
     // attitude J P_qq Jᵀ (J = ∂(roll, pitch, heading)/∂q).
+    let q = filter.nav().q_bn;
     let p = filter.covariance();
     let j = euler_jacobian(&q);
-    let mut nees = [0.0; MC_GROUPS_N];
     for (g, (group, idx)) in mc_groups().into_iter().enumerate() {
         let states: Vec<usize> = group.states().collect();
         let block = |a: usize, b: usize| p[(states[a], states[b])];

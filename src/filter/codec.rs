@@ -46,8 +46,9 @@ use std::fmt;
 
 const MAGIC: &[u8; 4] = b"EMLI";
 /// The format version: 10 since `init.heading_unknown` and `align.heading_sigma` (two more
-/// configuration words, the last two before the state); 9 since the aiding sources' status records (`aid.*`, nine words per
-/// source, the last 27 words); 8 since the drift test of a run of refusals (the first refused
+/// configuration words, the last two before the state) and the innovations' log-likelihood
+/// (the last word); 9 since the aiding sources' status records (`aid.*`, nine words per
+/// source); 8 since the drift test of a run of refusals (the first refused
 /// innovation's norm, the last word); 7 since the dual-axis log's `noise.log_lateral` (one more
 /// configuration word); 6 since the input policy (`kf.bad_inputs` and the last accepted IMU
 /// sample, the last seven words); 5 since the aiding history of the recovery and
@@ -437,6 +438,7 @@ saved_fields! {
         "log source status": AidStatus = |s| s.aid.log;
         "lateral log source status": AidStatus = |s| s.aid.log_lateral;
         "fix source status": AidStatus = |s| s.aid.fix;
+        "innovation log-likelihood": f64 = |s| s.log_likelihood;
     }
 }
 
@@ -512,6 +514,9 @@ impl Filter {
 
     fn check_consistent(&self) -> Result<(), DecodeError> {
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        if !self.log_likelihood.is_finite() {
+            return Err(DecodeError::Invalid("innovation log-likelihood"));
+        }
         // Finite is not enough: the bounds are those of a vehicle the filter can navigate
         // (a state outside them would only produce non-finite outputs later).
         let within = |v: &[f64], limit: f64| v.iter().all(|x| x.abs() <= limit);
@@ -663,13 +668,20 @@ mod tests {
         // Format 10 is format 9 with the configuration words of init.heading_unknown and
         // align.heading_sigma (the last two parameters) after the others'.
         let new_params = HEADER + 8 * (1 + PARAMETERS.len() - 2);
-        assert_eq!(PARAMETERS[PARAMETERS.len() - 2].name, "init.heading_unknown");
+        assert_eq!(
+            PARAMETERS[PARAMETERS.len() - 2].name,
+            "init.heading_unknown"
+        );
         let words = |k: usize| f64::from_le_bytes(bytes[k..k + 8].try_into().unwrap());
-        assert_eq!((words(new_params), words(new_params + 8)), (0.0, crate::units::DEG));
+        assert_eq!(
+            (words(new_params), words(new_params + 8)),
+            (0.0, crate::units::DEG)
+        );
         let v9: Vec<u8> = [&bytes[..new_params], &bytes[new_params + 16..]].concat();
         // Format 9 is format 8 (recorded from the format-8 codec) with the sources' status
-        // records appended (all zero in a filter that never stepped).
-        let mut v8 = v9[..v9.len() - 27 * 8].to_vec();
+        // records and (format 10) the log-likelihood appended (all zero in a filter that never
+        // stepped).
+        let mut v8 = v9[..v9.len() - 28 * 8].to_vec();
         v8[4..8].copy_from_slice(&8u32.to_le_bytes());
         assert_eq!(
             (v8.len(), fnv1a(&v8)),
@@ -718,7 +730,7 @@ mod tests {
         // The count of format 8 spelled out: the variant and the parameters, 19 words of
         // navigation state and estimates, P, then 42 words of schedule, counters, previous
         // IMU step, aiding history and last accepted sample.
-        assert_eq!(WORDS, 1 + PARAMETERS.len() + 19 + N * N + 42 + 27);
+        assert_eq!(WORDS, 1 + PARAMETERS.len() + 19 + N * N + 42 + 27 + 1);
         for f in [known_filter(), Filter::new(&Config::default()).unwrap()] {
             assert_eq!(f.to_bytes().len(), HEADER + 8 * listed);
         }

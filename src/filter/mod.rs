@@ -132,6 +132,8 @@ pub struct Filter<const REFERENCE: bool = false> {
     /// Each aiding source's status record ([`crate::solution::AidSolution`]; its
     /// `time_since_used` holds the time of the last fused reading, [`Filter::time`]).
     aid: AidSolution,
+    /// The sum of the innovations' log-likelihoods ([`Filter::log_likelihood`]).
+    log_likelihood: f64,
     /// sin/cos memo of the mechanization (a pure cache, not serialised).
     memo: LatitudeMemo,
 }
@@ -253,6 +255,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             c_cb: cfg.imu_mounting(),
             aiding: AidingHistory::default(),
             aid: AidSolution::default(),
+            log_likelihood: 0.0,
             memo: LatitudeMemo::default(),
         })
     }

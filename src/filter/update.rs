@@ -193,6 +193,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
         self.kf.innovation_north = m.z[0];
         self.kf.innovation_east = m.z[1];
         self.kf.nis = u.nis;
+        self.add_likelihood(&u);
         // Hysteresis: once rejecting, accept again only below the (lower) recovery gate, so
         // that a persistent fault is not let in by a noise dip.
         let gate = if self.kf.consecutive_rejections > 0 {
@@ -404,9 +405,13 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             next.propagate_covariance();
         }
         let m = position_fix_measurement(next.nav.lat, next.nav.lon, next.nav.h, fix);
-        let gated = kalman::gain(&next.p, &m.z, &m.h, &m.r).filter(|u| u.nis <= self.cfg.fix_gate);
+        let gain = kalman::gain(&next.p, &m.z, &m.h, &m.r);
+        let gated = gain.filter(|u| u.nis <= self.cfg.fix_gate);
         let Some(u) = gated else {
-            let refused = kalman::gain(&next.p, &m.z, &m.h, &m.r);
+            let refused = gain;
+            if let Some(u) = &refused {
+                self.add_likelihood(u);
+            }
             let nis = refused.as_ref().map_or(f64::INFINITY, |u| u.nis);
             self.kf.fix_rejected += 1;
             self.kf.status = KF_STATUS_FIX_REJECTED;
@@ -414,6 +419,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             note(&mut self.aid.fix, tested.as_ref(), false, next.time());
             return Ok(FixOutcome::Rejected { nis });
         };
+        next.add_likelihood(&u);
         next.apply(&u, &m);
         next.kf.fix_updates += 1;
         let now = next.time();
@@ -531,6 +537,23 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
             rec.test_ratio = self.aid.log.test_ratio;
         }
         count(rec, fused, now);
+    }
+
+    /// Adds an innovation's log-likelihood to [`Filter::log_likelihood`]: `−½ (min(NIS,
+    /// kf.gate) + ln det(2π S))`, its NIS capped at the gate so that one outlier (which the
+    /// gate refuses) weighs like a refused innovation, not more.
+    fn add_likelihood(&mut self, u: &Gain) {
+        let det = u.s.determinant().max(f64::MIN_POSITIVE);
+        let two_pi = 2.0 * std::f64::consts::PI;
+        self.log_likelihood -= 0.5 * (u.nis.min(self.cfg.kf_gate) + (two_pi * two_pi * det).ln());
+    }
+
+    /// The sum of the log-likelihoods of every innovation the filter formed (log updates,
+    /// accepted or refused, and position fixes), each `−½ (min(NIS, kf.gate) + ln det(2π S))`:
+    /// how well the filter's predictions have explained its aiding, the weight of a heading
+    /// hypothesis ([`crate::heading`]).
+    pub fn log_likelihood(&self) -> f64 {
+        self.log_likelihood
     }
 
     /// Records a due log update without a valid log reading.
