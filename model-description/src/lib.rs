@@ -26,8 +26,8 @@
 //! | block | value references |
 //! |---|---|
 //! | inputs (Real or Boolean) | index in [`INPUTS`]: `imu.gyro_x` … `log.speed` 0 … 6, `log.valid` 7, `fix.latitude`, `fix.longitude`, `fix.sigma` 8 … 10, `fix.valid` 11, `log.speed_lateral` 12, `log.lateral_valid` 13 (new inputs are appended) |
-//! | parameters (Real) | 1000 + index in [`PARAMETERS`] |
-//! | outputs (Real or Integer) | 2000 + index in [`OUTPUTS`] |
+//! | parameters (Real, Integer or Boolean) | 1000 + index in [`PARAMETERS`] |
+//! | outputs (Real, Integer or Boolean) | 2000 + index in [`OUTPUTS`]: the aiding sources' `aid.*` 2050 … 2076, `kf.heading_hypotheses` 2077, `kf.aligned` 2078 |
 //!
 //! The order in `<ModelVariables>` is the same: inputs, parameters, outputs.
 

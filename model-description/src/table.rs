@@ -396,6 +396,18 @@ fn build() -> Vec<Variable> {
                 None,
                 None,
             ),
+            // A Boolean parameter's accessor carries false as 0.0, true as 1.0.
+            ParamType::Boolean => (
+                VarType::Boolean,
+                Start::Boolean(p.default_value() != 0.0),
+                None,
+                None,
+            ),
+        };
+        // FMI's Boolean has no min or max.
+        let (min, max) = match p.ty {
+            ParamType::Boolean => (None, None),
+            _ => (Some(p.min), Some(p.max)),
         };
         vars.push(Variable {
             name: p.name,
@@ -411,8 +423,8 @@ fn build() -> Vec<Variable> {
             start: Some(start),
             unit,
             display_unit,
-            min: Some(p.min),
-            max: Some(p.max),
+            min,
+            max,
             description: p.description,
             role: Role::Parameter(i),
         });
@@ -426,6 +438,7 @@ fn build() -> Vec<Variable> {
                 display_unit_of(o.name, q),
             ),
             QuantityKind::Integer => (VarType::Integer, Variability::Discrete, None, None),
+            QuantityKind::Boolean => (VarType::Boolean, Variability::Discrete, None, None),
         };
         vars.push(Variable {
             name: o.name,

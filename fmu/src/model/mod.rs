@@ -199,7 +199,8 @@ impl Model for EmLogIns {
 
     /// u32 input count + per input ([`INPUTS`] order) an f64 (a Real) or a u8 (a Boolean) ·
     /// u8 a fix given [+ 3 × f64 the last fix given to the filter, [`FIX_INPUTS`] order] ·
-    /// u32 parameter count + f64 per parameter ([`PARAMETERS`] order) · u8 filter present
+    /// u32 parameter count + f64 per parameter ([`PARAMETERS`] order; an Integer exact, a
+    /// Boolean 0 or 1, anything else refused on reading) · u8 filter present
     /// [+ u64 length + the core's `Filter::to_bytes()`].
     fn write_state(&self, w: &mut Writer) {
         w.u32(N_INPUTS as u32);

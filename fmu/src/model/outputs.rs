@@ -2,8 +2,9 @@
 //! ([`Group`]: navigation, estimates, sigmas, Kalman status) and at most once per filter
 //! state: a host that reads a few outputs after each step pays only for their groups. A step
 //! that stays inside a grid interval (the core's [`Filter::grid_epoch`] unchanged) keeps the
-//! estimates, the Kalman status and the sigmas other than the attitude's, which change only
-//! at grid points; any other mutable access to the filter invalidates every group.
+//! estimates and the sigmas other than the attitude's, which change only at grid points (not
+//! the Kalman status: its `kf.aligned` follows the heading sigma, which moves with the
+//! attitude); any other mutable access to the filter invalidates every group.
 
 use crate::fmi::{Outcome, Phase, Refusal};
 use emlog_ins_core::config::Config;
@@ -121,9 +122,8 @@ impl FilterSlot {
         let epoch = filter.grid_epoch();
         let r = step(filter);
         if filter.grid_epoch() == epoch {
-            let estimates_kf = (1 << Group::Estimates.index()) | (1 << Group::Kf.index());
             self.sigma_kept |= self.valid & SIGMA != 0;
-            self.valid &= estimates_kf;
+            self.valid &= 1 << Group::Estimates.index();
         } else {
             self.valid = 0;
             self.sigma_kept = false;

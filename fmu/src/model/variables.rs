@@ -82,23 +82,33 @@ impl EmLogIns {
         Ok(())
     }
 
-    /// Reads Boolean variables (the Boolean inputs) into `out`.
+    /// Reads Boolean variables (the Boolean inputs, parameters and outputs) into `out`.
     pub(super) fn get_boolean_into<B: FmiBool>(
-        &self,
+        &mut self,
         at: Phase,
         vrs: &[ValueReference],
         out: &mut [B],
     ) -> Outcome {
         let roles = md::roles(VarType::Boolean);
+        let mut wanted = Wanted::default();
         for &vr in vrs {
-            if role_in(roles, vr).is_none() {
-                return Err(why_not(VarType::Boolean, vr, at.version));
+            match role_in(roles, vr) {
+                Some(Role::Output(i)) => wanted.add(i),
+                Some(_) => {}
+                None => return Err(why_not(VarType::Boolean, vr, at.version)),
             }
         }
+        let values = if wanted.any() {
+            Some(self.filter.values(&self.config, at, wanted)?)
+        } else {
+            None
+        };
         for (o, &vr) in out.iter_mut().zip(vrs) {
-            // The Boolean variables are inputs.
-            *o = B::from_bool(match role_in(roles, vr) {
-                Some(Role::Input(k)) => self.inputs.0[k] != 0.0,
+            *o = B::from_bool(match (role_in(roles, vr), &values) {
+                (Some(Role::Input(k)), _) => self.inputs.0[k] != 0.0,
+                // A Boolean parameter's or output's accessor gives 0.0 or 1.0.
+                (Some(Role::Parameter(i)), _) => (PARAMETERS[i].get)(&self.config) != 0.0,
+                (Some(Role::Output(i)), Some(values)) => output(values, i) != 0.0,
                 _ => false,
             });
         }
@@ -227,7 +237,9 @@ impl EmLogIns {
             .map_err(|e| Refusal::error(format!("{e}; the value is unchanged")))
     }
 
-    /// Writes Boolean variables (the Boolean inputs).
+    /// Writes Boolean variables: the Boolean inputs, and the Boolean parameters (as the Real
+    /// ones: before `fmi2ExitInitializationMode`, the tunable ones also between steps); outputs
+    /// cannot be set. All or nothing.
     pub(super) fn set_booleans<B: FmiBool>(
         &mut self,
         at: Phase,
@@ -235,15 +247,31 @@ impl EmLogIns {
         values: &[B],
     ) -> Outcome {
         let roles = md::roles(VarType::Boolean);
+        let v = at.version;
         for &vr in vrs {
             if role_in(roles, vr).is_none() {
-                return Err(why_not(VarType::Boolean, vr, at.version));
+                return Err(why_not(VarType::Boolean, vr, v));
             }
         }
-        for &vr in vrs {
-            if !matches!(role_in(roles, vr), Some(Role::Input(k)) if INPUTS[k].is_boolean()) {
-                return Err(not_settable(var(VarType::Boolean, vr, at.version)?));
+        // The configuration is copied only when a parameter is set (the common call sets
+        // the inputs' flags only).
+        let mut config: Option<Config> = None;
+        for (&vr, &b) in vrs.iter().zip(values) {
+            match role_in(roles, vr) {
+                Some(Role::Input(k)) if INPUTS[k].is_boolean() => {}
+                Some(Role::Parameter(i)) => {
+                    check_parameter_settable(at, var(VarType::Boolean, vr, v)?, i)?;
+                    (PARAMETERS[i].set)(
+                        config.get_or_insert(self.config),
+                        f64::from(u8::from(b.is_true())),
+                    );
+                }
+                _ => return Err(not_settable(var(VarType::Boolean, vr, v)?)),
             }
+        }
+        if let Some(config) = config {
+            self.retune(at, &config)?;
+            self.config = config;
         }
         for (&vr, &b) in vrs.iter().zip(values) {
             if let Some(Role::Input(k)) = role_in(roles, vr) {

@@ -45,7 +45,8 @@ pub unsafe extern "C" fn fmi2GetInteger(
     })
 }
 
-/// `fmi2GetBoolean`: the Boolean inputs `log.valid`, `fix.valid`, `log.lateral_valid`.
+/// `fmi2GetBoolean`: the Boolean inputs `log.valid`, `fix.valid`, `log.lateral_valid`, the
+/// Boolean parameters (`init.heading_unknown`) and outputs (`kf.aligned`).
 ///
 /// # Safety
 /// `c` is NULL or a living instance; `vr` and `value` point at `nvr` elements.
@@ -119,7 +120,8 @@ pub unsafe extern "C" fn fmi2SetInteger(
     })
 }
 
-/// `fmi2SetBoolean`: the Boolean inputs `log.valid`, `fix.valid`, `log.lateral_valid`.
+/// `fmi2SetBoolean`: the Boolean inputs `log.valid`, `fix.valid`, `log.lateral_valid`, and
+/// the Boolean parameters (`init.heading_unknown`) as the Real ones (outputs cannot be set).
 ///
 /// # Safety
 /// `c` is NULL or a living instance; `vr` and `value` point at `nvr` elements.

@@ -189,7 +189,8 @@ pub unsafe extern "C" fn fmi3SetInt32(
     })
 }
 
-/// `fmi3GetBoolean`: the Boolean inputs `log.valid`, `fix.valid`, `log.lateral_valid`.
+/// `fmi3GetBoolean`: the Boolean inputs `log.valid`, `fix.valid`, `log.lateral_valid`, the
+/// Boolean parameters (`init.heading_unknown`) and outputs (`kf.aligned`).
 ///
 /// # Safety
 /// As [`fmi3GetFloat64`].
@@ -208,8 +209,9 @@ pub unsafe extern "C" fn fmi3GetBoolean(
     })
 }
 
-/// `fmi3SetBoolean`: the Boolean inputs `log.valid`, `fix.valid`, `log.lateral_valid` (any
-/// non-zero byte is true).
+/// `fmi3SetBoolean`: the Boolean inputs `log.valid`, `fix.valid`, `log.lateral_valid`, and
+/// the Boolean parameters (`init.heading_unknown`) as the Real ones (any non-zero byte is
+/// true; outputs cannot be set).
 ///
 /// # Safety
 /// As [`fmi3SetFloat64`].
