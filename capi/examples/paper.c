@@ -247,6 +247,8 @@ static void print_solution(const EmLogInsSolution *s) {
     printf("kf.fix_updates %" PRIu64 "\n", k->fix_updates);
     printf("kf.fix_rejected %" PRIu64 "\n", k->fix_rejected);
     printf("kf.bad_inputs %" PRIu64 "\n", k->bad_inputs);
+    printf("kf.heading_hypotheses %" PRIu64 "\n", k->heading_hypotheses);
+    printf("kf.aligned %d\n", k->aligned ? 1 : 0);
 }
 
 int main(int argc, char **argv) {

@@ -223,6 +223,8 @@ void print_solution(const EmLogInsSolution &s) {
     count("kf.fix_updates", s.kf.fix_updates);
     count("kf.fix_rejected", s.kf.fix_rejected);
     count("kf.bad_inputs", s.kf.bad_inputs);
+    count("kf.heading_hypotheses", s.kf.heading_hypotheses);
+    std::printf("kf.aligned %d\n", s.kf.aligned ? 1 : 0);
 }
 
 int run(int argc, char **argv) {

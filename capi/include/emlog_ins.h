@@ -63,8 +63,12 @@
  * Version 8: the aiding sources' status records (`aid`, `EmLogInsAidSolution`) appended to
  * the solution, `EMLOG_INS_AID_STATUS_*`; `emlog_ins_solution` still fills a version-7
  * solution (the `struct_size` of the older header).
+ * Version 9: Boolean parameters (`bool` fields): `init_heading_unknown` and
+ * `align_heading_sigma` appended to the configuration; `heading_hypotheses` (`uint64_t`) and
+ * `aligned` (`bool`) appended to the Kalman part of the solution (so `aid` moved: a version-8
+ * solution is refused, a version-7 one still filled).
  */
-#define EMLOG_INS_API_VERSION 8
+#define EMLOG_INS_API_VERSION 9
 
 /**
  * `kf.status`: normal operation, the last scheduled update was applied.
@@ -459,6 +463,16 @@ typedef struct EmLogInsConfig {
      * [m/s], in [1e-4, 10].
      */
     double noise_log_lateral;
+    /**
+     * `init.heading_unknown`: no knowledge of the initial heading at all: init.heading is
+     * ignored and the filter starts from every heading, false or true (default false).
+     */
+    bool init_heading_unknown;
+    /**
+     * `align.heading_sigma`: the heading 1-sigma below which kf.aligned is true [rad], in
+     * [5.729577951308232e-5 deg, 180 deg].
+     */
+    double align_heading_sigma;
 } EmLogInsConfig;
 
 /**
@@ -688,6 +702,14 @@ typedef struct EmLogInsKf {
      * treated as invalid).
      */
     uint64_t bad_inputs;
+    /**
+     * `kf.heading_hypotheses`: number of live heading hypotheses (1 when a single filter runs).
+     */
+    uint64_t heading_hypotheses;
+    /**
+     * `kf.aligned`: the heading 1-sigma is below align.heading_sigma.
+     */
+    bool aligned;
 } EmLogInsKf;
 
 /**
@@ -861,13 +883,15 @@ typedef struct EmLogInsSolution {
      */
     struct EmLogInsSigma sigma;
     /**
-     * Kalman-filter counters and status (`kf.*`).
+     * Kalman-filter counters and status (`kf.*`; `heading_hypotheses` and `aligned`
+     * appended in C API version 9).
      */
     struct EmLogInsKf kf;
     /**
      * The aiding sources' status records (`aid.*`; appended in C API version 8: a caller
-     * built against an older header passes the older, shorter `struct_size`
-     * ([`SOLUTION_SIZE_V7`]) and gets the members it knows).
+     * built against the version-7 header passes its shorter `struct_size`
+     * ([`SOLUTION_SIZE_V7`]) and gets the members it knows; the version-8 layout, whose `aid`
+     * began 16 bytes earlier, is not filled).
      */
     struct EmLogInsAid aid;
 } EmLogInsSolution;

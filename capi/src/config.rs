@@ -1,11 +1,14 @@
-//! `EmLogInsConfig`: the core [`Config`] for C, one `double` per Real parameter and one
-//! `int32_t` per Integer parameter. The struct and its
+//! `EmLogInsConfig`: the core [`Config`] for C, one `double` per Real parameter, one
+//! `int32_t` per Integer parameter and one `bool` per Boolean parameter. The struct and its
 //! conversions are written from the core's list of parameters
 //! ([`emlog_ins_core::parameter_table!`], the list behind [`PARAMETERS`]), so that its fields
 //! are the core's parameters in their order; the C header's declaration is written from
 //! [`PARAMETERS`] (see `tests/header.rs`).
 
-use emlog_ins_core::config::{Config, ConfigError, ParamSpec, QuaternionBlock, PARAMETERS};
+use emlog_ins_core::config::{
+    Config, ConfigError, ParamSpec, ParamType, QuaternionBlock, PARAMETERS,
+};
+use crate::status::{EmLogInsStatus, Failure};
 use std::mem::size_of;
 
 /// Writes [`EmLogInsConfig`] and its conversions from the rows of the core's parameter list.
@@ -27,6 +30,11 @@ macro_rules! c_config {
                 pub $field: emlog_ins_core::param_type!($ty),
             )+
         }
+
+        /// Every field's offset, parameter type and parameter name.
+        const FIELD_TYPES: &[(usize, &str, &str)] = &[$(
+            (std::mem::offset_of!(EmLogInsConfig, $field), stringify!($ty), $name),
+        )+];
 
         impl EmLogInsConfig {
             /// The C config of a core configuration (the analysis-only `quaternion_block` is
@@ -53,6 +61,32 @@ emlog_ins_core::parameter_table!(c_config);
 
 /// `sizeof(EmLogInsConfig)` as stored in [`EmLogInsConfig::struct_size`].
 pub(crate) const CONFIG_SIZE: u32 = size_of::<EmLogInsConfig>() as u32;
+
+/// Checks that every `bool` field (a Boolean parameter) of the C config at `cfg` holds 0 or
+/// 1: a C program may have written another byte there (`memset`, a `memcpy` of other data),
+/// which is no Rust `bool`, so the bytes are checked before the struct is read.
+///
+/// # Safety
+/// `cfg` points to `size_of::<EmLogInsConfig>()` readable bytes.
+pub(crate) unsafe fn check_flags(cfg: *const EmLogInsConfig) -> Result<(), Failure> {
+    for &(offset, ty, name) in FIELD_TYPES {
+        if ty == "Boolean" {
+            // SAFETY: within the struct's bytes, by the contract.
+            let b = unsafe { cfg.cast::<u8>().add(offset).read() };
+            if b > 1 {
+                let e = ConfigError::NotBoolean {
+                    name,
+                    value: f64::from(b),
+                };
+                return Err(Failure::new(
+                    EmLogInsStatus::EMLOG_INS_ERROR_INVALID_CONFIG,
+                    c_message(&e),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
 
 /// Finds a parameter by its dotted name (`init.latitude`) or its C field name
 /// (`init_latitude`, the dotted name with `_` for `.`).
@@ -100,6 +134,7 @@ pub(crate) fn c_message(e: &ConfigError) -> String {
         ConfigError::NotFinite { name }
         | ConfigError::OutOfRange { name, .. }
         | ConfigError::NotInteger { name, .. }
+        | ConfigError::NotBoolean { name, .. }
         | ConfigError::NotTunable { name } => *name,
         ConfigError::UnknownParameter(name) => {
             return format!("no parameter is named {name:?} (dotted or C field name)");
@@ -113,7 +148,10 @@ pub(crate) fn c_message(e: &ConfigError) -> String {
         "1" | "" => String::new(),
         u => format!(" {u}"),
     };
-    let range = format!("[{}, {}]{unit}", p.min, p.max);
+    let range = match p.ty {
+        ParamType::Boolean => "0 (false) or 1 (true)".to_owned(),
+        _ => format!("[{}, {}]{unit}", p.min, p.max),
+    };
     let about = format!("(the parameter {name}: {})", p.description);
     match e {
         ConfigError::OutOfRange { value, .. } => {
@@ -121,6 +159,9 @@ pub(crate) fn c_message(e: &ConfigError) -> String {
         }
         ConfigError::NotInteger { value, .. } => {
             format!("{field} = {value} is not an integer, valid: integers in {range} {about}")
+        }
+        ConfigError::NotBoolean { value, .. } => {
+            format!("{field} = {value} is not a Boolean, valid: {range} {about}")
         }
         ConfigError::NotTunable { .. } => format!("{field}: {e} {about}"),
         _ => format!("{field} is not finite, valid: {range} {about}"),
@@ -137,7 +178,6 @@ pub fn validate(c: &EmLogInsConfig) -> Result<Config, ConfigError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use emlog_ins_core::config::ParamType;
 
     #[test]
     fn parameters_are_found_by_dotted_and_by_field_name() {
@@ -163,7 +203,10 @@ mod tests {
         let d = EmLogInsConfig::from_core(&Config::default());
         for (i, p) in PARAMETERS.iter().enumerate() {
             let mut c = d;
-            let v = 1000.0 + i as f64;
+            let v = match p.ty {
+                ParamType::Boolean => 1.0 - p.default_value(),
+                _ => 1000.0 + i as f64,
+            };
             c.set(p.name, v).unwrap();
             let core = c.to_core();
             assert_eq!(core.get(p.name), Some(v), "{}", p.name);
@@ -190,13 +233,15 @@ mod tests {
     fn defaults_are_the_core_defaults() {
         let d = EmLogInsConfig::from_core(&Config::default());
         assert_eq!(d.struct_size as usize, size_of::<EmLogInsConfig>());
-        // struct_size, then one double per Real parameter and one int32_t per Integer
-        // parameter, each at its natural alignment, the whole padded to a double's.
+        // struct_size, then one double per Real parameter, one int32_t per Integer parameter
+        // and one bool per Boolean parameter, each at its natural alignment, the whole padded
+        // to a double's.
         let mut end = size_of::<u32>();
         for p in PARAMETERS {
             let size = match p.ty {
                 ParamType::Real => size_of::<f64>(),
                 ParamType::Integer => size_of::<i32>(),
+                ParamType::Boolean => size_of::<bool>(),
             };
             end = end.next_multiple_of(size) + size;
         }

@@ -59,7 +59,11 @@ use EmLogInsStatus::*;
 /// Version 8: the aiding sources' status records (`aid`, `EmLogInsAidSolution`) appended to
 /// the solution, `EMLOG_INS_AID_STATUS_*`; `emlog_ins_solution` still fills a version-7
 /// solution (the `struct_size` of the older header).
-pub const EMLOG_INS_API_VERSION: u32 = 8;
+/// Version 9: Boolean parameters (`bool` fields): `init_heading_unknown` and
+/// `align_heading_sigma` appended to the configuration; `heading_hypotheses` (`uint64_t`) and
+/// `aligned` (`bool`) appended to the Kalman part of the solution (so `aid` moved: a version-8
+/// solution is refused, a version-7 one still filled).
+pub const EMLOG_INS_API_VERSION: u32 = 9;
 
 /// `kf.status`: normal operation, the last scheduled update was applied.
 pub const EMLOG_INS_KF_STATUS_NORMAL: i32 = 0;
@@ -242,6 +246,36 @@ const _: () = assert!(
         && std::mem::offset_of!(EmLogInsSolution, struct_size) == 0
 );
 
+/// The caller's config, once `cfg` is not NULL, its `struct_size` this library's and its
+/// Boolean fields 0 or 1 ([`config::check_flags`]; checked on the bytes, before the struct is
+/// read).
+///
+/// # Safety
+/// `cfg` is NULL or points to an `EmLogInsConfig`.
+unsafe fn config_ref<'a>(cfg: *const EmLogInsConfig) -> Result<&'a EmLogInsConfig, Failure> {
+    if cfg.is_null() {
+        return Err(Failure::null("cfg"));
+    }
+    // SAFETY: non-NULL and pointing to a config by the contract, whose first field (offset 0,
+    // as asserted above) is the `u32` struct_size.
+    check_size("cfg", unsafe { cfg.cast::<u32>().read() }, CONFIG_SIZE)?;
+    // SAFETY: a config of this library's size.
+    unsafe { config::check_flags(cfg) }?;
+    // SAFETY: as above, every field now a valid value of its type.
+    Ok(unsafe { &*cfg })
+}
+
+/// [`config_ref`], mutable.
+///
+/// # Safety
+/// `cfg` is NULL or points to an `EmLogInsConfig`.
+unsafe fn config_mut<'a>(cfg: *mut EmLogInsConfig) -> Result<&'a mut EmLogInsConfig, Failure> {
+    // SAFETY: by the contract.
+    unsafe { config_ref(cfg) }?;
+    // SAFETY: checked as above.
+    Ok(unsafe { &mut *cfg })
+}
+
 /// Writes `value()` into the caller's `*out` once `out` is not NULL and its `struct_size` is
 /// this library's size, or an older version's (then only that prefix, the members it has;
 /// otherwise `*out` is not written).
@@ -372,12 +406,14 @@ pub unsafe extern "C" fn emlog_ins_config_set(
     value: f64,
 ) -> EmLogInsStatus {
     run(|| {
-        // SAFETY: NULL or a valid config, by the contract.
-        let cfg = unsafe { cfg.as_mut() }.ok_or_else(|| Failure::null("cfg"))?;
+        if cfg.is_null() {
+            return Err(Failure::null("cfg"));
+        }
         if name.is_null() {
             return Err(Failure::null("name"));
         }
-        check_size("cfg", cfg.struct_size, CONFIG_SIZE)?;
+        // SAFETY: a valid config by the contract, its Boolean fields 0 or 1 (checked).
+        let cfg = unsafe { config_mut(cfg) }?;
         // SAFETY: non-NULL and NUL-terminated, by the contract.
         let name = unsafe { read_name(name) }?;
         cfg.set(name, value)?;
@@ -397,15 +433,17 @@ pub unsafe extern "C" fn emlog_ins_config_get(
     value: *mut f64,
 ) -> EmLogInsStatus {
     run(|| {
-        // SAFETY: NULL or a valid config, by the contract.
-        let cfg = unsafe { cfg.as_ref() }.ok_or_else(|| Failure::null("cfg"))?;
+        if cfg.is_null() {
+            return Err(Failure::null("cfg"));
+        }
         if name.is_null() {
             return Err(Failure::null("name"));
         }
         if value.is_null() {
             return Err(Failure::null("value"));
         }
-        check_size("cfg", cfg.struct_size, CONFIG_SIZE)?;
+        // SAFETY: a valid config by the contract, its Boolean fields 0 or 1 (checked).
+        let cfg = unsafe { config_ref(cfg) }?;
         // SAFETY: non-NULL and NUL-terminated, by the contract.
         let name = unsafe { read_name(name) }?;
         let v = cfg.get(name)?;
@@ -432,8 +470,7 @@ pub unsafe extern "C" fn emlog_ins_config_validate(
     let status = run(|| {
         let outcome = (|| -> Result<(), Failure> {
             // SAFETY: NULL or a valid config, by the contract.
-            let cfg = unsafe { cfg.as_ref() }.ok_or_else(|| Failure::null("cfg"))?;
-            check_size("cfg", cfg.struct_size, CONFIG_SIZE)?;
+            let cfg = unsafe { config_ref(cfg) }?;
             config::validate(cfg)?;
             Ok(())
         })();
@@ -473,8 +510,7 @@ pub unsafe extern "C" fn emlog_ins_new(
         // SAFETY: non-NULL, points to a pointer by the contract.
         unsafe { out.write(std::ptr::null_mut()) };
         // SAFETY: NULL or a valid config, by the contract.
-        let cfg = unsafe { cfg.as_ref() }.ok_or_else(|| Failure::null("cfg"))?;
-        check_size("cfg", cfg.struct_size, CONFIG_SIZE)?;
+        let cfg = unsafe { config_ref(cfg) }?;
         let core = config::validate(cfg)?;
         let filter = Filter::new(&core)?;
         let handle = Box::new(EmLogIns {

@@ -25,20 +25,32 @@ pub struct EmLogInsSolution {
     pub est: EstimateSolution,
     /// 1-sigma of the errors (`sigma.*`).
     pub sigma: SigmaSolution,
-    /// Kalman-filter counters and status (`kf.*`).
+    /// Kalman-filter counters and status (`kf.*`; `heading_hypotheses` and `aligned`
+    /// appended in C API version 9).
     pub kf: KfSolution,
     /// The aiding sources' status records (`aid.*`; appended in C API version 8: a caller
-    /// built against an older header passes the older, shorter `struct_size`
-    /// ([`SOLUTION_SIZE_V7`]) and gets the members it knows).
+    /// built against the version-7 header passes its shorter `struct_size`
+    /// ([`SOLUTION_SIZE_V7`]) and gets the members it knows; the version-8 layout, whose `aid`
+    /// began 16 bytes earlier, is not filled).
     pub aid: AidSolution,
 }
 
 /// `sizeof(EmLogInsSolution)`.
 pub(crate) const SOLUTION_SIZE: u32 = size_of::<EmLogInsSolution>() as u32;
 
-/// `sizeof(EmLogInsSolution)` of C API versions 1 … 7 (up to and with `kf`): what a program
-/// built against those headers passes.
-pub const SOLUTION_SIZE_V7: u32 = std::mem::offset_of!(EmLogInsSolution, aid) as u32;
+/// `sizeof(EmLogInsSolution)` of C API versions 1 … 7 (up to and with `kf` as it was then,
+/// ending with `bad_inputs`; `heading_hypotheses` and `aligned` were appended to `kf` in
+/// version 9): what a program built against those headers passes.
+pub const SOLUTION_SIZE_V7: u32 = (std::mem::offset_of!(EmLogInsSolution, kf)
+    + std::mem::offset_of!(KfSolution, heading_hypotheses)) as u32;
+
+// The version-7 solution is a prefix of this one: kf's version-7 members end where
+// heading_hypotheses begins (no padding between), and its size is what version 7 declared.
+const _: () = assert!(
+    std::mem::offset_of!(KfSolution, heading_hypotheses)
+        == std::mem::offset_of!(KfSolution, bad_inputs) + size_of::<u64>()
+        && SOLUTION_SIZE_V7 == 416
+);
 
 impl EmLogInsSolution {
     /// The C solution of a core solution.

@@ -142,6 +142,7 @@ impl From<ConfigError> for Failure {
             ConfigError::NotFinite { .. }
             | ConfigError::OutOfRange { .. }
             | ConfigError::NotInteger { .. }
+            | ConfigError::NotBoolean { .. }
             | ConfigError::NotTunable { .. } => EMLOG_INS_ERROR_INVALID_CONFIG,
         };
         Failure::new(status, crate::config::c_message(&e))

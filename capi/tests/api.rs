@@ -216,6 +216,18 @@ fn default_config_is_the_core_default_and_parameters_are_set_by_name() {
             );
             x = x.round();
         }
+        if p.ty == ParamType::Boolean {
+            // A Boolean parameter refuses anything but 0 and 1, naming itself.
+            for bad in [0.5, 2.0, -1.0] {
+                assert_eq!(
+                    unsafe { emlog_ins_config_set(&mut c, dotted.as_ptr(), bad) },
+                    EMLOG_INS_ERROR_INVALID_CONFIG,
+                    "{}",
+                    p.name
+                );
+            }
+            x = 1.0 - p.default_value();
+        }
         assert_eq!(
             unsafe { emlog_ins_config_set(&mut c, dotted.as_ptr(), x) },
             EMLOG_INS_OK
@@ -277,8 +289,9 @@ fn bad_configs_are_refused_with_a_message_naming_the_parameter() {
         ] {
             let mut c = emlog_ins_config_default();
             let name = std::ffi::CString::new(p.name).unwrap();
-            if p.ty == ParamType::Integer && !bad.is_finite() {
-                // An Integer field cannot hold it: refused by the setter, nothing changed.
+            if p.ty == ParamType::Boolean || (p.ty == ParamType::Integer && !bad.is_finite()) {
+                // An Integer field cannot hold it, a Boolean field holds 0 or 1 only: refused
+                // by the setter, nothing changed.
                 assert_eq!(
                     unsafe { emlog_ins_config_set(&mut c, name.as_ptr(), bad) },
                     EMLOG_INS_ERROR_INVALID_CONFIG

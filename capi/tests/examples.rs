@@ -353,3 +353,62 @@ fn c_example_is_clean_under_valgrind() {
         &reference(&inputs, &cfg, 600.0),
     );
 }
+
+/// The Boolean parameter and output from C: `bool` fields of the config and of the Kalman
+/// part of the solution, set and read as C programs do; a byte other than 0 or 1 in a `bool`
+/// field (written by `memset`) is refused as an invalid configuration.
+#[test]
+fn c_reads_and_writes_the_boolean_fields() {
+    let dir = Scratch::new("bool");
+    let src = r#"#include "emlog_ins.h"
+#include <stdio.h>
+#include <string.h>
+int main(void) {
+    if (EMLOG_INS_CHECK_ABI() != EMLOG_INS_OK) return 1;
+    EmLogInsConfig cfg = emlog_ins_config_default();
+    if (cfg.init_heading_unknown != false) return 2;
+    if (!(cfg.align_heading_sigma > 0.0174 && cfg.align_heading_sigma < 0.0175)) return 3;
+    cfg.init_heading_unknown = true;
+    double v = -1.0;
+    if (emlog_ins_config_get(&cfg, "init.heading_unknown", &v) != EMLOG_INS_OK || v != 1.0) return 4;
+    if (emlog_ins_config_set(&cfg, "init_heading_unknown", 0.0) != EMLOG_INS_OK) return 5;
+    if (cfg.init_heading_unknown) return 6;
+    if (emlog_ins_config_set(&cfg, "init.heading_unknown", 0.5) != EMLOG_INS_ERROR_INVALID_CONFIG) return 7;
+    /* A byte that is no bool. */
+    EmLogInsConfig bad = cfg;
+    memset(&bad.init_heading_unknown, 2, 1);
+    char msg[256];
+    if (emlog_ins_config_validate(&bad, msg, sizeof msg) != EMLOG_INS_ERROR_INVALID_CONFIG) return 8;
+    if (strstr(msg, "init_heading_unknown") == NULL) return 9;
+    /* The default heading sigma (5 deg) is above align.heading_sigma (1 deg). */
+    EmLogIns *ins = NULL;
+    if (emlog_ins_new(&cfg, &ins) != EMLOG_INS_OK) return 10;
+    EmLogInsSolution s;
+    s.struct_size = sizeof s;
+    if (emlog_ins_solution(ins, &s) != EMLOG_INS_OK) return 11;
+    if (s.kf.heading_hypotheses != 1 || s.kf.aligned != false) return 12;
+    emlog_ins_free(ins);
+    cfg.align_heading_sigma = 0.2;
+    if (emlog_ins_new(&cfg, &ins) != EMLOG_INS_OK) return 13;
+    if (emlog_ins_solution(ins, &s) != EMLOG_INS_OK) return 14;
+    if (s.kf.aligned != true) return 15;
+    emlog_ins_free(ins);
+    printf("ok %s\n", msg);
+    return 0;
+}
+"#;
+    let file = dir.path("bool.c");
+    std::fs::write(&file, src).unwrap();
+    let exe = dir.path("bool");
+    run(Command::new(compiler("CC", "cc"))
+        .args(["-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror"])
+        .arg("-I")
+        .arg(crate_dir().join("include"))
+        .arg(&file)
+        .arg("-o")
+        .arg(&exe)
+        .arg(lib_dir().join("libemlog_ins.a"))
+        .args(["-lpthread", "-ldl", "-lm"]));
+    let out = run(&mut Command::new(&exe));
+    assert!(out.starts_with("ok "), "{out}");
+}

@@ -148,18 +148,25 @@ fn doc(out: &mut String, indent: &str, text: &str) {
 /// The documentation of a parameter: name, description, unit, valid range, note.
 fn parameter_doc(p: &ParamSpec) -> String {
     let range = match p.quantity {
+        _ if p.ty == ParamType::Boolean => {
+            format!("false or true (default {})", p.default_value() != 0.0)
+        }
         Quantity::Angle => {
             let deg = |x: f64| format!("{} deg", number(x.to_degrees()));
             format!("[{}, {}]", deg(p.min), deg(p.max))
         }
         _ => format!("[{}, {}]", number(p.min), number(p.max)),
     };
-    let mut text = format!(
-        "`{}`: {} [{}], in {range}.",
-        p.name,
-        p.description,
-        unit_text(p.unit())
-    );
+    let mut text = if p.ty == ParamType::Boolean {
+        format!("`{}`: {}, {range}.", p.name, p.description)
+    } else {
+        format!(
+            "`{}`: {} [{}], in {range}.",
+            p.name,
+            p.description,
+            unit_text(p.unit())
+        )
+    };
     if let Some(n) = note(p.name) {
         write!(text, " {n}").unwrap();
     }
@@ -183,11 +190,13 @@ fn quantity_doc(q: &QuantitySpec, element: bool) -> String {
     text
 }
 
-/// The Rust type of a parameter's field (`f64` for Real, `i32` for Integer).
+/// The Rust type of a parameter's field (`f64` for Real, `i32` for Integer, `bool` for
+/// Boolean).
 fn rust_type(p: &ParamSpec) -> &'static str {
     match p.ty {
         ParamType::Real => "f64",
         ParamType::Integer => "i32",
+        ParamType::Boolean => "bool",
     }
 }
 
@@ -329,6 +338,7 @@ fn c_field(rust_type: &str, name: &str) -> (String, String) {
         "u64" => "uint64_t",
         "u32" => "uint32_t",
         "i32" => "int32_t",
+        "bool" => "bool",
         "AidStatus" => "struct EmLogInsAidStatus",
         other => panic!("no C type for {other}"),
     };
@@ -413,7 +423,7 @@ fn header_has_the_contract_names() {
         "EMLOG_INS_OK = 0,",
         "EMLOG_INS_ERROR_NULL_POINTER",
         "EMLOG_INS_ERROR_VERSION_MISMATCH",
-        "#define EMLOG_INS_API_VERSION 8",
+        "#define EMLOG_INS_API_VERSION 9",
         "#define EMLOG_INS_AID_STATUS_FUSED 1",
         "typedef struct EmLogInsAidStatus {",
         "#define EMLOG_INS_CHECK_ABI()",

@@ -43,6 +43,15 @@ pub fn integer_outputs() -> Vec<Vr> {
         .collect()
 }
 
+/// The value references of every Boolean output.
+pub fn boolean_outputs() -> Vec<Vr> {
+    md::variables()
+        .iter()
+        .filter(|v| v.causality == md::Causality::Output && v.var_type == VarType::Boolean)
+        .map(|v| v.value_reference)
+        .collect()
+}
+
 /// The log category names as C strings, then `extra` (names a host may pass wrongly).
 pub fn log_category_names(extra: &[&str]) -> Vec<CString> {
     md::LOG_CATEGORIES
@@ -272,13 +281,25 @@ impl Fmu {
         self.get_real(&[vr(name)]).expect(name)[0]
     }
 
-    /// Every output, (reals, integers).
+    /// Every output, (reals, integers and Booleans as 0/1 in output order).
     pub fn outputs(&self) -> (Vec<f64>, Vec<i32>) {
-        (
-            self.get_real(&real_outputs()).expect("real outputs"),
-            self.get_integer(&integer_outputs())
-                .expect("integer outputs"),
-        )
+        let reals = self.get_real(&real_outputs()).expect("real outputs");
+        let ints = self
+            .get_integer(&integer_outputs())
+            .expect("integer outputs");
+        let bools = self.get_bool(&boolean_outputs()).expect("Boolean outputs");
+        // Merged by value reference (the outputs' order).
+        let mut discrete: Vec<(Vr, i32)> = integer_outputs()
+            .into_iter()
+            .zip(ints)
+            .chain(
+                boolean_outputs()
+                    .into_iter()
+                    .zip(bools.into_iter().map(i32::from)),
+            )
+            .collect();
+        discrete.sort_by_key(|&(vr, _)| vr);
+        (reals, discrete.into_iter().map(|(_, v)| v).collect())
     }
 
     /// Sets the inputs of a sample (asserting success).

@@ -27,7 +27,7 @@ mod log;
 mod scenario;
 
 pub use fmu::{
-    header, integer_outputs, log_category_names, real_outputs, snapshot_bytes, value_references,
+    header, integer_outputs, boolean_outputs, log_category_names, real_outputs, snapshot_bytes, value_references,
     vr, with_checksum, Fmu,
 };
 pub use log::{callbacks, record3, Log, Record};

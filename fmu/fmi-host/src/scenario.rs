@@ -7,14 +7,15 @@ use emlog_ins_core::solution::{QuantityKind, OUTPUTS};
 use emlog_ins_core::units::DEG;
 use emlog_ins_core::Solution;
 
-/// The values of every output of a core solution, in the FMU's order (reals, then integers).
+/// The values of every output of a core solution, in the FMU's order (reals, then integers
+/// and Booleans, 0 or 1).
 pub fn solution_values(s: &Solution) -> (Vec<f64>, Vec<i32>) {
     let mut reals = Vec::new();
     let mut ints = Vec::new();
     for o in &OUTPUTS {
         match o.kind {
             QuantityKind::Real(_) => reals.push((o.get)(s)),
-            QuantityKind::Integer => ints.push((o.get)(s) as i32),
+            QuantityKind::Integer | QuantityKind::Boolean => ints.push((o.get)(s) as i32),
         }
     }
     (reals, ints)
