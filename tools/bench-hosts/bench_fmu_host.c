@@ -7,7 +7,8 @@
  * FMU_DIR is the unzipped FMU (modelDescription.xml, binaries/linux64/EmLogIns.so). The host
  * dlopens the .so, resolves the FMI functions, and reads from modelDescription.xml the GUID
  * and every variable's value reference, causality and type: the 7 Real inputs (imu.gyro_x ..
- * log.speed, in the order of inputs.csv), the Boolean log.valid, the parameters by name, and
+ * log.speed, in the order of inputs.csv), the Boolean log.valid, the parameters by name (Real,
+ * Integer or Boolean), and
  * all Real and Integer outputs. PARAMS.txt has "name value" lines (dotted parameter names, SI
  * units) set in Instantiated mode. INPUTS.csv is read into memory before anything is timed.
  *
@@ -212,15 +213,19 @@ typedef struct {
     fmi2ValueReference int_vr[MAX_VARS];
     fmi2Integer int_value[MAX_VARS];
     int n_int;
+    fmi2ValueReference bool_vr[MAX_VARS];
+    fmi2Boolean bool_value[MAX_VARS];
+    int n_bool;
 } Params;
 
 /* Collects one parameter of params.txt: a Real parameter is set with fmi2SetReal, an Integer
- * one (whose value must then be integral) with fmi2SetInteger. */
+ * one (whose value must then be integral) with fmi2SetInteger, a Boolean one (value 0 or 1)
+ * with fmi2SetBoolean. */
 static int collect_param(void *ctx, const char *name, double value) {
     Params *p = (Params *)ctx;
     const Var *v = find_var(p->model, name);
     if (v == NULL || strcmp(v->causality, "parameter") != 0 || p->n == MAX_VARS ||
-        p->n_int == MAX_VARS) {
+        p->n_int == MAX_VARS || p->n_bool == MAX_VARS) {
         fprintf(stderr, "bench_fmu_host: %s is not a parameter of the FMU\n", name);
         return -1;
     }
@@ -236,8 +241,14 @@ static int collect_param(void *ctx, const char *name, double value) {
         p->n_int++;
         return 0;
     }
+    if (strcmp(v->type, "Boolean") == 0 && (value == 0.0 || value == 1.0)) {
+        p->bool_vr[p->n_bool] = v->vr;
+        p->bool_value[p->n_bool] = value != 0.0;
+        p->n_bool++;
+        return 0;
+    }
     fprintf(stderr, "bench_fmu_host: %s = %g is neither a Real parameter nor an integral value "
-            "of an Integer one\n", name, value);
+            "of an Integer one nor 0 or 1 of a Boolean one\n", name, value);
     return -1;
 }
 
@@ -420,6 +431,8 @@ int main(int argc, char **argv) {
                   "fmi2SetReal(parameters)");
             CHECK(fmi.set_integer(c, params.int_vr, (size_t)params.n_int, params.int_value),
                   "fmi2SetInteger(parameters)");
+            CHECK(fmi.set_boolean(c, params.bool_vr, (size_t)params.n_bool, params.bool_value),
+                  "fmi2SetBoolean(parameters)");
             CHECK(fmi.enter_init(c), "fmi2EnterInitializationMode");
             CHECK(fmi.exit_init(c), "fmi2ExitInitializationMode");
             t0 = bench_now();
@@ -470,7 +483,7 @@ int main(int argc, char **argv) {
     printf("{\"program\": \"bench_fmu_host\", \"inputs\": \"%s\", \"samples\": %zu, "
            "\"simulated_s\": %.9g, \"repeats\": %d, \"real_outputs\": %d, "
            "\"integer_outputs\": %d, \"parameters_set\": %d, \"ten_outputs_vr\": [%u, %u]",
-           argv[2], n, sim_seconds, repeats, n_real_out, n_int_out, params.n + params.n_int,
+           argv[2], n, sim_seconds, repeats, n_real_out, n_int_out, params.n + params.n_int + params.n_bool,
            ten_out[0], ten_out[9]);
     {
         static const char *KEYS[3] = {"full", "ten_outputs", "step_only"};

@@ -58,7 +58,7 @@ pub fn columns() -> Vec<String> {
 
 /// Runs `chunk`.
 pub fn run(args: &ChunkArgs) -> Result<()> {
-    let cfg = args.config.config()?;
+    let cfg = args.heading.apply(args.config.config()?);
     let settings = McSettings {
         runs: args.first + args.count,
         seed: args.seed,

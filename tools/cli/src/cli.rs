@@ -7,8 +7,8 @@
 
 use crate::summary::DEFAULT_TITLE;
 use anyhow::Result;
-use clap::{Args, Parser, Subcommand};
-use emlog_ins_core::config::{find_parameter, Config};
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use emlog_ins_core::config::{find_parameter, Config, ParamType};
 use emlog_ins_core::filter::{FIX_SIGMA_START, MAX_FIX_SIGMA};
 use emlog_ins_core::sim::manoeuvre::{find_trajectory_parameter, Manoeuvre};
 use emlog_ins_core::sim::FixSchedule;
@@ -99,18 +99,61 @@ impl ConfigArgs {
     }
 }
 
-/// Parses `NAME=VALUE` of a known parameter.
+/// Parses `NAME=VALUE` of a known parameter (a Boolean parameter's VALUE `0`, `1`, `false` or
+/// `true`).
 fn parse_set(s: &str) -> Result<(String, f64), String> {
     let (name, value) = s
         .split_once('=')
         .ok_or_else(|| "expected NAME=VALUE".to_owned())?;
-    if find_parameter(name).is_none() && find_trajectory_parameter(name).is_none() {
+    let param = find_parameter(name);
+    if param.is_none() && find_trajectory_parameter(name).is_none() {
         return Err(format!("unknown parameter {name:?}"));
+    }
+    if param.is_some_and(|p| p.ty == ParamType::Boolean) {
+        return match value {
+            "0" | "false" => Ok((name.to_owned(), 0.0)),
+            "1" | "true" => Ok((name.to_owned(), 1.0)),
+            _ => Err(format!(
+                "{name} is a Boolean: 0, 1, false or true, not {value:?}"
+            )),
+        };
     }
     let value = value
         .parse()
         .map_err(|_| format!("{name}: cannot parse {value:?}"))?;
     Ok((name.to_owned(), value))
+}
+
+/// How a Monte Carlo draws each run's initial heading error.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
+pub enum HeadingDraw {
+    /// Normal, of 1-sigma `sigma0.heading` (set it with `--set sigma0.heading=S`, rad).
+    #[default]
+    Sigma,
+    /// Uniform in (-180, 180] deg: no knowledge of the initial heading (sets
+    /// `init.heading_unknown`).
+    Uniform,
+}
+
+/// The initial-heading option shared by `montecarlo` and `chunk`.
+#[derive(Debug, Args)]
+pub struct HeadingDrawArgs {
+    /// How each run's initial heading error is drawn: `sigma`, normal of 1-sigma
+    /// `sigma0.heading` (`--set sigma0.heading=S` [rad] for another), or `uniform`, uniformly
+    /// in (-180, 180] deg (the same as `--set init.heading_unknown=true`).
+    #[arg(long = "heading-draw", value_name = "HOW", value_enum, default_value_t = HeadingDraw::Sigma)]
+    pub heading_draw: HeadingDraw,
+}
+
+impl HeadingDrawArgs {
+    /// `cfg` with `init.heading_unknown` set for `--heading-draw uniform` (unchanged for
+    /// `sigma`, so that `--set init.heading_unknown=true` also draws uniformly).
+    pub fn apply(&self, mut cfg: Config) -> Config {
+        if self.heading_draw == HeadingDraw::Uniform {
+            cfg.init_heading_unknown = true;
+        }
+        cfg
+    }
 }
 
 /// The position-fix options shared by `montecarlo` and `simulate`.
@@ -211,6 +254,8 @@ pub struct MontecarloArgs {
     #[arg(long, value_name = "SIGMA", default_value_t = 0.0)]
     pub sideslip: f64,
     #[command(flatten)]
+    pub heading: HeadingDrawArgs,
+    #[command(flatten)]
     pub fixes: FixArgs,
     #[command(flatten)]
     pub config: ConfigArgs,
@@ -310,6 +355,8 @@ pub struct ChunkArgs {
     /// 1-sigma of a white sideslip at the update times [m/s]; 0 for none.
     #[arg(long, value_name = "SIGMA", default_value_t = 0.0)]
     pub sideslip: f64,
+    #[command(flatten)]
+    pub heading: HeadingDrawArgs,
     #[command(flatten)]
     pub fixes: FixArgs,
     #[command(flatten)]

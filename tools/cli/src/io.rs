@@ -84,9 +84,11 @@ pub fn params_json(cfg: &Config) -> Value {
     let mut m = Map::new();
     for p in PARAMETERS {
         let v = (p.get)(cfg);
-        // An Integer parameter as a JSON integer (exact: it holds an i32).
+        // An Integer parameter as a JSON integer (exact: it holds an i32), a Boolean one as
+        // a JSON Boolean.
         let v = match p.ty {
             ParamType::Integer => json!(v as i64),
+            ParamType::Boolean => json!(v != 0.0),
             ParamType::Real => json!(v),
         };
         m.insert(p.name.to_owned(), v);
@@ -118,7 +120,8 @@ pub fn read_params(path: &Path) -> Result<Config> {
     };
     let mut cfg = Config::default();
     for (k, val) in obj {
-        let Some(x) = val.as_f64() else {
+        // A Boolean parameter as a JSON Boolean (as written) or a number 0 or 1.
+        let Some(x) = val.as_f64().or(val.as_bool().map(|b| f64::from(u8::from(b)))) else {
             bail!("{}: parameter {k} is not a number", path.display());
         };
         cfg.set(k, x)?;
@@ -138,6 +141,7 @@ mod tests {
         out_dir(&dir).unwrap();
         let mut cfg = Config::default();
         cfg.set("noise.log", 0.25).unwrap();
+        cfg.set("init.heading_unknown", 1.0).unwrap();
         let path = dir.join("params.json");
         write_json(&path, &json!({ "parameters": params_json(&cfg) })).unwrap();
         assert_eq!(read_params(&path).unwrap(), cfg);

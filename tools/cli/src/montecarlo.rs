@@ -43,7 +43,7 @@ pub fn campaign(cfg: &Config, settings: &McSettings, threads: usize) -> Result<V
 /// Runs `montecarlo`.
 pub fn run(args: &MontecarloArgs) -> Result<()> {
     let dir = out_dir(&args.out)?;
-    let cfg = args.config.config()?;
+    let cfg = args.heading.apply(args.config.config()?);
     let settings = McSettings {
         runs: args.runs,
         seed: args.seed,

@@ -5,7 +5,7 @@ use crate::inputs;
 use crate::io::{plain, read_params, sci, CsvOut};
 use anyhow::{Context, Result};
 use emlog_ins_core::fix_input::HeldFix;
-use emlog_ins_core::solution::OUTPUTS;
+use emlog_ins_core::solution::{QuantityKind, OUTPUTS};
 use emlog_ins_core::Filter;
 
 /// Runs `replay`: after every sample, the time at its end and every output of
@@ -36,7 +36,11 @@ pub fn run(args: &ReplayArgs) -> Result<()> {
         })?;
         held.given(fix);
         let sol = filter.solution();
-        let values = OUTPUTS.iter().map(|spec| sci((spec.get)(&sol)));
+        // A Boolean output as 0 or 1, the others as the numbers of the files.
+        let values = OUTPUTS.iter().map(|spec| match spec.kind {
+            QuantityKind::Boolean => plain((spec.get)(&sol)),
+            _ => sci((spec.get)(&sol)),
+        });
         out.record([plain(row.t + row.dt)].into_iter().chain(values))?;
     }
     out.finish()?;

@@ -295,18 +295,23 @@ class InstanceBase:
         self._layouts = row_layouts(p, v.c_real, v.c_boolean, v.c_vr)
         real_out = [n for n in p.outputs if p.var(n).type == v.real]
         int_out = [n for n in p.outputs if p.var(n).type == v.integer]
-        other = [n for n in p.outputs if n not in real_out and n not in int_out]
+        bool_out = [n for n in p.outputs if p.var(n).type == "Boolean"]
+        other = [n for n in p.outputs if n not in real_out and n not in int_out and n not in bool_out]
         if other:
             raise ValueError(f"outputs of unsupported type: {other}")
         index = {n: i for i, n in enumerate(p.outputs)}
         self._real_idx = np.array([index[n] for n in real_out], dtype=np.intp)
         self._int_idx = np.array([index[n] for n in int_out], dtype=np.intp)
+        self._bool_idx = np.array([index[n] for n in bool_out], dtype=np.intp)
         self._real_vr = (v.c_vr * len(real_out))(*[p.vr(n) for n in real_out])
         self._real_val = (v.c_real * len(real_out))()
         self._int_vr = (v.c_vr * len(int_out))(*[p.vr(n) for n in int_out])
         self._int_val = (v.c_integer * len(int_out))()
+        self._bool_vr = (v.c_vr * len(bool_out))(*[p.vr(n) for n in bool_out])
+        self._bool_val = (v.c_boolean * len(bool_out))()
         self._real_np = np.ctypeslib.as_array(self._real_val)
         self._int_np = np.ctypeslib.as_array(self._int_val)
+        self._bool_np = np.ctypeslib.as_array(self._bool_val)
 
     # -- what the versions do differently --------------------------------------------------
 
@@ -326,6 +331,9 @@ class InstanceBase:
         raise NotImplementedError
 
     def _get_integers(self, c, vr, values) -> None:
+        raise NotImplementedError
+
+    def _get_booleans(self, c, vr, values) -> None:
         raise NotImplementedError
 
     # -- lifetime ------------------------------------------------------------------------
@@ -381,13 +389,17 @@ class InstanceBase:
         return out
 
     def outputs_into(self, out: np.ndarray) -> None:
-        """Fills ``out`` (length ``len(package.outputs)``) with every output."""
+        """Fills ``out`` (length ``len(package.outputs)``) with every output (an Integer as
+        its value, a Boolean as 0.0 or 1.0)."""
         c = self.slave.component
         self._get_reals(c, self._real_vr, self._real_val)
         out[self._real_idx] = self._real_np
         if len(self._int_idx):
             self._get_integers(c, self._int_vr, self._int_val)
             out[self._int_idx] = self._int_np
+        if len(self._bool_idx):
+            self._get_booleans(c, self._bool_vr, self._bool_val)
+            out[self._bool_idx] = self._bool_np != 0
 
     # -- FMU state -----------------------------------------------------------------------
 
@@ -464,6 +476,9 @@ class Instance(InstanceBase):
     def _get_integers(self, c, vr, values) -> None:
         self.slave.fmi2GetInteger(c, vr, len(values), values)
 
+    def _get_booleans(self, c, vr, values) -> None:
+        self.slave.fmi2GetBoolean(c, vr, len(values), values)
+
     def initialize(self, params: dict[str, float] | None = None, start: float = 0.0, stop: float | None = None) -> None:
         """setupExperiment, parameters, enter and exit initialization mode."""
         self.slave.setupExperiment(startTime=start, stopTime=stop)
@@ -492,6 +507,8 @@ class Instance(InstanceBase):
         v = self.package.var(name)
         if v.type == "Integer":
             return float(self.slave.getInteger([v.valueReference])[0])
+        if v.type == "Boolean":
+            return float(bool(self.slave.getBoolean([v.valueReference])[0]))
         return self.slave.getReal([v.valueReference])[0]
 
 

@@ -101,6 +101,9 @@ class Instance3(InstanceBase):
     def _get_integers(self, c, vr, values) -> None:
         self.slave.fmi3GetInt32(c, vr, len(values), values, len(values))
 
+    def _get_booleans(self, c, vr, values) -> None:
+        self.slave.fmi3GetBoolean(c, vr, len(values), values, len(values))
+
     def initialize(self, params: dict[str, float] | None = None, start: float = 0.0, stop: float | None = None) -> None:
         """Parameters, then enter (with the experiment's times) and exit Initialization Mode."""
         if params:

@@ -406,7 +406,7 @@ def run_fmu(fmi: int, fmu: Path, scenario: Path, duration: float, out: Path) -> 
             inst.initialize(params, start=0.0, stop=float(rows[-1, 0] + rows[-1, 1]))
             outs = emlog_fmu.run_inputs(inst, rows)
             log += [f"instance {r}" for r in inst.log]
-        ints = {i for i, n in enumerate(package.outputs) if package.var(n).type in ("Integer", "Int32")}
+        ints = {i for i, n in enumerate(package.outputs) if package.var(n).type in ("Integer", "Int32", "Boolean")}
         t_end = (rows[:, 0] + rows[:, 1]).tolist()
 
         def instance_rows():
