@@ -235,11 +235,38 @@ fn the_interface_is_the_issues_and_derived_from_the_core_tables() {
         let expected = match v.role {
             Role::Input(i) if INPUTS[i].is_boolean() => VarType::Boolean,
             Role::Output(i) if OUTPUTS[i].kind == QuantityKind::Integer => VarType::Integer,
+            Role::Output(i) if OUTPUTS[i].kind == QuantityKind::Boolean => VarType::Boolean,
             Role::Parameter(i) if PARAMETERS[i].ty == ParamType::Integer => VarType::Integer,
+            Role::Parameter(i) if PARAMETERS[i].ty == ParamType::Boolean => VarType::Boolean,
             _ => VarType::Real,
         };
         assert_eq!(v.var_type, expected, "{}", v.name);
     }
+    let booleans: Vec<(&str, u32)> = vars
+        .iter()
+        .filter(|v| v.var_type == VarType::Boolean && v.causality != Causality::Input)
+        .map(|v| (v.name, v.value_reference))
+        .collect();
+    assert_eq!(
+        booleans,
+        [
+            ("init.heading_unknown", PARAMETER_VR_BASE + 45),
+            ("kf.aligned", OUTPUT_VR_BASE + 78)
+        ]
+    );
+    let appended: Vec<(&str, u32)> = vars
+        .iter()
+        .filter(|v| v.value_reference >= OUTPUT_VR_BASE + 76)
+        .map(|v| (v.name, v.value_reference))
+        .collect();
+    assert_eq!(
+        appended,
+        [
+            ("aid.fix.time_since_used", 2076),
+            ("kf.heading_hypotheses", 2077),
+            ("kf.aligned", 2078)
+        ]
+    );
     let integers: Vec<&str> = vars
         .iter()
         .filter(|v| v.var_type == VarType::Integer)
@@ -268,7 +295,8 @@ fn the_interface_is_the_issues_and_derived_from_the_core_tables() {
             "aid.log_lateral.status",
             "aid.fix.used",
             "aid.fix.refused",
-            "aid.fix.status"
+            "aid.fix.status",
+            "kf.heading_hypotheses"
         ]
     );
 }
@@ -308,6 +336,12 @@ fn causality_variability_initial_and_start_follow_the_fmi_rules() {
                     VarType::Integer => {
                         assert_eq!(v.start, Some(Start::Integer(x as i32)));
                         assert!(v.unit.is_none(), "{}", v.name);
+                    }
+                    VarType::Boolean => {
+                        // FMI's Boolean has a start value but no unit, min or max.
+                        assert_eq!(v.start, Some(Start::Boolean(x != 0.0)));
+                        assert!(v.unit.is_none() && v.min.is_none() && v.max.is_none());
+                        continue;
                     }
                     _ => assert_eq!(v.start, Some(Start::Real(x))),
                 }
