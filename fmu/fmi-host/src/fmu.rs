@@ -221,7 +221,8 @@ impl Fmu {
         })
     }
     /// Sets the parameter `name` to `value` with the setter of its type (`fmi2SetInteger`
-    /// for an Integer parameter, the value taken as an integer; `fmi2SetReal` otherwise).
+    /// for an Integer parameter, the value taken as an integer; `fmi2SetBoolean` for a
+    /// Boolean one, 0 or 1; `fmi2SetReal` otherwise).
     pub fn set_parameter(&self, name: &str, value: f64) -> fmi2Status {
         let v = md::variables()
             .iter()
@@ -231,6 +232,10 @@ impl Fmu {
             VarType::Integer => {
                 assert_eq!(value.fract(), 0.0, "{name} = {value} is not an integer");
                 self.set_integer(&[v.value_reference], &[value as i32])
+            }
+            VarType::Boolean => {
+                assert!(value == 0.0 || value == 1.0, "{name} = {value} is not 0 or 1");
+                self.set_bool(&[v.value_reference], &[value != 0.0])
             }
             _ => self.set_real(&[v.value_reference], &[value]),
         }
