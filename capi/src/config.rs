@@ -5,10 +5,10 @@
 //! are the core's parameters in their order; the C header's declaration is written from
 //! [`PARAMETERS`] (see `tests/header.rs`).
 
+use crate::status::{EmLogInsStatus, Failure};
 use emlog_ins_core::config::{
     Config, ConfigError, ParamSpec, ParamType, QuaternionBlock, PARAMETERS,
 };
-use crate::status::{EmLogInsStatus, Failure};
 use std::mem::size_of;
 
 /// Writes [`EmLogInsConfig`] and its conversions from the rows of the core's parameter list.

@@ -42,7 +42,8 @@ pub(crate) const SOLUTION_SIZE: u32 = size_of::<EmLogInsSolution>() as u32;
 /// ending with `bad_inputs`; `heading_hypotheses` and `aligned` were appended to `kf` in
 /// version 9): what a program built against those headers passes.
 pub const SOLUTION_SIZE_V7: u32 = (std::mem::offset_of!(EmLogInsSolution, kf)
-    + std::mem::offset_of!(KfSolution, heading_hypotheses)) as u32;
+    + std::mem::offset_of!(KfSolution, heading_hypotheses))
+    as u32;
 
 // The version-7 solution is a prefix of this one: kf's version-7 members end where
 // heading_hypotheses begins (no padding between), and its size is what version 7 declared.

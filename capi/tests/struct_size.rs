@@ -6,9 +6,9 @@ mod common;
 
 use common::*;
 use emlog_ins::solution::SOLUTION_SIZE_V7;
-use emlog_ins_core::solution::KfSolution;
 use emlog_ins::EmLogInsStatus::*;
 use emlog_ins::*;
+use emlog_ins_core::solution::KfSolution;
 use std::mem::{offset_of, size_of};
 
 #[test]

@@ -56,7 +56,11 @@ fn kf_aligned_and_the_hypotheses_are_the_cores_after_every_step() {
     assert!(cfg.init_heading_unknown);
     let mut core = Filter::new(&cfg).unwrap();
     let (a, h) = (vr("kf.aligned"), vr("kf.heading_hypotheses"));
-    assert_eq!(f.get_bool(&[a]), Ok(vec![false]), "not aligned at the start");
+    assert_eq!(
+        f.get_bool(&[a]),
+        Ok(vec![false]),
+        "not aligned at the start"
+    );
     assert_eq!(f.get_integer(&[h]), Ok(vec![1]));
     assert!(f.get_real(&[a]).is_err() && f.get_integer(&[a]).is_err());
     let mut changes = 0;

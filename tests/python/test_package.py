@@ -51,6 +51,9 @@ INPUTS = {
 INTEGER_OUTPUTS = {"kf.updates", "kf.rejected", "kf.status"}
 #: The Integer parameters.
 INTEGER_PARAMETERS = {"kf.max_rejections", "imu.input", "kf.reacquire_rejections", "input.policy"}
+#: The Boolean parameters and outputs (no unit, min or max in FMI).
+BOOLEAN_PARAMETERS = {"init.heading_unknown"}
+BOOLEAN_OUTPUTS = {"kf.aligned"}
 
 
 def test_archive_follows_the_fmi_distribution_rules(fmu_path):
@@ -193,6 +196,8 @@ def test_model_description_contract(package, short_scenario):
         assert v.initial == "exact" and v.start is not None, name
         if name in INTEGER_PARAMETERS:
             assert v.type == "Integer" and v.unit is None, name
+        elif name in BOOLEAN_PARAMETERS:
+            assert v.type == "Boolean" and v.unit is None and v.start in ("false", False), name
         else:
             assert v.type == "Real" and v.unit is not None, name
 
@@ -201,10 +206,14 @@ def test_model_description_contract(package, short_scenario):
     assert package.outputs == short_scenario.ref_names[1:]
     integers = {n for n in package.outputs if package.var(n).type == "Integer"}
     assert integers >= INTEGER_OUTPUTS
+    booleans = {n for n in package.outputs if package.var(n).type == "Boolean"}
+    assert booleans == BOOLEAN_OUTPUTS
     for name in package.outputs:
         v = package.var(name)
         if name in integers:
             assert name.startswith(("kf.", "aid.")) and v.unit is None, name
+        elif name in booleans:
+            assert name.startswith("kf.") and v.unit is None and v.variability == "discrete", name
         else:
             assert v.type == "Real" and v.unit is not None, name
         assert raw[name].get("initial", "calculated") == "calculated" and v.start is None, name

@@ -234,7 +234,10 @@ impl Fmu {
                 self.set_integer(&[v.value_reference], &[value as i32])
             }
             VarType::Boolean => {
-                assert!(value == 0.0 || value == 1.0, "{name} = {value} is not 0 or 1");
+                assert!(
+                    value == 0.0 || value == 1.0,
+                    "{name} = {value} is not 0 or 1"
+                );
                 self.set_bool(&[v.value_reference], &[value != 0.0])
             }
             _ => self.set_real(&[v.value_reference], &[value]),

@@ -27,8 +27,8 @@ mod log;
 mod scenario;
 
 pub use fmu::{
-    header, integer_outputs, boolean_outputs, log_category_names, real_outputs, snapshot_bytes, value_references,
-    vr, with_checksum, Fmu,
+    boolean_outputs, header, integer_outputs, log_category_names, real_outputs, snapshot_bytes,
+    value_references, vr, with_checksum, Fmu,
 };
 pub use log::{callbacks, record3, Log, Record};
 pub use scenario::{bits, config_of, scenario, solution_values};

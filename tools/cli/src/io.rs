@@ -121,7 +121,10 @@ pub fn read_params(path: &Path) -> Result<Config> {
     let mut cfg = Config::default();
     for (k, val) in obj {
         // A Boolean parameter as a JSON Boolean (as written) or a number 0 or 1.
-        let Some(x) = val.as_f64().or(val.as_bool().map(|b| f64::from(u8::from(b)))) else {
+        let Some(x) = val
+            .as_f64()
+            .or(val.as_bool().map(|b| f64::from(u8::from(b))))
+        else {
             bail!("{}: parameter {k} is not a number", path.display());
         };
         cfg.set(k, x)?;
