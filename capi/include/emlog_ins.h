@@ -216,7 +216,8 @@ typedef enum EmLogInsStatus {
 } EmLogInsStatus;
 
 /**
- * A navigation filter: the strapdown INS with its 17-state Kalman filter, created by
+ * A navigation filter: the strapdown INS with its 17-state Kalman filter (a bank of them
+ * over heading hypotheses for a large or unknown initial heading), created by
  * `emlog_ins_new()` and destroyed by `emlog_ins_free()`. Opaque to C.
  */
 typedef struct EmLogIns EmLogIns;

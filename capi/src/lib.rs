@@ -22,7 +22,7 @@ use emlog_ins_core::aiding::PositionFix;
 use emlog_ins_core::config::Config;
 use emlog_ins_core::filter::check_step;
 use emlog_ins_core::inputs::{check_value, Input, StepInput};
-use emlog_ins_core::Filter;
+use emlog_ins_core::Navigator;
 use std::cell::RefCell;
 use std::ffi::{c_char, c_int, CStr, CString};
 use std::mem::size_of;
@@ -107,17 +107,18 @@ pub const EMLOG_INS_AID_STATUS_NO_READING: i32 = 3;
 /// `input.policy`; this library refuses such a step).
 pub const EMLOG_INS_AID_STATUS_BAD_INPUT: i32 = 4;
 
-/// A navigation filter: the strapdown INS with its 17-state Kalman filter, created by
+/// A navigation filter: the strapdown INS with its 17-state Kalman filter (a bank of them
+/// over heading hypotheses for a large or unknown initial heading), created by
 /// `emlog_ins_new()` and destroyed by `emlog_ins_free()`. Opaque to C.
 pub struct EmLogIns {
-    filter: Filter,
+    filter: Navigator,
     /// The detailed outcome of the last status-returning call on this handle ("" for success).
     last_error: RefCell<CString>,
 }
 
 impl EmLogIns {
-    /// The filter behind the handle.
-    pub fn filter(&self) -> &Filter {
+    /// The navigator behind the handle.
+    pub fn filter(&self) -> &Navigator {
         &self.filter
     }
 
@@ -512,7 +513,7 @@ pub unsafe extern "C" fn emlog_ins_new(
         // SAFETY: NULL or a valid config, by the contract.
         let cfg = unsafe { config_ref(cfg) }?;
         let core = config::validate(cfg)?;
-        let filter = Filter::new(&core)?;
+        let filter = Navigator::new(&core)?;
         let handle = Box::new(EmLogIns {
             filter,
             last_error: RefCell::new(CString::default()),
@@ -840,7 +841,7 @@ pub unsafe extern "C" fn emlog_ins_load_state(
         }
         // SAFETY: non-NULL and valid for `len <= isize::MAX` bytes, by the contract.
         let bytes = unsafe { std::slice::from_raw_parts(buf, len) };
-        h.filter = Filter::from_bytes(bytes)?;
+        h.filter = Navigator::from_bytes(bytes)?;
         Ok(())
     };
     // SAFETY: forwarded contract.

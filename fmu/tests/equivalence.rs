@@ -253,6 +253,7 @@ fn partial_and_irregular_reads_equal_the_core_solution() {
             let got = match OUTPUTS[i].kind {
                 QuantityKind::Integer => f64::from(f.get_integer(&vr).unwrap()[0]),
                 QuantityKind::Real(_) => f.get_real(&vr).unwrap()[0],
+                QuantityKind::Boolean => f64::from(u8::from(f.get_bool(&vr).unwrap()[0])),
             };
             assert_eq!(
                 got.to_bits(),

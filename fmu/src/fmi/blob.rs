@@ -2,12 +2,12 @@
 //! strings (`fmi2SerializeFMUstate`, `fmi3SerializeFMUState`): the generic envelope around
 //! the model's own bytes, one format for both versions.
 //!
-//! # Serialized layout (format version 3, little-endian)
+//! # Serialized layout (format version 4, little-endian)
 //!
 //! | bytes | field |
 //! |---|---|
 //! | 8 | magic `EMLIFMU\0` |
-//! | 4 | format version, u32 (3; version 1, before the position-fix inputs, and version 2, before the lateral log input, are refused with a message saying so) |
+//! | 4 | format version, u32 (4; version 1, before the position-fix inputs, version 2, before the lateral log input, and version 3, before the table of inputs and the heading bank, are refused with a message saying so) |
 //! | 4 + n | GUID: length n (u32), then its n ASCII bytes (must equal this FMU's GUID, which is also its FMI 3.0 instantiation token) |
 //! | 4 | FMI state, u32 ([`FmiState::code`]: 1 Instantiated, 2 Initialization Mode, 4 Step Complete, 8 Terminated, 16 Error) |
 //! | 8 | time (s), f64 |
@@ -30,8 +30,9 @@ use emlog_ins_model_description::{FmiVersion, MODEL_IDENTIFIER};
 pub const MAGIC: &[u8; 8] = b"EMLIFMU\0";
 /// Format version of a serialized state: 2 since the model's part holds the position-fix
 /// inputs and the last fix given (version 1 had neither); 3 since it holds the dual-axis
-/// log's lateral input and its Boolean.
-pub const FORMAT_VERSION: u32 = 3;
+/// log's lateral input and its Boolean; 4 since it holds every input of the core's table (a
+/// count first) and the navigator's bytes (with a heading bank's live hypotheses).
+pub const FORMAT_VERSION: u32 = 4;
 
 /// Tag of a living [`Snapshot`] (cleared when it is freed).
 const SNAPSHOT_TAG: u64 = 0x454d_4c49_5354_4154; // "EMLISTAT"
@@ -182,6 +183,13 @@ fn read_header(r: &mut Reader<'_>, guid: &str) -> Result<FmiState, String> {
             "format version 2 is not supported: the state was saved by an {MODEL_IDENTIFIER} FMU \
              without the lateral log input (this FMU reads version {FORMAT_VERSION}, with \
              log.speed_lateral and log.lateral_valid; start the run again with this FMU)"
+        ));
+    }
+    if version == 3 {
+        return Err(format!(
+            "format version 3 is not supported: the state was saved by an {MODEL_IDENTIFIER} FMU \
+             before the table of inputs and the heading bank (this FMU reads version \
+             {FORMAT_VERSION}; start the run again with this FMU)"
         ));
     }
     if version != FORMAT_VERSION {

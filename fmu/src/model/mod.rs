@@ -1,4 +1,5 @@
-//! The model: the core's [`Filter`] with its parameters and held inputs, its variables
+//! The model: the core's [`Navigator`] (its filter, or a bank of filters over heading
+//! hypotheses) with its parameters and held inputs, its variables
 //! reached by value reference through the model-description table, and its part of a
 //! serialized state. Driven by the generic layer through [`Model`].
 
@@ -13,7 +14,7 @@ use emlog_ins_core::config::{Config, PARAMETERS};
 use emlog_ins_core::filter::{check_fix, KF_STATUS_BAD_INPUT};
 use emlog_ins_core::fix_input::{fix_from_values, HeldFix};
 use emlog_ins_core::inputs::{Input, InputValues, Substituted, FIX_INPUTS, INPUTS, N_INPUTS};
-use emlog_ins_core::Filter;
+use emlog_ins_core::Navigator;
 use outputs::FilterSlot;
 
 /// The EmLogIns model.
@@ -56,7 +57,7 @@ impl EmLogIns {
     fn step_with_fix(&mut self, h: f64) -> Outcome {
         let fix = self.held_fix.step_fix(&self.inputs);
         let x = self.inputs.step_input(h, fix);
-        let step = |f: &mut Filter| {
+        let step = |f: &mut Navigator| {
             f.step(&x).map_err(|e| {
                 let at = if x.fix.is_some() {
                     "the step or the position fix at its end"
@@ -166,7 +167,7 @@ impl Model for EmLogIns {
     fn exit_initialization(&mut self) -> Outcome<&'static str> {
         let stays = "the FMU stays in Initialization Mode so that it can be corrected";
         let filter =
-            Filter::new(&self.config).map_err(|e| Refusal::error(format!("{e}; {stays}")))?;
+            Navigator::new(&self.config).map_err(|e| Refusal::error(format!("{e}; {stays}")))?;
         check_held(&self.inputs, &self.config)
             .map_err(|e| Refusal::error(format!("held {e}; {stays}")))?;
         self.filter = FilterSlot::new(Some(filter));
@@ -201,7 +202,7 @@ impl Model for EmLogIns {
     /// u8 a fix given [+ 3 × f64 the last fix given to the filter, [`FIX_INPUTS`] order] ·
     /// u32 parameter count + f64 per parameter ([`PARAMETERS`] order; an Integer exact, a
     /// Boolean 0 or 1, anything else refused on reading) · u8 filter present
-    /// [+ u64 length + the core's `Filter::to_bytes()`].
+    /// [+ u64 length + the core's `Navigator::to_bytes()`].
     fn write_state(&self, w: &mut Writer) {
         w.u32(N_INPUTS as u32);
         for spec in &INPUTS {
@@ -277,7 +278,7 @@ impl Model for EmLogIns {
             let len =
                 usize::try_from(len).map_err(|_| format!("filter length {len} is implausible"))?;
             let b = r.take(len, "filter")?;
-            Some(Filter::from_bytes(b).map_err(|e| e.to_string())?)
+            Some(Navigator::from_bytes(b).map_err(|e| e.to_string())?)
         } else {
             None
         };

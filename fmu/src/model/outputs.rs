@@ -1,7 +1,7 @@
 //! The filter of an instance and its outputs, computed lazily by group
 //! ([`Group`]: navigation, estimates, sigmas, Kalman status) and at most once per filter
 //! state: a host that reads a few outputs after each step pays only for their groups. A step
-//! that stays inside a grid interval (the core's [`Filter::grid_epoch`] unchanged) keeps the
+//! that stays inside a grid interval (the core's [`Navigator::grid_epoch`] unchanged) keeps the
 //! estimates and the sigmas other than the attitude's, which change only at grid points (not
 //! the Kalman status: its `kf.aligned` follows the heading sigma, which moves with the
 //! attitude); any other mutable access to the filter invalidates every group.
@@ -9,7 +9,7 @@
 use crate::fmi::{Outcome, Phase, Refusal};
 use emlog_ins_core::config::Config;
 use emlog_ins_core::solution::{Group, OUTPUTS};
-use emlog_ins_core::{Filter, Solution};
+use emlog_ins_core::{Navigator, Solution};
 use std::borrow::Cow;
 
 /// The accessor of each output ([`OUTPUTS`] order), in a static: indexing the `const` table
@@ -63,7 +63,7 @@ const SIGMA: u8 = 1 << Group::Sigma.index();
 
 /// Computes the groups in `groups` of `filter`'s solution into `s`; with `sigma_kept`, the
 /// sigmas in `s` are those of the filter's grid epoch and only the attitude's are refreshed.
-fn compute(filter: &Filter, groups: u8, sigma_kept: bool, s: &mut Solution) {
+fn compute(filter: &Navigator, groups: u8, sigma_kept: bool, s: &mut Solution) {
     for g in Group::ALL {
         if groups & (1 << g.index()) != 0 {
             if g == Group::Sigma && sigma_kept {
@@ -87,7 +87,7 @@ pub(super) fn output(s: &Solution, i: usize) -> f64 {
 /// current grid epoch but for the attitude's).
 #[derive(Clone, Debug)]
 pub(super) struct FilterSlot {
-    filter: Option<Filter>,
+    filter: Option<Navigator>,
     solution: Solution,
     valid: u8,
     sigma_kept: bool,
@@ -101,7 +101,7 @@ impl Default for FilterSlot {
 
 impl FilterSlot {
     /// A slot holding `filter`, nothing cached.
-    pub(super) fn new(filter: Option<Filter>) -> Self {
+    pub(super) fn new(filter: Option<Navigator>) -> Self {
         FilterSlot {
             filter,
             solution: Solution::default(),
@@ -111,13 +111,13 @@ impl FilterSlot {
     }
 
     /// The filter.
-    pub(super) fn get(&self) -> Option<&Filter> {
+    pub(super) fn get(&self) -> Option<&Navigator> {
         self.filter.as_ref()
     }
 
     /// Runs `step` on the filter, keeping what a step inside a grid interval does not change
     /// (see the module's documentation); `None` without a filter.
-    pub(super) fn step<R>(&mut self, step: impl FnOnce(&mut Filter) -> R) -> Option<R> {
+    pub(super) fn step<R>(&mut self, step: impl FnOnce(&mut Navigator) -> R) -> Option<R> {
         let filter = self.filter.as_mut()?;
         let epoch = filter.grid_epoch();
         let r = step(filter);
@@ -140,7 +140,7 @@ impl FilterSlot {
     /// Runs `modify` on the filter and forgets every cached group (a position fix changes
     /// the estimates and the covariance without moving the grid epoch); `None` without a
     /// filter.
-    pub(super) fn modify<R>(&mut self, modify: impl FnOnce(&mut Filter) -> R) -> Option<R> {
+    pub(super) fn modify<R>(&mut self, modify: impl FnOnce(&mut Navigator) -> R) -> Option<R> {
         let filter = self.filter.as_mut()?;
         let r = modify(filter);
         self.valid = 0;
@@ -165,7 +165,7 @@ impl FilterSlot {
                 Ok(Cow::Borrowed(&self.solution))
             }
             None => {
-                let f = Filter::new(config).map_err(|e| {
+                let f = Navigator::new(config).map_err(|e| {
                     Refusal::error(format!("outputs cannot be computed in state {at}: {e}"))
                 })?;
                 let mut s = Solution::default();

@@ -120,7 +120,7 @@ impl EmLogIns {
     /// values within the ranges of the core's `check_fix`; parameters must be
     /// finite and may be set before `fmi2ExitInitializationMode` (their ranges are
     /// checked there), the tunable ones also between steps (checked at once, and given to the
-    /// running filter, [`emlog_ins_core::Filter::retune`]); outputs cannot be set.
+    /// running filter, [`emlog_ins_core::Navigator::retune`]); outputs cannot be set.
     pub(super) fn set_reals(
         &mut self,
         at: Phase,

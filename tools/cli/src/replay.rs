@@ -6,7 +6,7 @@ use crate::io::{plain, read_params, sci, CsvOut};
 use anyhow::{Context, Result};
 use emlog_ins_core::fix_input::HeldFix;
 use emlog_ins_core::solution::{QuantityKind, OUTPUTS};
-use emlog_ins_core::Filter;
+use emlog_ins_core::Navigator;
 
 /// Runs `replay`: after every sample, the time at its end and every output of
 /// [`OUTPUTS`]. A held fix (the fix columns) is applied at the end of a row's step by the
@@ -15,7 +15,7 @@ use emlog_ins_core::Filter;
 pub fn run(args: &ReplayArgs) -> Result<()> {
     let rows = inputs::read(&args.inputs)?;
     let cfg = read_params(&args.params)?;
-    let mut filter = Filter::new(&cfg)?;
+    let mut filter = Navigator::new(&cfg)?;
     let header = ["time"].into_iter().chain(OUTPUTS.iter().map(|o| o.name));
     let mut out = CsvOut::create(&args.out, header)?;
     let mut held = HeldFix::new();
