@@ -293,3 +293,42 @@ fn heading_campaigns_of_100_runs() {
         }
     }
 }
+
+/// The cost of the bank: real-time factor while every hypothesis lives (the first 10 s) and
+/// after it collapsed to one filter, against the single filter of the defaults, at 100 Hz on
+/// the paper's trajectory (timings: run on a quiet machine).
+#[test]
+#[ignore]
+fn bank_cost() {
+    let cfg = Config {
+        init_heading_unknown: true,
+        imu_max_step: 0.01,
+        ..Config::default()
+    };
+    let sc =
+        emlog_ins_core::analysis::draw_scenario_with(&cfg, 9, 1800.0, &ScenarioOptions::default());
+    let samples: Vec<_> = sc.samples(100.0).take(180_000).collect();
+    let rtf = |nav: &mut Navigator, range: std::ops::Range<usize>| {
+        let t0 = std::time::Instant::now();
+        for s in &samples[range.clone()] {
+            nav.step(&s.step_input()).unwrap();
+        }
+        (range.len() as f64 / 100.0) / t0.elapsed().as_secs_f64()
+    };
+    let mut bank = Navigator::new(&sc.filter_cfg).unwrap();
+    let n0 = bank.hypotheses();
+    let live = rtf(&mut bank, 0..1000);
+    let n1 = bank.hypotheses();
+    let middle = rtf(&mut bank, 1000..60_000);
+    let n2 = bank.hypotheses();
+    let after = rtf(&mut bank, 60_000..180_000);
+    let n3 = bank.hypotheses();
+    let single_cfg = Config {
+        init_heading_unknown: false,
+        ..sc.filter_cfg
+    };
+    let mut single = Navigator::new(&single_cfg).unwrap();
+    let one = rtf(&mut single, 0..180_000);
+    println!("hypotheses {n0} -> {n1} (10 s) -> {n2} (600 s) -> {n3} (1800 s)");
+    println!("real-time factor: first 10 s {live:.0} x, 10-600 s {middle:.0} x, 600-1800 s {after:.0} x; single filter {one:.0} x");
+}

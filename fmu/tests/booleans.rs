@@ -4,7 +4,7 @@
 //! afterwards; saved with the FMU state); `kf.aligned` is the core's (the heading 1σ below
 //! `align.heading_sigma`), read as a Boolean only, after every step exactly as the core's.
 
-use emlog_ins_core::Filter;
+use emlog_ins_core::{Filter, Navigator};
 use emlog_ins_fmi_host::*;
 use emlog_ins_fmu::fmi2::fmi2Status::{fmi2Error, fmi2OK};
 
@@ -49,11 +49,9 @@ fn kf_aligned_and_the_hypotheses_are_the_cores_after_every_step() {
     let (mut params, samples) = scenario(60.0, 50.0, 5);
     // A threshold the heading sigma crosses in this run (from 5 deg down).
     params.push(("align.heading_sigma", 4.99_f64.to_radians()));
-    params.push(("init.heading_unknown", 1.0));
     let f = Fmu::new("bool-aligned");
     f.initialize(None, &params);
     let cfg = config_of(&params);
-    assert!(cfg.init_heading_unknown);
     let mut core = Filter::new(&cfg).unwrap();
     let (a, h) = (vr("kf.aligned"), vr("kf.heading_hypotheses"));
     assert_eq!(
@@ -79,4 +77,28 @@ fn kf_aligned_and_the_hypotheses_are_the_cores_after_every_step() {
     }
     assert!(changes >= 1, "kf.aligned never changed");
     assert_eq!(f.get_integer(&[h]), Ok(vec![1]));
+}
+
+#[test]
+fn an_unknown_heading_runs_the_cores_bank_of_hypotheses() {
+    let (mut params, samples) = scenario(60.0, 50.0, 5);
+    params.push(("init.heading_unknown", 1.0));
+    let f = Fmu::new("bool-unknown");
+    f.initialize(None, &params);
+    let cfg = config_of(&params);
+    assert!(cfg.init_heading_unknown);
+    let mut core = Navigator::new(&cfg).unwrap();
+    let h = vr("kf.heading_hypotheses");
+    assert_eq!(f.get_integer(&[h]), Ok(vec![36]));
+    let mut last = 36;
+    for s in &samples {
+        f.feed(s);
+        core.step_strict(&s.step_input()).unwrap();
+        let sol = core.solution();
+        assert_eq!(f.outputs(), solution_values(&sol), "t = {}", sol.time);
+        let n = f.get_integer(&[h]).unwrap()[0];
+        assert!(n <= last, "hypotheses are only dropped");
+        last = n;
+    }
+    assert!(last < 36, "far hypotheses dropped within 60 s");
 }

@@ -121,7 +121,9 @@ impl FilterSlot {
         let filter = self.filter.as_mut()?;
         let epoch = filter.grid_epoch();
         let r = step(filter);
-        if filter.grid_epoch() == epoch {
+        // (A bank of heading hypotheses keeps nothing: its mixture's sigmas follow the members'
+        // spread at every step, and it may drop members at any step.)
+        if filter.grid_epoch() == epoch && filter.single().is_some() {
             self.sigma_kept |= self.valid & SIGMA != 0;
             self.valid &= 1 << Group::Estimates.index();
         } else {
