@@ -172,7 +172,7 @@ fn a_fix_two_kilometres_off_is_gated_counted_once_and_changes_no_navigation_outp
     let of_kind = |integer: bool| {
         OUTPUTS
             .iter()
-            .filter(move |o| (o.kind == QuantityKind::Integer) == integer)
+            .filter(move |o| !matches!(o.kind, QuantityKind::Real(_)) == integer)
             .enumerate()
             .filter(|(_, o)| o.name != "kf.fix_rejected" && !o.name.starts_with("aid.fix."))
     };
