@@ -87,7 +87,7 @@ fn serialized_states_round_trip_across_instances() {
     }
     let bytes = a.state_bytes();
     assert_eq!(&bytes[..8], b"EMLIFMU\0");
-    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 3);
+    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 4);
     let n = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
     assert_eq!(&bytes[16..16 + n], guid().as_bytes());
     // Serializing is deterministic.
@@ -216,8 +216,14 @@ fn bad_byte_strings_are_rejected_and_the_instance_stays_usable() {
     b[0] = b'X';
     reject(&b, "bad magic");
     let mut b = good.clone();
-    b[8] = 4;
-    reject(&b, "format version 4");
+    b[8] = 5;
+    reject(&b, "format version 5");
+    // A state of the FMU before the table of inputs and the heading bank (version 3) is
+    // refused, saying so.
+    let mut b = good.clone();
+    b[8] = 3;
+    reseal(&mut b);
+    reject(&b, "before the table of inputs and the heading bank");
     // A state of the FMU before the lateral log input (version 2) is refused, saying so.
     let mut b = good.clone();
     b[8] = 2;

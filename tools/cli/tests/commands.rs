@@ -164,7 +164,9 @@ fn simulate_then_replay() {
     assert!(header.starts_with("time,nav.latitude,"), "{header}");
     assert!(
         header.contains(",kf.consecutive_rejections,kf.repairs,sigma.position_north,sigma.position_east,sigma.position_horizontal,kf.fix_updates,kf.fix_rejected,kf.bad_inputs,aid.log.used,")
-            && header.ends_with(",aid.fix.test_ratio,aid.fix.time_since_used"),
+            && header.ends_with(
+                ",aid.fix.test_ratio,aid.fix.time_since_used,kf.heading_hypotheses,kf.aligned"
+            ),
         "{header}"
     );
     assert_eq!(out.lines().count(), 1001);
@@ -445,7 +447,12 @@ fn simulate_with_fixes_then_replay_applies_each_fix_once_as_the_monte_carlo_does
     }
     let sol = filter.solution();
     for o in emlog_ins_core::solution::OUTPUTS.iter() {
-        assert_eq!(last[o.name], format!("{:e}", (o.get)(&sol)), "{}", o.name);
+        let want = match o.kind {
+            // (A Boolean output as 0 or 1.)
+            emlog_ins_core::solution::QuantityKind::Boolean => format!("{}", (o.get)(&sol)),
+            _ => format!("{:e}", (o.get)(&sol)),
+        };
+        assert_eq!(last[o.name], want, "{}", o.name);
     }
 }
 
