@@ -225,31 +225,38 @@ impl Navigator {
         if let Some(fix) = &x.fix {
             check_fix(fix)?;
         }
-        let mut kept = Vec::with_capacity(self.members.len());
-        let mut refused = Vec::new();
-        for mut m in std::mem::take(&mut self.members) {
+        let epoch = self.grid_epoch();
+        let mut reports = Vec::with_capacity(self.members.len());
+        let mut first_error = None;
+        // In place (a member is a few kB); a refused member is as it was (its step is a
+        // transaction) and is dropped below, unless every member refused.
+        for m in &mut self.members {
             let r = if strict {
                 m.filter.step_strict(x)
             } else {
                 m.filter.step(x)
             };
             match r {
-                Ok(report) => kept.push((m, report)),
-                // (The member's step is a transaction: it is as it was.)
-                Err(e) => refused.push((m, e)),
+                Ok(report) => reports.push(Some(report)),
+                Err(e) => {
+                    first_error.get_or_insert(e);
+                    reports.push(None);
+                }
             }
         }
-        if kept.is_empty() {
-            // Every hypothesis refused the step: the bank is as it was.
-            let e = refused[0].1.clone();
-            self.members = refused.into_iter().map(|(m, _)| m).collect();
-            return Err(e);
+        if let Some(e) = first_error {
+            if reports.iter().all(Option::is_none) {
+                return Err(e);
+            }
+            let mut keep = reports.iter().map(Option::is_some);
+            self.members.retain(|_| keep.next().unwrap_or(false));
+            reports.retain(Option::is_some);
         }
-        let (members, reports): (Vec<Member>, Vec<StepReport>) = kept.into_iter().unzip();
-        self.members = members;
-        let best = self.best_index();
-        let report = reports[best];
-        self.prune();
+        let report = reports[self.best_index()].unwrap_or_default();
+        // The weights change only with an innovation (at a grid point, or a fix).
+        if self.grid_epoch() != epoch || x.fix.is_some() {
+            self.prune();
+        }
         Ok(report)
     }
 
