@@ -3,71 +3,18 @@
 //! long campaigns behind `--ignored`: `cargo test --release -p emlog-ins-core --test heading
 //! -- --ignored --nocapture`).
 
-use emlog_ins_core::analysis::{mc_components, monte_carlo_run, McSettings, ScenarioOptions};
+use emlog_ins_core::analysis::{
+    campaign_trajectories, mc_components, monte_carlo_run, McSettings, ScenarioOptions, Trajectory,
+};
 use emlog_ins_core::config::Config;
-use emlog_ins_core::sim::Turn;
 use emlog_ins_core::units::DEG;
 use emlog_ins_core::{Filter, Navigator};
 
-/// A trajectory of the campaigns: its configuration and scenario options.
-struct Trajectory {
-    name: &'static str,
-    cfg: Config,
-    options: ScenarioOptions,
-}
-
-/// The paper's trajectory and two of other latitudes, headings, speeds and turn patterns.
+/// The paper's trajectory and two of other latitudes, headings, speeds and turn patterns (the
+/// project's campaign trajectories but the fourth, 35° S, which the forced-heading campaigns
+/// of `tests/reacquisition.rs` run).
 fn trajectories() -> Vec<Trajectory> {
-    let turns = |list: &[(f64, f64, f64)]| {
-        Some(
-            list.iter()
-                .map(|&(start, duration, rate)| Turn {
-                    start,
-                    duration,
-                    rate: rate * DEG,
-                })
-                .collect(),
-        )
-    };
-    let other = |name, lat: f64, heading: f64, speed, list: &[(f64, f64, f64)]| Trajectory {
-        name,
-        cfg: Config {
-            init_latitude: lat * DEG,
-            init_heading: heading * DEG,
-            ..Config::default()
-        },
-        options: ScenarioOptions {
-            turns: turns(list),
-            speed: Some(speed),
-            ..Default::default()
-        },
-    };
-    vec![
-        Trajectory {
-            name: "the paper's (37.5° N, north, 4.57 m/s, S-turn from 180 s)",
-            cfg: Config::default(),
-            options: ScenarioOptions::default(),
-        },
-        other(
-            "10° N, heading 45°, 3 m/s, 90° turns from 150 s",
-            10.0,
-            45.0,
-            3.0,
-            &[
-                (150.0, 90.0, 1.0),
-                (320.0, 90.0, -1.0),
-                (510.0, 90.0, 2.0),
-                (1000.0, 90.0, -1.0),
-            ],
-        ),
-        other(
-            "60° N, heading 90°, 2 m/s, 90° turns from 100 s",
-            60.0,
-            90.0,
-            2.0,
-            &[(100.0, 45.0, 2.0), (250.0, 45.0, -2.0), (700.0, 45.0, 2.0)],
-        ),
-    ]
+    campaign_trajectories().into_iter().take(3).collect()
 }
 
 #[test]

@@ -3,8 +3,8 @@
 //! `--ignored` tests of this file (`docs/testing.md`).
 
 use emlog_ins_core::analysis::{
-    draw_scenario_with, monte_carlo_run, position_error, McRecord, McScenario, McSettings,
-    ScenarioOptions,
+    campaign_trajectories, draw_scenario_with, monte_carlo_run, position_error, McRecord,
+    McScenario, McSettings, ScenarioOptions, Trajectory,
 };
 use emlog_ins_core::config::Config;
 use emlog_ins_core::earth::wrap_pi;
@@ -322,81 +322,6 @@ fn a_log_reading_zero_is_refused_as_inconsistent_not_absorbed() {
     );
 }
 
-/// A trajectory of the forced-heading campaigns: the filter's configuration (latitude,
-/// initial heading) and the scenario's turns and speed.
-struct Trajectory {
-    name: &'static str,
-    cfg: Config,
-    options: ScenarioOptions,
-}
-
-/// The paper's trajectory, and three others at other latitudes, headings, speeds and turn
-/// patterns (the defaults of the filter otherwise: σ0 = 5° for the heading).
-fn forced_heading_trajectories() -> Vec<Trajectory> {
-    let turns = |list: &[(f64, f64, f64)]| {
-        Some(
-            list.iter()
-                .map(|&(start, duration, rate)| Turn {
-                    start,
-                    duration,
-                    rate: rate * DEG,
-                })
-                .collect(),
-        )
-    };
-    let other = |name, lat: f64, heading: f64, speed, list: &[(f64, f64, f64)]| Trajectory {
-        name,
-        cfg: Config {
-            init_latitude: lat * DEG,
-            init_heading: heading * DEG,
-            ..Config::default()
-        },
-        options: ScenarioOptions {
-            turns: turns(list),
-            speed: Some(speed),
-            ..Default::default()
-        },
-    };
-    vec![
-        Trajectory {
-            name: "the paper's (37.5° N, north, 4.57 m/s, S-turn from 180 s)",
-            cfg: Config::default(),
-            options: ScenarioOptions::default(),
-        },
-        other(
-            "10° N, heading 45°, 3 m/s, 90° turns from 150 s",
-            10.0,
-            45.0,
-            3.0,
-            &[
-                (150.0, 90.0, 1.0),
-                (320.0, 90.0, -1.0),
-                (510.0, 90.0, 2.0),
-                (1000.0, 90.0, -1.0),
-            ],
-        ),
-        other(
-            "60° N, heading 90°, 2 m/s, 90° turns from 100 s",
-            60.0,
-            90.0,
-            2.0,
-            &[(100.0, 45.0, 2.0), (250.0, 45.0, -2.0), (700.0, 45.0, 2.0)],
-        ),
-        other(
-            "35° S, heading −160°, 6 m/s, 90° turns from 60 s",
-            -35.0,
-            -160.0,
-            6.0,
-            &[
-                (60.0, 30.0, 3.0),
-                (200.0, 30.0, -3.0),
-                (400.0, 30.0, 3.0),
-                (600.0, 30.0, -3.0),
-            ],
-        ),
-    ]
-}
-
 /// The heading errors (estimate − truth) and σ of every second to 1200 s of `runs` runs on
 /// `trajectory` with the initial heading error forced to `psi` (the other errors drawn; the
 /// random streams are those of the unforced runs, so every `psi` sees the same sensor errors
@@ -557,7 +482,7 @@ fn forced_heading_campaigns(trajectories: &[Trajectory], runs: usize) {
 
 #[test]
 fn with_the_initial_heading_error_forced_to_10_to_15_degrees_the_heading_sigma_holds() {
-    forced_heading_campaigns(&forced_heading_trajectories()[..1], 6);
+    forced_heading_campaigns(&campaign_trajectories()[..1], 6);
 }
 
 /// The forced-heading campaigns with 50 runs per initial error on four trajectories
@@ -565,7 +490,7 @@ fn with_the_initial_heading_error_forced_to_10_to_15_degrees_the_heading_sigma_h
 #[test]
 #[ignore]
 fn forced_heading_campaigns_of_50_runs() {
-    forced_heading_campaigns(&forced_heading_trajectories(), 50);
+    forced_heading_campaigns(&campaign_trajectories(), 50);
 }
 
 /// Run 237 of the paper's scenario with seed 2026 (the first 100,000-run campaign's): its

@@ -16,17 +16,7 @@ fn a_version_7_solution_is_filled_up_to_kf_and_nothing_beyond() {
     let (cfg, samples) = scenario(5, 20.0);
     let ins = new_handle(&cfg);
     for s in &samples {
-        let st = unsafe {
-            emlog_ins_step(
-                ins,
-                s.dt,
-                s.gyro.as_ptr(),
-                s.accel.as_ptr(),
-                s.log_speed,
-                s.log_valid,
-            )
-        };
-        assert_eq!(st, EMLOG_INS_OK);
+        assert_eq!(step(ins, s), EMLOG_INS_OK);
     }
     let full = solution(ins);
     assert!(full.aid.log.used > 0, "the log was fused");

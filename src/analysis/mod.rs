@@ -28,7 +28,10 @@ pub use runs::{
     mc_components, mc_groups, monte_carlo, monte_carlo_run, position_error, rms_normalized_at,
     run_scenario, run_seed, McRecord, McSettings, MC_GROUPS_N, MC_N,
 };
-pub use scenario::{draw_scenario, draw_scenario_with, McScenario, ScenarioOptions};
+pub use scenario::{
+    campaign_trajectories, draw_scenario, draw_scenario_with, McScenario, ScenarioOptions,
+    Trajectory,
+};
 pub use statistics::{chi2_quantile, consistency, Consistency, ConsistencyAccumulator, GroupNees};
 
 /// The sigma quantities of [`crate::solution::QUANTITIES`], in table order.

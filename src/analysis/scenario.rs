@@ -223,3 +223,84 @@ mod tests {
         assert!((60..140).contains(&beyond_90), "{beyond_90}");
     }
 }
+
+/// A named trajectory of the project's campaigns: the filter's configuration (latitude,
+/// initial heading) and the scenario's turns and speed.
+#[derive(Clone, Debug)]
+pub struct Trajectory {
+    /// What it is, for tables.
+    pub name: &'static str,
+    /// The filter's configuration (the defaults but for the latitude and initial heading).
+    pub cfg: Config,
+    /// The scenario's options (turns, speed).
+    pub options: ScenarioOptions,
+}
+
+/// The paper's trajectory and three others of other latitudes, headings, speeds and turn
+/// patterns: the trajectories of the campaigns on large and unknown initial headings
+/// (`tests/reacquisition.rs`, `tests/heading.rs`, docs/results.md).
+pub fn campaign_trajectories() -> Vec<Trajectory> {
+    use crate::units::DEG;
+    let turns = |list: &[(f64, f64, f64)]| {
+        Some(
+            list.iter()
+                .map(|&(start, duration, rate)| Turn {
+                    start,
+                    duration,
+                    rate: rate * DEG,
+                })
+                .collect(),
+        )
+    };
+    let other = |name, lat: f64, heading: f64, speed, list: &[(f64, f64, f64)]| Trajectory {
+        name,
+        cfg: Config {
+            init_latitude: lat * DEG,
+            init_heading: heading * DEG,
+            ..Config::default()
+        },
+        options: ScenarioOptions {
+            turns: turns(list),
+            speed: Some(speed),
+            ..Default::default()
+        },
+    };
+    vec![
+        Trajectory {
+            name: "the paper's (37.5° N, north, 4.57 m/s, S-turn from 180 s)",
+            cfg: Config::default(),
+            options: ScenarioOptions::default(),
+        },
+        other(
+            "10° N, heading 45°, 3 m/s, 90° turns from 150 s",
+            10.0,
+            45.0,
+            3.0,
+            &[
+                (150.0, 90.0, 1.0),
+                (320.0, 90.0, -1.0),
+                (510.0, 90.0, 2.0),
+                (1000.0, 90.0, -1.0),
+            ],
+        ),
+        other(
+            "60° N, heading 90°, 2 m/s, 90° turns from 100 s",
+            60.0,
+            90.0,
+            2.0,
+            &[(100.0, 45.0, 2.0), (250.0, 45.0, -2.0), (700.0, 45.0, 2.0)],
+        ),
+        other(
+            "35° S, heading −160°, 6 m/s, 90° turns from 60 s",
+            -35.0,
+            -160.0,
+            6.0,
+            &[
+                (60.0, 30.0, 3.0),
+                (200.0, 30.0, -3.0),
+                (400.0, 30.0, 3.0),
+                (600.0, 30.0, -3.0),
+            ],
+        ),
+    ]
+}
