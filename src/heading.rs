@@ -98,7 +98,7 @@ fn member_config(cfg: &Config, heading: f64) -> Config {
 }
 
 /// The hypotheses of a configuration: `(heading, log prior)`, or `None` for a single filter.
-fn hypotheses(cfg: &Config) -> Option<Vec<(f64, f64)>> {
+fn hypotheses_of(cfg: &Config) -> Option<Vec<(f64, f64)>> {
     let n_circle = (2.0 * std::f64::consts::PI / SPACING).round() as i64;
     if cfg.init_heading_unknown {
         return Some(
@@ -134,7 +134,7 @@ impl Navigator {
     /// heading hypotheses.
     pub fn new(cfg: &Config) -> Result<Self, ConfigError> {
         cfg.validate()?;
-        let members = match hypotheses(cfg) {
+        let members = match hypotheses_of(cfg) {
             None => vec![Member {
                 filter: Filter::new(cfg)?,
                 log_prior: 0.0,
@@ -176,16 +176,20 @@ impl Navigator {
 
     /// The member of the largest weight.
     fn best(&self) -> &Filter {
-        let (k, _) = self
-            .members
+        &self.members[self.best_index()].filter
+    }
+
+    /// The index of the member of the largest weight.
+    fn best_index(&self) -> usize {
+        self.members
             .iter()
             .map(Member::log_weight)
             .enumerate()
             .fold(
                 (0, f64::NEG_INFINITY),
                 |b, (k, l)| if l > b.1 { (k, l) } else { b },
-            );
-        &self.members[k].filter
+            )
+            .0
     }
 
     /// The filter, when the navigator is a single one (`None` while hypotheses are live).
@@ -285,14 +289,6 @@ impl Navigator {
         let outcome = outcomes[self.best_index()];
         self.prune();
         Ok(outcome)
-    }
-
-    fn best_index(&self) -> usize {
-        let b = self.best() as *const Filter;
-        self.members
-            .iter()
-            .position(|m| std::ptr::eq(&m.filter, b))
-            .unwrap_or(0)
     }
 
     /// Drops the members below [`PRUNE_RATIO`] of the best, and collapses the bank to its best
