@@ -212,6 +212,7 @@ impl Navigator {
     }
 
     /// [`Navigator::step`] under `input.policy` = 1 (strict) whatever the configuration says.
+    #[inline]
     pub fn step_strict(&mut self, x: &StepInput) -> Result<StepReport, InputError> {
         if let [m] = self.members.as_mut_slice() {
             return m.filter.step_strict(x);

@@ -185,7 +185,7 @@ impl<const REFERENCE: bool> Filter<REFERENCE> {
 
     /// [`Filter::step`] under `input.policy` = 1 (strict) whatever the configuration says: an
     /// implausible or non-finite input refuses the step (the C library's step).
-    #[inline]
+    #[inline(always)]
     pub fn step_strict(&mut self, x: &StepInput) -> Result<StepReport, InputError> {
         self.step_checked::<false>(x, Substituted::default())
     }

@@ -77,14 +77,17 @@ def main():
     # The final value compared between the loops (and reported).
     lat_index = md.names("output", "Real").index("nav.latitude")
     # Real parameters through setReal, Integer ones (imu.input, kf.max_rejections, ...) through
-    # setInteger: the FMU refuses a parameter set through the other type's setter.
+    # setInteger, Boolean ones (init.heading_unknown) through setBoolean: the FMU refuses a
+    # parameter set through another type's setter.
     par_vr = [md[n].value_reference for n in params if md[n].type == "Real"]
     par_val = [v for n, v in params.items() if md[n].type == "Real"]
     int_par_vr = [md[n].value_reference for n in params if md[n].type == "Integer"]
     int_par_val = [int(v) for n, v in params.items() if md[n].type == "Integer"]
-    other = [n for n in params if md[n].type not in ("Real", "Integer")]
+    bool_par_vr = [md[n].value_reference for n in params if md[n].type == "Boolean"]
+    bool_par_val = [bool(v) for n, v in params.items() if md[n].type == "Boolean"]
+    other = [n for n in params if md[n].type not in ("Real", "Integer", "Boolean")]
     if other:
-        raise SystemExit(f"parameters neither Real nor Integer: {other}")
+        raise SystemExit(f"parameters neither Real, Integer nor Boolean: {other}")
     real_cols = [columns.index(n) for n in real_in]
     valid_col = columns.index(bool_in[0])
     rows_inputs = [[float(r[j]) for j in real_cols] for r in data]
@@ -101,6 +104,7 @@ def main():
         slave.setupExperiment(startTime=0.0)
         slave.setReal(par_vr, par_val)
         slave.setInteger(int_par_vr, int_par_val)
+        slave.setBoolean(bool_par_vr, bool_par_val)
         slave.enterInitializationMode()
         slave.exitInitializationMode()
 
