@@ -141,3 +141,25 @@ def test_the_script_compares(before, tmp_path):
     assert "DIFFERENT  montecarlo/log-only/runs.csv" in bad.stdout
     usage = subprocess.run([script, "--compare", before], capture_output=True, text=True)
     assert usage.returncode == 2
+
+
+def test_new_json_keys_and_new_names_are_allowed_a_changed_value_is_not(before, tmp_path):
+    params = "# parameters\ninit.latitude 0.6\nkf.gate 13.8\n"
+    base = make(before, {"capi/params.txt": params})
+    more = CONSISTENCY.replace('"seed": 7,', '"seed": 7,\n  "new.parameter": true,')
+    after = after_of(
+        base,
+        tmp_path,
+        {
+            "montecarlo/log-only/consistency.json": more,
+            "capi/params.txt": params + "align.heading_sigma 0.017\n",
+        },
+    )
+    rep = snapshot.compare_dirs(base, after)
+    assert rep.ok, [(f.rel, f.details) for f in rep.different]
+    f = by_rel(rep)
+    assert f["montecarlo/log-only/consistency.json"].new_columns == ["new.parameter"]
+    assert f["capi/params.txt"].new_columns == ["align.heading_sigma"]
+    changed = after_of(base, tmp_path / "2", {"capi/params.txt": params.replace("13.8", "13.9")})
+    rep = snapshot.compare_dirs(base, changed)
+    assert {g.rel for g in rep.different} == {"capi/params.txt"}

@@ -18,6 +18,12 @@ Comparison rules (:func:`compare_dirs`), file by file:
   byte, per row), the new ones are listed; a column of BEFORE missing in AFTER, a change in
   the relative order of the columns of BEFORE, a different number of rows or any differing
   cell is a difference;
+* a ``.json`` file may have NEW keys in AFTER (a new parameter or output): every key of
+  BEFORE must be in AFTER with the same value (parsed, numbers compared exactly), the new key
+  paths are listed; a key missing or a different value is a difference;
+* a ``name value`` text file (every line that is not empty or a ``#`` comment has two
+  fields: the C example's output and parameter files) may have NEW names in AFTER: every name
+  of BEFORE must be in AFTER with the same value text;
 * any other file must be byte-identical (after masking).
 
 Exempt fields (:data:`EXEMPT`), the ones found to differ between two runs of the same sources
@@ -103,7 +109,9 @@ def masked(rel: str, data: bytes) -> bytes | None:
     for e in _exemptions(rel):
         if e.regex is None:
             return None
-        data = re.sub(e.regex.encode(), MASK, data, flags=re.MULTILINE)
+        # (In a JSON file the mask is a JSON string, so that the file still parses.)
+        mask = b'"' + MASK + b'"' if rel.endswith(".json") else MASK
+        data = re.sub(e.regex.encode(), mask, data, flags=re.MULTILINE)
     return data
 
 
@@ -234,6 +242,69 @@ def compare_bytes(rel: str, before: bytes, after: bytes) -> FileResult:
     return res
 
 
+def _new_json_keys(b, a, path: str, new: list[str], diff: list[str]) -> None:
+    """Collects into ``new`` the key paths of ``a`` not in ``b`` and into ``diff`` the paths
+    whose values differ (dicts key by key, lists element by element)."""
+    if isinstance(b, dict) and isinstance(a, dict):
+        for k, v in b.items():
+            if k not in a:
+                diff.append(f"{path}{k}: missing in AFTER")
+            else:
+                _new_json_keys(v, a[k], f"{path}{k}.", new, diff)
+        new.extend(f"{path}{k}" for k in a if k not in b)
+    elif isinstance(b, list) and isinstance(a, list) and len(b) == len(a):
+        for i, (x, y) in enumerate(zip(b, a)):
+            _new_json_keys(x, y, f"{path}{i}.", new, diff)
+    elif b != a or type(b) is not type(a):
+        diff.append(f"{path.rstrip('.')}: {b!r} -> {a!r}"[:200])
+
+
+def compare_json(rel: str, before: bytes, after: bytes) -> FileResult:
+    """Two versions of a JSON file: the same values at every key of BEFORE; new keys listed."""
+    try:
+        b, a = json.loads(before), json.loads(after)
+    except ValueError:
+        return compare_bytes(rel, before, after)
+    new: list[str] = []
+    diff: list[str] = []
+    _new_json_keys(b, a, "", new, diff)
+    if diff:
+        res = FileResult(rel, "different", details=diff[:SHOWN])
+        if len(diff) > SHOWN:
+            res.details.append(f"... {len(diff)} differing values in all")
+        return res
+    return FileResult(rel, "equal-with-new-columns" if new else "equal", new_columns=new)
+
+
+def _name_values(data: bytes) -> dict[str, str] | None:
+    """The ``name value`` lines of a text file, or ``None`` if it is not one."""
+    out = {}
+    for line in data.decode(errors="replace").splitlines():
+        if not line.strip() or line.startswith("#"):
+            continue
+        parts = line.split()
+        if len(parts) != 2 or parts[0] in out:
+            return None
+        out[parts[0]] = parts[1]
+    return out or None
+
+
+def compare_name_values(rel: str, before: bytes, after: bytes) -> FileResult:
+    """Two versions of a ``name value`` file: the same value for every name of BEFORE; new
+    names listed (a file of another shape: byte for byte)."""
+    b, a = _name_values(before), _name_values(after)
+    if b is None or a is None:
+        return compare_bytes(rel, before, after)
+    diff = [f"{k}: {v} -> {a.get(k, '(missing)')}" for k, v in b.items() if a.get(k) != v]
+    if diff:
+        res = FileResult(rel, "different", details=diff[:SHOWN])
+        if len(diff) > SHOWN:
+            res.details.append(f"... {len(diff)} differing values in all")
+        return res
+    new = [k for k in a if k not in b]
+    return FileResult(rel, "equal-with-new-columns" if new else "equal", new_columns=new)
+
+
 def compare_file(rel: str, before: Path, after: Path) -> FileResult:
     b = masked(rel, before.read_bytes())
     a = masked(rel, after.read_bytes())
@@ -246,6 +317,10 @@ def compare_file(rel: str, before: Path, after: Path) -> FileResult:
         return res
     if rel.endswith(".csv"):
         return compare_csv(rel, b, a)
+    if rel.endswith(".json"):
+        return compare_json(rel, b, a)
+    if rel.endswith(".txt"):
+        return compare_name_values(rel, b, a)
     return compare_bytes(rel, b, a)
 
 
@@ -277,7 +352,8 @@ def print_report(rep: Report, before: Path, after: Path, out=None) -> None:
             continue
         p(f"  {tag} {f.rel}")
         if f.new_columns:
-            p(f"             new columns ({len(f.new_columns)}): {', '.join(f.new_columns)}")
+            what = "new columns" if f.rel.endswith(".csv") else "new keys"
+            p(f"             {what} ({len(f.new_columns)}): {', '.join(f.new_columns)}")
         for d in f.details:
             p(f"             {d}")
     for rel in rep.missing:
@@ -288,7 +364,7 @@ def print_report(rep: Report, before: Path, after: Path, out=None) -> None:
     counts = {s: sum(f.status == s for f in rep.files) for s in statuses}
     p(
         f"{len(rep.files)} files in both: {counts['equal']} identical, {counts['equal-with-new-columns']} identical "
-        f"with new columns, {counts['exempt']} exempt, {counts['different']} different; "
+        f"with new columns or keys, {counts['exempt']} exempt, {counts['different']} different; "
         f"{len(rep.missing)} missing in AFTER, {len(rep.new)} new in AFTER"
     )
     if rep.ok:
