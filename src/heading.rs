@@ -376,19 +376,7 @@ impl Navigator {
     pub fn solution_group(&self, group: Group, s: &mut Solution) {
         match self.single() {
             Some(f) => f.solution_group(group, s),
-            None => {
-                let m = self.mixture();
-                match group {
-                    Group::Nav => {
-                        s.time = m.time;
-                        s.nav = m.nav;
-                    }
-                    Group::Estimates => s.est = m.est,
-                    Group::Sigma => s.sigma = m.sigma,
-                    Group::Kf => s.kf = m.kf,
-                    Group::Aid => s.aid = m.aid,
-                }
-            }
+            None => s.copy_group(&self.mixture(), group),
         }
     }
 

@@ -671,6 +671,18 @@ pub fn quantities_of(group: Group) -> impl Iterator<Item = &'static QuantitySpec
 }
 
 impl Solution {
+    /// Copies one group of `from` into this solution (and the time, with the navigation
+    /// group).
+    pub fn copy_group(&mut self, from: &Solution, group: Group) {
+        match group {
+            Group::Nav => (self.time, self.nav) = (from.time, from.nav),
+            Group::Estimates => self.est = from.est,
+            Group::Sigma => self.sigma = from.sigma,
+            Group::Kf => self.kf = from.kf,
+            Group::Aid => self.aid = from.aid,
+        }
+    }
+
     /// The value of a quantity by its dotted name (integers exact, flags 0 or 1), or `None`.
     pub fn get(&self, name: &str) -> Option<f64> {
         find_quantity(name).map(|q| (q.get)(self))

@@ -64,6 +64,16 @@ const SIGMA: u8 = 1 << Group::Sigma.index();
 /// Computes the groups in `groups` of `filter`'s solution into `s`; with `sigma_kept`, the
 /// sigmas in `s` are those of the filter's grid epoch and only the attitude's are refreshed.
 fn compute(filter: &Navigator, groups: u8, sigma_kept: bool, s: &mut Solution) {
+    if filter.single().is_none() && groups != 0 {
+        // A bank of heading hypotheses: its mixture is formed once for every group asked.
+        let all = filter.solution();
+        for g in Group::ALL {
+            if groups & (1 << g.index()) != 0 {
+                s.copy_group(&all, g);
+            }
+        }
+        return;
+    }
     for g in Group::ALL {
         if groups & (1 << g.index()) != 0 {
             if g == Group::Sigma && sigma_kept {
